@@ -1,0 +1,31 @@
+cmake_minimum_required(VERSION 3.25)
+project(framegraph VERSION 0.1.0 LANGUAGES C CXX)
+
+option(FRAMEGRAPH_BUILD_TESTS "Build unit and integration tests" ON)
+option(FRAMEGRAPH_BUILD_BENCHMARKS "Build framegraph-bench" ON)
+option(FRAMEGRAPH_WERROR "Treat warnings in project code as errors" ON)
+set(FRAMEGRAPH_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined or thread")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(cmake/FramegraphWarnings.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(client)
+
+if(FRAMEGRAPH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,121 @@
+#pragma once
+
+#include <array>
+#include <string>
+#include <string_view>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "framegraph/core/result.h"
+
+namespace framegraph::core {
+
+// Conventions (shared/seed/CORRECTIONS.md): right-handed frames, column vectors, active rotations
+// (v_A = R_AB · v_B), Hamilton quaternions (ij = k) with components named w, x, y, z.
+
+/// One of the 24 Euler sequences, in scipy's notation: three letters from {x,y,z}, no two
+/// neighbours equal. Upper case ("ZYX") is intrinsic (rotating axes), lower case ("xyz") is
+/// extrinsic (fixed axes); angle i belongs to letter i. So 'xyz'(a,b,c) == 'ZYX'(c,b,a) ==
+/// Rz(c)·Ry(b)·Rx(a).
+struct EulerSequence {
+  std::array<int, 3> axes{};  ///< 0 = x, 1 = y, 2 = z, in the order the letters are written
+  bool intrinsic = false;
+
+  /// Parses "ZYX", "xyz", "ZXZ", ... Errors (kInvalidArgument) name the bad text and say why.
+  static Result<EulerSequence> Parse(std::string_view text);
+  /// The scipy spelling, e.g. "ZYX".
+  std::string name() const;
+  /// Proper Euler (first axis == last, e.g. ZXZ) as opposed to Tait–Bryan (all different).
+  bool is_proper() const { return axes[0] == axes[2]; }
+
+  friend bool operator==(const EulerSequence&, const EulerSequence&) = default;
+};
+
+/// Euler angles in radians, angle i about axis sequence.axes[i].
+/// Canonical ranges on output: angles[0], angles[2] in [−π, π]; angles[1] in [−π/2, π/2]
+/// (Tait–Bryan) or [0, π] (proper). At gimbal lock angles[2] is 0 and gimbal_lock is true.
+struct EulerAngles {
+  EulerSequence sequence;
+  Eigen::Vector3d angles_rad = Eigen::Vector3d::Zero();
+  bool gimbal_lock = false;
+};
+
+/// Roll-pitch-yaw in radians: R = Rz(yaw)·Ry(pitch)·Rx(roll), i.e. extrinsic x-y-z = intrinsic
+/// Z-Y'-X'' (tf2's setRPY / getRPY, Drake's RollPitchYaw). Canonical output: roll, yaw in
+/// [−π, π], pitch in [−π/2, π/2]; at gimbal lock (pitch = ±π/2) roll is 0 and gimbal_lock is set.
+struct RollPitchYaw {
+  double roll_rad = 0;
+  double pitch_rad = 0;
+  double yaw_rad = 0;
+  bool gimbal_lock = false;
+};
+
+/// A unit axis and an angle in radians. Output form: angle in [0, π]; at angle 0 the axis is
+/// (1, 0, 0) by convention.
+struct AxisAngle {
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitX();
+  double angle_rad = 0;
+};
+
+/// R_AB: the orientation of frame B in frame A. Stored as a unit quaternion with w >= 0, so two
+/// Rotations that are the same rotation have (up to rounding) the same components.
+///
+/// Every factory validates its input and returns kInvalidArgument with a message that says what
+/// was wrong and by how much:
+///   - any non-finite number;
+///   - a quaternion with norm < 1e-12 (any other quaternion is normalised);
+///   - a matrix with max |RᵀR − I| > 1e-6, or det <= 0 (a near-rotation is re-orthonormalised);
+///   - an axis of length < 1e-12;
+///   - an unknown Euler sequence.
+/// Conversions out are exact to ~1e-15 rad, including at and near gimbal lock and 180°.
+/// Value type: copyable, movable, trivially destructible. Thread-compatible.
+class Rotation {
+ public:
+  /// The identity.
+  Rotation() = default;
+
+  static Result<Rotation> FromQuaternion(double w, double x, double y, double z);
+  static Result<Rotation> FromMatrix(const Eigen::Matrix3d& R_AB);
+  static Result<Rotation> FromEuler(const EulerSequence& sequence, const Eigen::Vector3d& angles_rad);
+  static Result<Rotation> FromEuler(std::string_view sequence, const Eigen::Vector3d& angles_rad);
+  static Result<Rotation> FromRollPitchYaw(double roll_rad, double pitch_rad, double yaw_rad);
+  static Result<Rotation> FromAxisAngle(const Eigen::Vector3d& axis, double angle_rad);
+  /// Rotation vector θ·u (radians). The zero vector is the identity.
+  static Result<Rotation> FromRotationVector(const Eigen::Vector3d& rotation_vector);
+
+  /// For hot paths whose input is already a unit quaternion (e.g. slerp output). Canonicalises
+  /// the sign to w >= 0 but checks nothing else; the caller vouches for |q| = 1.
+  static Rotation MakeUnchecked(const Eigen::Quaterniond& q_AB);
+
+  /// Unit quaternion with w >= 0.
+  const Eigen::Quaterniond& quaternion() const { return q_AB_; }
+  /// Orthonormal to ~1e-15, det +1.
+  Eigen::Matrix3d ToMatrix() const;
+  EulerAngles ToEuler(const EulerSequence& sequence) const;
+  RollPitchYaw ToRollPitchYaw() const;
+  AxisAngle ToAxisAngle() const;
+  /// θ·u with θ in [0, π].
+  Eigen::Vector3d ToRotationVector() const;
+
+  /// R_AC = R_AB * R_BC.
+  Rotation operator*(const Rotation& R_BC) const;
+  /// v_A = R_AB * v_B.
+  Eigen::Vector3d operator*(const Eigen::Vector3d& v_B) const { return q_AB_ * v_B; }
+  /// R_BA.
+  Rotation inverse() const;
+
+  /// Angle in [0, π] of this⁻¹ · other, computed as 2·atan2(|v|, |w|): accurate near 0 and π.
+  double AngleTo(const Rotation& other) const;
+
+  /// Spherical linear interpolation along the short path, fraction in [0, 1] (0 gives `a`).
+  /// When a and b are exactly 180° apart the short path is ambiguous; the one through
+  /// q_a's own sign is taken.
+  static Rotation Slerp(const Rotation& a, const Rotation& b, double fraction);
+
+ private:
+  explicit Rotation(const Eigen::Quaterniond& q) : q_AB_(q) {}
+  Eigen::Quaterniond q_AB_ = Eigen::Quaterniond::Identity();
+};
+
+}  // namespace framegraph::core

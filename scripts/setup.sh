@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages framegraph needs to build, test and demo.
+# Idempotent and non-interactive: when every package is present it only runs dpkg-query.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev
+  cyclonedds-dev cyclonedds-tools
+  libprotobuf-dev protobuf-compiler
+  libspdlog-dev libcli11-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libtf2-dev python3-scipy
+  graphviz gnuplot-nox
+)
+# Extra sets, named on the command line (e.g. `setup.sh containers`).
+for extra in "$@"; do
+  case "$extra" in
+    containers) packages+=(podman runc catatonit uidmap mmdebstrap) ;;
+    *) echo "setup.sh: unknown package set '$extra'" >&2; exit 2 ;;
+  esac
+done
+
+missing=()
+for p in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+  [[ "$status" == "install ok installed" ]] || missing+=("$p")
+done
+
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+
+if [[ $(id -u) -ne 0 ]]; then
+  echo "setup.sh: missing packages (${missing[*]}); run as root to install them" >&2
+  exit 1
+fi
+echo "setup.sh: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,15 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests of the core: one binary, every file tests/unit/core/*_test.cc.
+file(GLOB core_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/core/*_test.cc)
+if(core_test_sources)
+  add_executable(framegraph_core_test ${core_test_sources})
+  target_link_libraries(framegraph_core_test PRIVATE framegraph::core GTest::gtest GTest::gmock GTest::gtest_main)
+  framegraph_set_warnings(framegraph_core_test)
+  gtest_discover_tests(framegraph_core_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endif()
+
+if(FRAMEGRAPH_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
