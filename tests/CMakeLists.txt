@@ -10,6 +10,16 @@ if(core_test_sources)
   gtest_discover_tests(framegraph_core_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
 
+# Unit tests of the client libraries (the JSON-lines codec): tests/unit/client/*_test.cc.
+file(GLOB client_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/client/*_test.cc)
+if(client_test_sources)
+  add_executable(framegraph_client_test ${client_test_sources})
+  target_link_libraries(framegraph_client_test PRIVATE framegraph::json framegraph::core GTest::gtest GTest::gmock
+                                                       GTest::gtest_main)
+  framegraph_set_warnings(framegraph_client_test)
+  gtest_discover_tests(framegraph_client_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endif()
+
 if(FRAMEGRAPH_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

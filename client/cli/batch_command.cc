@@ -1,0 +1,59 @@
+#include "batch_command.h"
+
+#include <cmath>
+#include <iostream>
+#include <string>
+
+#include "framegraph/client/json_codec.h"
+#include "framegraph/core/frame_graph.h"
+
+namespace framegraph::cli {
+
+bool RunBatchLoop(std::istream& in, std::ostream& out, const RequestExecutor& execute) {
+  std::string line;
+  while (std::getline(in, line)) {
+    client::ParsedLine parsed = client::ParseLine(line);
+    const core::Reply reply = parsed.request ? execute(*parsed.request) : core::Reply(parsed.request.error());
+    out << client::FormatReply(reply, parsed.id) << '\n' << std::flush;
+    if (!out) return false;
+  }
+  return true;
+}
+
+CLI::App* BatchCommand::Register(CLI::App& parent) {
+  CLI::App* app = parent.add_subcommand(
+      "batch",
+      "Answer JSON requests, one per line on stdin, with one JSON reply line each on stdout "
+      "(contract: docs/batch.md).");
+  app->add_flag("--local", local_, "Answer from an in-process frame graph instead of the framegraphd service");
+  app->add_option("--cache-time", cache_time_s_, "With --local: seconds of dynamic history kept per frame")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-9, 9.2e9));
+  app->footer(
+      "Example:\n"
+      "  echo '{\"op\":\"convert\",\"from\":{\"rpy\":{\"roll\":0,\"pitch\":0,\"yaw\":90,\"degrees\":true}},"
+      "\"to\":\"quaternion\"}' | framegraph batch --local\n"
+      "Exit status: 0 when stdin is exhausted (error replies are data, not failures), 1 if stdout "
+      "fails, 2 on usage errors.");
+  return app;
+}
+
+int BatchCommand::Run() {
+  if (!local_) {
+    std::cerr << "framegraph batch: the service client is not built yet; use --local\n";
+    return 2;
+  }
+  core::FrameGraphOptions options;
+  options.cache_time = core::Duration(static_cast<std::int64_t>(std::llround(cache_time_s_ * 1e9)));
+  core::FrameGraph graph(options);
+  std::ios::sync_with_stdio(false);
+  const bool ok = RunBatchLoop(std::cin, std::cout,
+                               [&graph](const core::Request& request) { return core::Execute(graph, request); });
+  if (!ok) {
+    std::cerr << "framegraph batch: cannot write to stdout\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace framegraph::cli

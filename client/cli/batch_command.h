@@ -1,0 +1,32 @@
+#pragma once
+
+#include <functional>
+#include <istream>
+#include <ostream>
+
+#include "command.h"
+#include "framegraph/core/requests.h"
+
+namespace framegraph::cli {
+
+/// Answers one request. `batch --local` executes on an in-process graph; the remote batch sends
+/// the request to the service and returns its reply.
+using RequestExecutor = std::function<core::Reply(const core::Request&)>;
+
+/// The JSON-lines loop of docs/batch.md: for every line of `in` (blank ones included) writes
+/// exactly one reply line to `out`, in order, and flushes after each. A line that does not parse
+/// gets its error reply without reaching `execute`. Returns false if `out` failed.
+bool RunBatchLoop(std::istream& in, std::ostream& out, const RequestExecutor& execute);
+
+/// `framegraph batch [--local] [--cache-time SECONDS]`.
+class BatchCommand final : public Command {
+ public:
+  CLI::App* Register(CLI::App& parent) override;
+  int Run() override;
+
+ private:
+  bool local_ = false;
+  double cache_time_s_ = 10.0;
+};
+
+}  // namespace framegraph::cli
