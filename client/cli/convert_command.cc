@@ -15,11 +15,17 @@ constexpr std::string_view kUsageKinds =
     "quaternion W X Y Z | matrix R00 R01 R02 R10 R11 R12 R20 R21 R22 | euler SEQ A1 A2 A3 | "
     "rpy ROLL PITCH YAW | axis_angle X Y Z ANGLE | rotation_vector X Y Z";
 
-// Shortest text that reads back as the same double (so values can be pasted back exactly).
+// How numbers are printed: 12 significant digits by default, for reading (rounding noise such as
+// 0.30000000000000004 or 2.2e-16 shows as 0.3 and 0); --exact prints the shortest text that reads
+// back as the same double, for pasting elsewhere.
+bool g_exact = false;  // set once by ConvertCommand::Run before printing; the CLI is single-threaded
+
 std::string Num(double v) {
+  if (!g_exact && std::abs(v) < 1e-13) v = 0;
   if (v == 0) v = 0;  // no "-0"
   char buffer[64];
-  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, v);
+  const auto [end, ec] = g_exact ? std::to_chars(buffer, buffer + sizeof buffer, v)
+                                 : std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::general, 12);
   if (ec != std::errc()) return "?";
   return std::string(buffer, end);
 }
@@ -57,7 +63,9 @@ core::Error WrongCount(std::string_view kind, std::size_t want, std::size_t got,
 std::string_view Unit(bool degrees) { return degrees ? "deg" : "rad"; }
 
 void Print(const core::RotationRep& rep, bool gimbal_lock, std::ostream& out) {
-  const std::string lock = gimbal_lock ? "   (gimbal lock: the third angle is set to 0)" : "";
+  const std::string lock = !gimbal_lock                                        ? ""
+                           : std::holds_alternative<core::RpyRep>(rep) ? "   (gimbal lock: roll is set to 0)"
+                                                                       : "   (gimbal lock: the third angle is set to 0)";
   std::visit(
       [&](const auto& r) {
         using T = std::decay_t<decltype(r)>;
@@ -142,6 +150,7 @@ core::Result<core::RotationRep> ParseConvertInput(const std::vector<std::string>
 }
 
 core::Status RunConvert(const ConvertOptions& options, std::ostream& out) {
+  g_exact = options.exact;
   core::Result<core::RotationRep> input = ParseConvertInput(options.from, options.in_degrees);
   if (!input) return std::move(input).error();
 
@@ -174,16 +183,21 @@ CLI::App* ConvertCommand::Register(CLI::App& parent) {
   CLI::App* app = parent.add_subcommand("convert", "Convert a rotation between representations");
   app->add_option("--from", options_.from, "The rotation: KIND then its values. KIND VALUES is one of:\n" + std::string(kUsageKinds))
       ->required()
+      ->type_name("KIND VALUE...")
       ->expected(1, 10)
       ->allow_extra_args(false);
   app->add_option("--to", options_.to, "quaternion, matrix, euler, rpy, axis_angle, rotation_vector, or all")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::IsMember({"quaternion", "matrix", "euler", "rpy", "axis_angle", "rotation_vector", "all"}));
   app->add_option("--sequence", options_.sequence,
                   "Euler sequence of the output, scipy style: upper case intrinsic (ZYX), lower case extrinsic (xyz)")
       ->capture_default_str();
   app->add_flag("--degrees,-d", degrees_, "Angles in degrees, both input and output (= --in-degrees --out-degrees)");
   app->add_flag("--in-degrees", options_.in_degrees, "Input angles (euler, rpy, axis_angle) in degrees");
   app->add_flag("--out-degrees", options_.out_degrees, "Output angles (euler, rpy, axis_angle) in degrees");
+  app->add_flag("--exact", options_.exact,
+                "Print every number in full (shortest text that reads back as the same double) instead of 12 "
+                "significant digits");
   app->footer(
       "Conventions: Hamilton quaternions named w,x,y,z (output with w >= 0); rpy is "
       "R = Rz(yaw)·Ry(pitch)·Rx(roll); a rotation vector is always radians.\n"

@@ -17,6 +17,7 @@ struct ConvertOptions {
   std::string sequence = "ZYX";   ///< Euler sequence of the output
   bool in_degrees = false;        ///< input angles (euler, rpy, axis_angle) are degrees
   bool out_degrees = false;       ///< output angles (euler, rpy, axis_angle) are degrees
+  bool exact = false;             ///< print numbers in full (round-trip) rather than 12 digits
 };
 
 /// Builds the input representation from `from`; errors are kInvalidArgument and name the problem.

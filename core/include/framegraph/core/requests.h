@@ -154,7 +154,7 @@ struct CanTransformRequest {
 /// p_TQ = X_TS * p_SQ; X_TQ = X_TS * X_SQ (tf2::doTransform for Point and Pose).
 struct TransformPointRequest {
   TransformQuery query;
-  std::variant<Eigen::Vector3d, PoseInput> input;  ///< a point (meters) or a pose
+  std::variant<Eigen::Vector3d, PoseInput> input = Eigen::Vector3d::Zero();  ///< a point (meters) or a pose
 };
 
 /// Lists every frame (FrameGraph::Frames()).
@@ -200,7 +200,7 @@ struct PoseOutput {
 /// The point (p_TQ) or pose (X_TQ) in the target frame, and the stamp of the transform used.
 struct TransformPointReply {
   TimePoint stamp = kTimeZero;
-  std::variant<Eigen::Vector3d, PoseOutput> output;
+  std::variant<Eigen::Vector3d, PoseOutput> output = Eigen::Vector3d::Zero();
 };
 
 struct FramesReply {
