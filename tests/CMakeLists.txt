@@ -7,6 +7,9 @@ if(core_test_sources)
   add_executable(framegraph_core_test ${core_test_sources})
   target_link_libraries(framegraph_core_test PRIVATE framegraph::core GTest::gtest GTest::gmock GTest::gtest_main)
   framegraph_set_warnings(framegraph_core_test)
+  # rotation_test.cc cross-checks against Debian's scipy (/usr/bin/python3) with this script.
+  target_compile_definitions(framegraph_core_test PRIVATE
+    FRAMEGRAPH_SCIPY_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/unit/core/scipy_crosscheck.py")
   gtest_discover_tests(framegraph_core_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
 

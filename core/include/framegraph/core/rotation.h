@@ -35,6 +35,16 @@ struct EulerSequence {
 /// Euler angles in radians, angle i about axis sequence.axes[i].
 /// Canonical ranges on output: angles[0], angles[2] in [−π, π]; angles[1] in [−π/2, π/2]
 /// (Tait–Bryan) or [0, π] (proper). At gimbal lock angles[2] is 0 and gimbal_lock is true.
+///
+/// Gimbal lock is declared when the middle angle is within kGimbalLockToleranceRad of its
+/// singular value (±π/2 Tait–Bryan, 0 or π proper). The tolerance is deliberately tiny (unlike
+/// scipy's 1e-7): forcing angles[2] to 0 (and folding it into angles[0]) moves the rotation by
+/// up to about the distance from the lock, so a tolerance of 1e-13 keeps every round trip within
+/// ~2e-13 rad. Just outside the tolerance the angles are returned unfolded; angles[0] and
+/// angles[2] are then individually ill-conditioned (only their sum or difference is), but the
+/// rotation they rebuild is still exact to ~1e-15 rad. Compare Euler outputs through the rotation.
+inline constexpr double kGimbalLockToleranceRad = 1e-13;
+
 struct EulerAngles {
   EulerSequence sequence;
   Eigen::Vector3d angles_rad = Eigen::Vector3d::Zero();
@@ -76,6 +86,8 @@ class Rotation {
   Rotation() = default;
 
   static Result<Rotation> FromQuaternion(double w, double x, double y, double z);
+  /// Same as FromQuaternion(q.w(), q.x(), q.y(), q.z()).
+  static Result<Rotation> FromQuaternion(const Eigen::Quaterniond& q_AB);
   static Result<Rotation> FromMatrix(const Eigen::Matrix3d& R_AB);
   static Result<Rotation> FromEuler(const EulerSequence& sequence, const Eigen::Vector3d& angles_rad);
   static Result<Rotation> FromEuler(std::string_view sequence, const Eigen::Vector3d& angles_rad);
@@ -108,9 +120,12 @@ class Rotation {
   /// Angle in [0, π] of this⁻¹ · other, computed as 2·atan2(|v|, |w|): accurate near 0 and π.
   double AngleTo(const Rotation& other) const;
 
-  /// Spherical linear interpolation along the short path, fraction in [0, 1] (0 gives `a`).
-  /// When a and b are exactly 180° apart the short path is ambiguous; the one through
-  /// q_a's own sign is taken.
+  /// Spherical linear interpolation along the short path, fraction in [0, 1] (0 gives `a`,
+  /// 1 gives `b`); fractions outside [0, 1] extrapolate along the same great circle.
+  /// When a and b are exactly 180° apart (⟨q_a, q_b⟩ = 0) the short path is ambiguous; the path
+  /// from q_a towards q_b as stored (w >= 0, no sign flip) is taken. Where the two are closer
+  /// than ~1e-6 rad a normalised lerp is used, which is exact to double precision there.
+  /// Cost: one acos, one sin/cos pair, one sqrt, one division; no allocation.
   static Rotation Slerp(const Rotation& a, const Rotation& b, double fraction);
 
  private:
