@@ -324,7 +324,7 @@ TEST(RotationPropertyTest, GimbalLockAllSequences) {
   for (const std::string& seq : AllSequences()) {
     const std::vector<double> locks = IsProper(seq) ? std::vector<double>{0, kPi} : std::vector<double>{kPi / 2, -kPi / 2};
     for (const double lock : locks) {
-      for (const double offset : {0.0, 1e-10, -1e-10, 1e-8, -1e-8, 1e-12, -1e-12}) {
+      for (const double offset : {0.0, 1e-10, -1e-10, 1e-8, -1e-8, 1e-12, -1e-12, 5e-14, -5e-14}) {
         for (int n = 0; n < 10; ++n) {
           const Eigen::Vector3d a(angle(rng), lock + offset, angle(rng));
           const Eigen::Matrix3d expected = ExpectedEuler(seq, a);
@@ -335,7 +335,8 @@ TEST(RotationPropertyTest, GimbalLockAllSequences) {
           const EulerAngles e = R.ToEuler(*EulerSequence::Parse(seq));
           ExpectCanonicalEuler(e, seq, where.str());
           EXPECT_LE(Track(AngleBetween(expected, ExpectedEuler(seq, e.angles_rad))), kTol) << where.str();
-          if (offset == 0.0) {
+          if (std::abs(offset) < 1e-13) {
+            // Inside kGimbalLockToleranceRad: folded, and the fold costs at most ~the offset.
             EXPECT_TRUE(e.gimbal_lock) << where.str();
             EXPECT_EQ(e.angles_rad[2], 0.0) << where.str();
           } else if (std::abs(offset) >= 1e-10) {
