@@ -122,21 +122,25 @@ ExtrinsicAngles ExtrinsicFromQuaternion(const Quat& q, int i, int j, int k, bool
   }
   const double n_ab = std::sqrt(a * a + b * b);  // ∝ cos(β'/2)
   const double n_cd = std::sqrt(c * c + d * d);  // ∝ sin(β'/2)
-  const double half_beta = std::atan2(n_cd, n_ab);
+  double half_beta = std::atan2(n_cd, n_ab);
   // Distances from the two singular values of β', each computed without cancellation.
   const bool lock_low = 2 * half_beta <= kGimbalLockToleranceRad;
   const bool lock_high = 2 * std::atan2(n_ab, n_cd) <= kGimbalLockToleranceRad;
   double alpha, gamma;
   if (lock_low) {
     // θ₋ is undefined; only θ₊ = (γ + α)/2 is. Put all of it into the angle we keep.
+    // β' is snapped to its singular value too: the rotation then moves by about the distance
+    // from the lock (keeping β' would double that).
     const double theta_plus = std::atan2(b, a);
     alpha = zero_first ? 0 : 2 * theta_plus;
     gamma = zero_first ? 2 * theta_plus : 0;
+    half_beta = 0;
   } else if (lock_high) {
     // θ₊ is undefined; only θ₋ = (γ − α)/2 is.
     const double theta_minus = std::atan2(d, c);
     alpha = zero_first ? 0 : -2 * theta_minus;
     gamma = zero_first ? 2 * theta_minus : 0;
+    half_beta = 0.5 * kPi;
   } else {
     const double theta_plus = std::atan2(b, a);
     const double theta_minus = std::atan2(d, c);
@@ -148,7 +152,8 @@ ExtrinsicAngles ExtrinsicFromQuaternion(const Quat& q, int i, int j, int k, bool
     gamma *= eps;
     beta -= 0.5 * kPi;
   }
-  return ExtrinsicAngles{WrapToPi(alpha), beta, WrapToPi(gamma), lock_low || lock_high};
+  // "+ 0.0" turns a −0 (from eps·0) into +0, so a locked angle reads exactly 0.
+  return ExtrinsicAngles{WrapToPi(alpha) + 0.0, beta, WrapToPi(gamma) + 0.0, lock_low || lock_high};
 }
 
 }  // namespace
@@ -226,8 +231,13 @@ Result<Rotation> Rotation::FromQuaternion(const Eigen::Quaterniond& q_AB) {
 }
 
 Result<Rotation> Rotation::FromMatrix(const Eigen::Matrix3d& R_AB) {
-  if (!R_AB.allFinite()) {
-    return InvalidArgument("non-finite value in rotation matrix");
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      if (!std::isfinite(R_AB(r, c))) {
+        return InvalidArgument("non-finite value in rotation matrix: R(" + std::to_string(r) + ", " +
+                               std::to_string(c) + ") = " + FormatNumber(R_AB(r, c)));
+      }
+    }
   }
   const double orthonormality_error = (R_AB.transpose() * R_AB - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
   if (!(orthonormality_error <= kMaxOrthonormalityError)) {

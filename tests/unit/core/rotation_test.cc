@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "framegraph/core/result.h"
+#include "framegraph/core/rigid_transform.h"
 
 namespace framegraph::core {
 namespace {
@@ -339,6 +340,9 @@ TEST(RotationPropertyTest, GimbalLockAllSequences) {
             // Inside kGimbalLockToleranceRad: folded, and the fold costs at most ~the offset.
             EXPECT_TRUE(e.gimbal_lock) << where.str();
             EXPECT_EQ(e.angles_rad[2], 0.0) << where.str();
+            // The middle angle is reported at the singular value itself.
+            const double canonical_lock = IsProper(seq) ? (std::abs(lock) < 1 ? 0.0 : kPi) : lock;
+            EXPECT_EQ(e.angles_rad[1], canonical_lock) << where.str();
           } else if (std::abs(offset) >= 1e-10) {
             EXPECT_FALSE(e.gimbal_lock) << where.str();  // tolerance is kGimbalLockToleranceRad = 1e-13
           }
@@ -454,6 +458,25 @@ TEST(RotationPropertyTest, AllPairsThroughEveryForm) {
     EXPECT_LE(Track(AngleBetween(s.R, R.ToMatrix())), kTol) << s.label;
   }
   std::cout << "max error after a chain of 30 conversions: " << g_max_error << " rad\n";
+}
+
+TEST(RotationPropertyTest, HomogeneousRoundTrip) {
+  g_max_error = 0;
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> coord(-100, 100);
+  for (const Sample& s : Samples()) {
+    Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+    M.topLeftCorner<3, 3>() = s.R;
+    M.topRightCorner<3, 1>() = Eigen::Vector3d(coord(rng), coord(rng), coord(rng));
+    const Result<RigidTransform> X = RigidTransform::FromMatrix4(M);
+    ASSERT_TRUE(X.ok()) << s.label << ": " << X.error().message;
+    const Eigen::Matrix4d back = X->ToMatrix4();
+    EXPECT_LE(Track(AngleBetween(s.R, back.topLeftCorner<3, 3>())), kTol) << s.label;
+    EXPECT_LE(OrthonormalityError(back.topLeftCorner<3, 3>()), kTol) << s.label;
+    EXPECT_EQ(Eigen::Vector3d(back.topRightCorner<3, 1>()), Eigen::Vector3d(M.topRightCorner<3, 1>()));
+    EXPECT_EQ(back.row(3), Eigen::RowVector4d(0, 0, 0, 1));
+  }
+  std::cout << "max error homogeneous 4x4: " << g_max_error << " rad\n";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -605,7 +628,8 @@ TEST(RotationValidationTest, Matrix) {
     const Result<Rotation> r = Rotation::FromMatrix(M);
     ASSERT_FALSE(r.ok());
     EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
-    EXPECT_NE(r.error().message.find("non-finite"), std::string::npos);
+    EXPECT_NE(r.error().message.find("non-finite value in rotation matrix: R(1, 2) = nan"), std::string::npos)
+        << r.error().message;
   }
   {
     Eigen::Matrix3d M = Eigen::Matrix3d::Identity();

@@ -37,10 +37,12 @@ struct EulerSequence {
 /// (Tait–Bryan) or [0, π] (proper). At gimbal lock angles[2] is 0 and gimbal_lock is true.
 ///
 /// Gimbal lock is declared when the middle angle is within kGimbalLockToleranceRad of its
-/// singular value (±π/2 Tait–Bryan, 0 or π proper). The tolerance is deliberately tiny (unlike
-/// scipy's 1e-7): forcing angles[2] to 0 (and folding it into angles[0]) moves the rotation by
-/// up to about the distance from the lock, so a tolerance of 1e-13 keeps every round trip within
-/// ~2e-13 rad. Just outside the tolerance the angles are returned unfolded; angles[0] and
+/// singular value (±π/2 Tait–Bryan, 0 or π proper). The middle angle is then reported exactly at
+/// that value, angles[2] is 0 and angles[0] carries the one defined combination (the sum or
+/// difference of the first and third). The tolerance is deliberately tiny (unlike scipy's 1e-7):
+/// this fold moves the rotation by up to the distance from the lock, so a tolerance of 1e-13
+/// keeps every round trip within ~1e-13 rad. Exact-lock inputs (e.g. pitch = π/2 in double)
+/// land ~1e-16 from the lock and are flagged. Just outside the tolerance the angles are returned unfolded; angles[0] and
 /// angles[2] are then individually ill-conditioned (only their sum or difference is), but the
 /// rotation they rebuild is still exact to ~1e-15 rad. Compare Euler outputs through the rotation.
 inline constexpr double kGimbalLockToleranceRad = 1e-13;
@@ -78,7 +80,8 @@ struct AxisAngle {
 ///   - a matrix with max |RᵀR − I| > 1e-6, or det <= 0 (a near-rotation is re-orthonormalised);
 ///   - an axis of length < 1e-12;
 ///   - an unknown Euler sequence.
-/// Conversions out are exact to ~1e-15 rad, including at and near gimbal lock and 180°.
+/// Conversions out are exact to ~1e-15 rad, including near gimbal lock and at and near 180°;
+/// an Euler output flagged gimbal_lock is within ~1e-13 rad (see kGimbalLockToleranceRad).
 /// Value type: copyable, movable, trivially destructible. Thread-compatible.
 class Rotation {
  public:
@@ -110,7 +113,8 @@ class Rotation {
   /// θ·u with θ in [0, π].
   Eigen::Vector3d ToRotationVector() const;
 
-  /// R_AC = R_AB * R_BC.
+  /// R_AC = R_AB * R_BC. Not renormalised (it is on the lookup hot path): |q| drifts by about
+  /// 1e-16 per product, which is harmless over any realistic chain.
   Rotation operator*(const Rotation& R_BC) const;
   /// v_A = R_AB * v_B.
   Eigen::Vector3d operator*(const Eigen::Vector3d& v_B) const { return q_AB_ * v_B; }
