@@ -436,6 +436,9 @@ double Rotation::AngleTo(const Rotation& other) const {
 }
 
 Rotation Rotation::Slerp(const Rotation& a, const Rotation& b, double fraction) {
+  // Exact endpoints for free: lookups at a sample's own stamp hit these.
+  if (fraction == 0) return a;
+  if (fraction == 1) return b;
   const Quat qa = FromEigen(a.q_AB_);
   Quat qb = FromEigen(b.q_AB_);
   double d = qa.w * qb.w + qa.x * qb.x + qa.y * qb.y + qa.z * qb.z;  // cos φ, φ the 4D angle

@@ -88,15 +88,29 @@ class Rotation {
   /// The identity.
   Rotation() = default;
 
+  /// q_AB as Hamilton components w, x, y, z, any norm >= 1e-12 (it is normalised) and either
+  /// sign (q and −q are the same rotation). Errors: non-finite component; norm < 1e-12.
   static Result<Rotation> FromQuaternion(double w, double x, double y, double z);
   /// Same as FromQuaternion(q.w(), q.x(), q.y(), q.z()).
   static Result<Rotation> FromQuaternion(const Eigen::Quaterniond& q_AB);
+  /// R_AB, whose columns are B's unit axes expressed in A. Accepts near-rotations
+  /// (max |RᵀR − I| <= 1e-6, det > 0): Shepperd's branching method, then normalising the
+  /// quaternion, gives an exactly orthonormal result within ~the input's error of it.
+  /// Errors: non-finite entry; max |RᵀR − I| > 1e-6 (message gives it); det <= 0 (gives det).
   static Result<Rotation> FromMatrix(const Eigen::Matrix3d& R_AB);
+  /// Intrinsic (upper case): R = R_a1(angles[0])·R_a2(angles[1])·R_a3(angles[2]); extrinsic
+  /// (lower case): R = R_a3(angles[2])·R_a2(angles[1])·R_a1(angles[0]). Any finite angles.
+  /// Errors: non-finite angle; malformed sequence (axes out of range or neighbours equal).
   static Result<Rotation> FromEuler(const EulerSequence& sequence, const Eigen::Vector3d& angles_rad);
+  /// As above, parsing the sequence first (see EulerSequence::Parse for its errors).
   static Result<Rotation> FromEuler(std::string_view sequence, const Eigen::Vector3d& angles_rad);
+  /// R = Rz(yaw)·Ry(pitch)·Rx(roll) (tf2's setRPY). Any finite angles. Error: non-finite angle.
   static Result<Rotation> FromRollPitchYaw(double roll_rad, double pitch_rad, double yaw_rad);
+  /// Right-handed rotation by angle_rad (any finite value) about `axis` (any length >= 1e-12;
+  /// it is normalised). Errors: non-finite value; axis length < 1e-12 (message gives it).
   static Result<Rotation> FromAxisAngle(const Eigen::Vector3d& axis, double angle_rad);
-  /// Rotation vector θ·u (radians). The zero vector is the identity.
+  /// Rotation vector θ·u (radians, any finite length). The zero vector is the identity; small
+  /// vectors use a series, so there is no division by ~0. Error: non-finite component.
   static Result<Rotation> FromRotationVector(const Eigen::Vector3d& rotation_vector);
 
   /// For hot paths whose input is already a unit quaternion (e.g. slerp output). Canonicalises
@@ -107,8 +121,15 @@ class Rotation {
   const Eigen::Quaterniond& quaternion() const { return q_AB_; }
   /// Orthonormal to ~1e-15, det +1.
   Eigen::Matrix3d ToMatrix() const;
+  /// Euler angles in `sequence` (precondition: a sequence from EulerSequence::Parse), by the
+  /// atan2-only method of Bernardes & Viollet (2022) — no asin/acos of a matrix entry — so they
+  /// rebuild this rotation to ~1e-15 rad up to the lock. Ranges and gimbal lock: see EulerAngles.
   EulerAngles ToEuler(const EulerSequence& sequence) const;
+  /// Same numbers as ToEuler("ZYX") read as (yaw, pitch, roll). At gimbal lock roll is 0 and
+  /// yaw carries yaw − roll (pitch +π/2) or yaw + roll (pitch −π/2). (tf2's getRPY puts the 0 in
+  /// yaw instead; both are the same rotation.)
   RollPitchYaw ToRollPitchYaw() const;
+  /// Angle in [0, π] from 2·atan2(|v|, w); axis (1, 0, 0) for the identity.
   AxisAngle ToAxisAngle() const;
   /// θ·u with θ in [0, π].
   Eigen::Vector3d ToRotationVector() const;
