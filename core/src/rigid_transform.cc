@@ -15,8 +15,13 @@ constexpr double kBottomRowTolerance = 1e-9;
 }  // namespace
 
 Result<RigidTransform> RigidTransform::FromMatrix4(const Eigen::Matrix4d& X_AB) {
-  if (!X_AB.allFinite()) {
-    return InvalidArgument("non-finite value in homogeneous 4x4 transform");
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      if (!std::isfinite(X_AB(r, c))) {
+        return InvalidArgument("non-finite value in homogeneous 4x4 transform: X(" + std::to_string(r) + ", " +
+                               std::to_string(c) + ") = " + FormatNumber(X_AB(r, c)));
+      }
+    }
   }
   const Eigen::RowVector4d bottom = X_AB.row(3);
   const double bottom_error = (bottom - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff();

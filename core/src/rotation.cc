@@ -383,6 +383,12 @@ EulerAngles Rotation::ToEuler(const EulerSequence& sequence) const {
   return out;
 }
 
+Result<EulerAngles> Rotation::ToEuler(std::string_view sequence) const {
+  Result<EulerSequence> parsed = EulerSequence::Parse(sequence);
+  if (!parsed) return std::move(parsed).error();
+  return ToEuler(*parsed);
+}
+
 RollPitchYaw Rotation::ToRollPitchYaw() const {
   // Rz(yaw)·Ry(pitch)·Rx(roll) is intrinsic Z-Y-X by (yaw, pitch, roll); its third angle, the
   // one set to 0 at the lock, is roll.

@@ -137,7 +137,10 @@ TEST(RigidTransformTest, Matrix4Validation) {
     M(1, 3) = std::numeric_limits<double>::infinity();
     const Result<RigidTransform> X = RigidTransform::FromMatrix4(M);
     ASSERT_FALSE(X.ok());
-    EXPECT_NE(X.error().message.find("non-finite"), std::string::npos);
+    EXPECT_EQ(X.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_NE(X.error().message.find("non-finite value in homogeneous 4x4 transform: X(1, 3) = inf"),
+              std::string::npos)
+        << X.error().message;
   }
   {
     Eigen::Matrix4d M = Eigen::Matrix4d::Identity();

@@ -216,6 +216,12 @@ TEST(EulerSequenceTest, RejectsBadSequencesSayingWhy) {
     EXPECT_NE(s.error().message.find(c.needle), std::string::npos) << s.error().message;
     EXPECT_NE(s.error().message.find(std::string("\"") + c.text + "\""), std::string::npos) << s.error().message;
   }
+  const Result<EulerAngles> e = Rotation().ToEuler("xYz");
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.error().code, ErrorCode::kInvalidArgument);
+  const Result<EulerAngles> ok = Rotation::FromRollPitchYaw(0.1, 0.2, 0.3)->ToEuler("xyz");
+  ASSERT_TRUE(ok.ok());
+  EXPECT_LE((ok->angles_rad - Eigen::Vector3d(0.1, 0.2, 0.3)).norm(), 1e-15);
   const Result<Rotation> r = Rotation::FromEuler("ZZY", Eigen::Vector3d::Zero());
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().message, "unknown Euler sequence \"ZZY\": neighbouring axes must differ");

@@ -125,6 +125,8 @@ class Rotation {
   /// atan2-only method of Bernardes & Viollet (2022) — no asin/acos of a matrix entry — so they
   /// rebuild this rotation to ~1e-15 rad up to the lock. Ranges and gimbal lock: see EulerAngles.
   EulerAngles ToEuler(const EulerSequence& sequence) const;
+  /// As above, parsing the sequence first; errors as EulerSequence::Parse.
+  Result<EulerAngles> ToEuler(std::string_view sequence) const;
   /// Same numbers as ToEuler("ZYX") read as (yaw, pitch, roll). At gimbal lock roll is 0 and
   /// yaw carries yaw − roll (pitch +π/2) or yaw + roll (pitch −π/2). (tf2's getRPY puts the 0 in
   /// yaw instead; both are the same rotation.)
