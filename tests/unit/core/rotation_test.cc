@@ -548,6 +548,25 @@ TEST(RotationSlerpTest, EndpointsMidpointAndConstantSpeed) {
   }
 }
 
+TEST(RotationSlerpTest, AccurateAcrossScalesIncludingTheLerpSwitch) {
+  // Relative angles from 1e-16 to π − 1e-9, through the switch to normalised lerp at ~2e-6 rad.
+  std::mt19937_64 rng(77);
+  std::vector<double> angles;
+  for (double e = -16; e <= 0.4; e += 0.25) angles.push_back(std::pow(10.0, e));
+  for (const double a : {1.9e-6, 2e-6, 2.1e-6, kPi - 1e-9, kPi - 1e-6}) angles.push_back(a);
+  for (const double total : angles) {
+    const Rotation a = *Rotation::FromAxisAngle(RandomUnitVector(rng), 2.0);
+    const Eigen::Vector3d axis = RandomUnitVector(rng);
+    const Rotation b = a * *Rotation::FromAxisAngle(axis, total);
+    for (const double t : {0.001, 0.3, 0.5, 0.999}) {
+      const Rotation s = Rotation::Slerp(a, b, t);
+      EXPECT_NEAR(s.quaternion().norm(), 1.0, 1e-15) << total;
+      const Rotation expected = a * *Rotation::FromAxisAngle(axis, t * total);
+      EXPECT_LE(s.AngleTo(expected), kTol) << "total " << total << " t " << t;
+    }
+  }
+}
+
 TEST(RotationSlerpTest, TakesTheShortPath) {
   // 350° apart one way is 10° the other.
   const Rotation a = *Rotation::FromAxisAngle(Eigen::Vector3d::UnitZ(), 0.0);
@@ -780,16 +799,23 @@ TEST(RotationScipyTest, MatchesScipyOnEveryEulerSequence) {
   double max_from_euler = 0, max_rebuild = 0, max_quat = 0;
   for (const Line& l : lines) {
     // Per line: 9 entries of from_euler(seq, input), 9 of from_euler(seq, ours), and scipy's
-    // quaternion (x, y, z, w) of from_euler(seq, input).
+    // quaternion (x, y, z, w) and rotation vector of from_euler(seq, input).
     Eigen::Matrix3d from_input, from_ours;
     for (int k = 0; k < 9; ++k) out >> from_input(k / 3, k % 3);
     for (int k = 0; k < 9; ++k) out >> from_ours(k / 3, k % 3);
     double x, y, z, w;
     out >> x >> y >> z >> w;
+    Eigen::Vector3d rotvec;
+    out >> rotvec.x() >> rotvec.y() >> rotvec.z();
     ASSERT_TRUE(out.good()) << "short scipy output";
     const double e1 = AngleBetween(from_input, l.R.ToMatrix());
     const double e2 = AngleBetween(from_input, from_ours);
     const double e3 = l.R.AngleTo(*Rotation::FromQuaternion(w, x, y, z));
+    // Rotation vectors: same rotation, and the same vector unless at exactly 180° (±u).
+    EXPECT_LE(l.R.AngleTo(*Rotation::FromRotationVector(rotvec)), kTol) << l.seq;
+    if (rotvec.norm() < kPi - 1e-6) {
+      EXPECT_LE((l.R.ToRotationVector() - rotvec).norm(), 1e-14) << l.seq;
+    }
     max_from_euler = std::max(max_from_euler, e1);
     max_rebuild = std::max(max_rebuild, e2);
     max_quat = std::max(max_quat, e3);
