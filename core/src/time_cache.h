@@ -1,0 +1,148 @@
+#pragma once
+
+// Per-frame sample storage of the frame graph: a seqlock over a contiguous, time-sorted ring
+// buffer. One writer at a time (the graph's writer mutex); any number of lock-free readers.
+//
+// Reader protocol: load seq (acquire); if odd, retry; read through std::atomic relaxed loads;
+// acquire fence; re-load seq; retry if it changed. Every index a reader computes is masked into
+// the buffer, so a torn read can give wrong values (then discarded) but never touches memory out
+// of bounds. The buffer itself is swapped on growth and retired through EpochDomain, so a reader
+// (which holds an EpochGuard) can always dereference the pointer it loaded.
+//
+// Writer protocol: seq += 1 (odd), release fence, relaxed stores, seq += 1 (even, release).
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "framegraph/core/frame_graph.h"
+#include "pose_math.h"
+
+namespace framegraph::core::internal {
+
+/// Values per sample: p(3), q wxyz(4), slerp segment to the next newer sample (4).
+inline constexpr int kSampleValues = 11;
+
+/// A plain copy of one sample.
+struct Sample {
+  std::int64_t stamp_ns = 0;
+  FrameId parent = kNoFrame;
+  double v[kSampleValues] = {0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 1};
+
+  const double* p() const { return v; }
+  const double* q() const { return v + 3; }
+  SlerpSegment segment() const { return SlerpSegment{v[7], v[8], v[9], v[10]}; }
+  void set_segment(const SlerpSegment& s) {
+    v[7] = s.theta;
+    v[8] = s.cos_theta;
+    v[9] = s.inv_sin;
+    v[10] = s.sign;
+  }
+};
+
+/// The shared form of a sample: every field atomic, accessed relaxed under the seqlock.
+struct SampleSlot {
+  std::atomic<std::int64_t> stamp_ns{0};
+  std::atomic<FrameId> parent{kNoFrame};
+  std::atomic<double> v[kSampleValues] = {};
+
+  void Load(Sample& s) const {
+    s.stamp_ns = stamp_ns.load(std::memory_order_relaxed);
+    s.parent = parent.load(std::memory_order_relaxed);
+    for (int i = 0; i < kSampleValues; ++i) s.v[i] = v[i].load(std::memory_order_relaxed);
+  }
+  void Store(const Sample& s) {
+    stamp_ns.store(s.stamp_ns, std::memory_order_relaxed);
+    parent.store(s.parent, std::memory_order_relaxed);
+    for (int i = 0; i < kSampleValues; ++i) v[i].store(s.v[i], std::memory_order_relaxed);
+  }
+};
+
+/// Ring buffer of samples, oldest at `head`. Capacity is a power of two.
+struct SampleBuffer {
+  explicit SampleBuffer(std::uint32_t capacity)
+      : capacity_(capacity), mask(capacity - 1), slots(std::make_unique<SampleSlot[]>(capacity)) {}
+  std::uint32_t capacity() const { return capacity_; }
+  const SampleSlot& at(std::uint32_t first, std::uint32_t i) const { return slots[(first + i) & mask]; }
+  SampleSlot& at(std::uint32_t first, std::uint32_t i) { return slots[(first + i) & mask]; }
+
+  const std::uint32_t capacity_;
+  const std::uint32_t mask;
+  std::atomic<std::uint32_t> head{0};
+  std::atomic<std::uint32_t> count{0};
+  std::unique_ptr<SampleSlot[]> slots;
+};
+
+enum class CacheKind : std::uint8_t {
+  kNone,     ///< only ever named as a parent: tf2's "no cache"
+  kDynamic,  ///< a time cache (possibly empty after Clear)
+  kStatic,   ///< one sample valid at all times
+};
+
+/// What reading one link at a time gave.
+struct LinkRead {
+  enum class Status : std::uint8_t { kOk, kNoCache, kEmpty, kSingleMismatch, kFuture, kPast };
+  Status status = Status::kNoCache;
+  FrameId parent = kNoFrame;
+  std::int64_t oldest_ns = 0;  ///< for the error texts (kSingleMismatch: the only stamp)
+  std::int64_t newest_ns = 0;
+  Pose X_PC;
+};
+
+/// Latest stamp (0 for static) and parent of the newest sample (0 if none): tf2's
+/// getLatestTimeAndParent.
+struct LatestMeta {
+  std::int64_t stamp_ns = 0;
+  FrameId parent = kNoFrame;
+};
+
+/// One frame. `id`, `name` and `hash` never change after publication; the rest is under the
+/// seqlock (shared part) or the writer mutex (writer part).
+class Frame {
+ public:
+  Frame(FrameId id, std::string name, std::uint64_t hash) : id_(id), hash_(hash), name_(std::move(name)) {}
+  ~Frame() { delete buffer_.load(std::memory_order_relaxed); }
+  Frame(const Frame&) = delete;
+  Frame& operator=(const Frame&) = delete;
+
+  FrameId id() const { return id_; }
+  std::uint64_t hash() const { return hash_; }
+  const std::string& name() const { return name_; }
+
+  // ---- Readers (caller holds an EpochGuard) ----
+
+  /// tf2's TimeCache::getData (ROS 2), with interpolation done outside the seqlock.
+  LinkRead ReadAt(std::int64_t t_ns) const;
+  LatestMeta ReadLatest() const;
+
+  // ---- Writer (caller holds the writer mutex) ----
+  CacheKind kind_w() const { return kind_.load(std::memory_order_relaxed); }
+  std::uint32_t count_w() const;
+  bool ReadLatestSample_w(Sample* out) const;
+  bool ReadOldestSample_w(Sample* out) const;
+  /// Inserts a dynamic sample with tf2's prune-then-old-data rule. Returns false on old data
+  /// (nothing changed). A retired buffer, if any, is returned in *retired.
+  bool InsertDynamic_w(const Sample& s, std::int64_t cache_time_ns, SampleBuffer** retired);
+  void SetStatic_w(const Sample& s, SampleBuffer** retired);
+  void Clear_w();
+
+  std::string authority;  ///< writer-only
+
+ private:
+  void BeginWrite() {
+    seq_.store(seq_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    std::atomic_thread_fence(std::memory_order_release);
+  }
+  void EndWrite() { seq_.store(seq_.load(std::memory_order_relaxed) + 1, std::memory_order_release); }
+  void UpdateSegment_w(SampleBuffer& b, std::uint32_t head, std::uint32_t i, std::uint32_t count);
+
+  const FrameId id_;
+  const std::uint64_t hash_;
+  const std::string name_;
+  alignas(64) std::atomic<std::uint64_t> seq_{0};
+  std::atomic<CacheKind> kind_{CacheKind::kNone};
+  std::atomic<SampleBuffer*> buffer_{nullptr};
+};
+
+}  // namespace framegraph::core::internal
