@@ -1,0 +1,251 @@
+// framegraph-bench: FrameGraph lookups and inserts, side by side with tf2::BufferCore (ROS 1 tf2
+// 0.7.6 from libtf2-dev) on the identical scenario when it is available.
+//
+// Scenario: chain world -> f1 -> ... -> f10, 100 stamps 10 ms apart per link, with translations
+// and (non-identity) rotations that change over time; lookups are Lookup("world", "f10", t).
+// The reader benchmarks run 1 or 2 reader threads while a writer thread updates the whole chain
+// (10 inserts, one new stamp) every 1 ms; they report the total lookups per second of all readers.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "framegraph/core/frame_graph.h"
+
+#ifdef FRAMEGRAPH_BENCH_WITH_TF2
+#include "tf2_baseline.h"
+#endif
+
+namespace {
+
+using framegraph::core::FrameGraph;
+using framegraph::core::FromSeconds;
+using framegraph::core::kTimeZero;
+using framegraph::core::RigidTransform;
+using framegraph::core::Rotation;
+
+constexpr int kLinks = 10;
+constexpr int kStamps = 100;
+constexpr double kT0 = 1000.0;  // seconds
+constexpr double kDt = 0.01;
+
+struct Edge {
+  std::string parent;
+  std::string child;
+  double t;
+  double p[3];
+  double q[4];  // w, x, y, z
+};
+
+/// Link i (1-based) at time t: smooth, non-trivial motion.
+Edge MakeEdge(int i, double t) {
+  Edge e;
+  e.parent = i == 1 ? "world" : "f" + std::to_string(i - 1);
+  e.child = "f" + std::to_string(i);
+  e.t = t;
+  const double di = static_cast<double>(i);
+  e.p[0] = 0.5 + 0.1 * di + 0.2 * std::sin(0.7 * t + di);
+  e.p[1] = 0.3 * std::cos(0.5 * t + 2 * di);
+  e.p[2] = 0.1 * di + 0.05 * std::sin(0.3 * t);
+  const double roll = 0.3 * std::sin(1.1 * t + di);
+  const double pitch = 0.2 * std::cos(0.9 * t + 0.5 * di);
+  const double yaw = 0.5 + 0.4 * std::sin(0.6 * t + 0.3 * di) + 2.0 * t;
+  const Eigen::Quaterniond q = Rotation::FromRollPitchYaw(roll, pitch, yaw).value().quaternion();
+  e.q[0] = q.w();
+  e.q[1] = q.x();
+  e.q[2] = q.y();
+  e.q[3] = q.z();
+  return e;
+}
+
+double StampSeconds(int k) { return kT0 + kDt * k; }
+
+/// Query times strictly between stamps, varying.
+std::vector<double> QueryTimes(double first, double last, std::uint32_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(first + 0.001, last - 0.001);
+  std::vector<double> times(1024);
+  for (double& t : times) {
+    t = u(rng);
+    const double frac = std::fmod(t - kT0, kDt);
+    if (frac < 1e-4 || frac > kDt - 1e-4) t += 0.003;
+  }
+  return times;
+}
+
+// ------------------------------------------------------------------------------------------ backends
+
+struct FramegraphBackend {
+  FrameGraph graph;
+  void Insert(const Edge& e) {
+    const auto R = Rotation::FromQuaternion(e.q[0], e.q[1], e.q[2], e.q[3]).value();
+    const auto X = RigidTransform(R, Eigen::Vector3d(e.p[0], e.p[1], e.p[2]));
+    if (!graph.Set(e.parent, e.child, FromSeconds(e.t), X, false, "bench").ok()) std::abort();
+  }
+  double Lookup(double t) const {
+    const auto r = graph.Lookup("world", "f10", FromSeconds(t));
+    if (!r.ok()) std::abort();
+    return r->X_target_source.translation().x();
+  }
+  double LookupLatest() const {
+    const auto r = graph.Lookup("world", "f10", kTimeZero);
+    if (!r.ok()) std::abort();
+    return r->X_target_source.translation().x();
+  }
+};
+
+#ifdef FRAMEGRAPH_BENCH_WITH_TF2
+struct Tf2Backend {
+  framegraph::bench::Tf2Baseline core{10.0};
+  const std::string world = "world";
+  const std::string f10 = "f10";
+  void Insert(const Edge& e) {
+    if (!core.Insert(e.parent, e.child, e.t, e.p, e.q)) std::abort();
+  }
+  double Lookup(double t) const { return core.LookupX(world, f10, t); }
+  double LookupLatest() const { return core.LookupX(world, f10, 0); }
+};
+#endif
+
+template <typename Backend>
+void Fill(Backend& b) {
+  for (int k = 0; k < kStamps; ++k) {
+    for (int i = 1; i <= kLinks; ++i) b.Insert(MakeEdge(i, StampSeconds(k)));
+  }
+}
+
+// ------------------------------------------------------------------------------------------ benchmarks
+
+template <typename Backend>
+void LookupInterpolated(benchmark::State& state) {
+  auto b = std::make_unique<Backend>();
+  Fill(*b);
+  const std::vector<double> times = QueryTimes(StampSeconds(0), StampSeconds(kStamps - 1), 42);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(b->Lookup(times[i++ & 1023]));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+template <typename Backend>
+void LookupLatest(benchmark::State& state) {
+  auto b = std::make_unique<Backend>();
+  Fill(*b);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(b->LookupLatest());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+template <typename Backend>
+void Insert(benchmark::State& state) {
+  auto b = std::make_unique<Backend>();
+  Fill(*b);
+  std::vector<Edge> edges;
+  for (int k = 0; k < 100; ++k) {
+    for (int i = 1; i <= kLinks; ++i) edges.push_back(MakeEdge(i, StampSeconds(k)));
+  }
+  std::int64_t n = 0;
+  for (auto _ : state) {
+    Edge& e = edges[static_cast<std::size_t>(n % 1000)];
+    e.t = StampSeconds(kStamps + static_cast<int>(n / kLinks));
+    b->Insert(e);
+    ++n;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+/// `readers` reader threads (this one plus readers-1 helpers) under a 1 kHz chain writer.
+template <typename Backend>
+void LookupUnderWriter(benchmark::State& state, int readers) {
+  auto b = std::make_unique<Backend>();
+  Fill(*b);
+  std::atomic<double> newest{StampSeconds(kStamps - 1)};
+  std::atomic<bool> stop_writer{false};
+  std::thread writer([&] {
+    int k = kStamps;
+    auto next = std::chrono::steady_clock::now();
+    while (!stop_writer.load(std::memory_order_relaxed)) {
+      next += std::chrono::milliseconds(1);
+      std::this_thread::sleep_until(next);
+      const double t = StampSeconds(k++);
+      for (int i = 1; i <= kLinks; ++i) b->Insert(MakeEdge(i, t));
+      newest.store(t, std::memory_order_relaxed);
+    }
+  });
+  // Readers look up at times 50..900 ms behind the newest stamp, refreshing the window now and then.
+  const auto reader_loop = [&](std::uint32_t seed, const std::atomic<bool>& stop, std::int64_t* count) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> back(0.05, 0.9);
+    std::vector<double> offsets(256);
+    for (double& o : offsets) o = back(rng);
+    std::int64_t n = 0;
+    double base = newest.load(std::memory_order_relaxed);
+    while (!stop.load(std::memory_order_relaxed)) {
+      if ((n & 255) == 0) base = newest.load(std::memory_order_relaxed);
+      benchmark::DoNotOptimize(b->Lookup(base - offsets[static_cast<std::size_t>(n & 255)]));
+      ++n;
+    }
+    *count = n;
+  };
+  std::atomic<bool> stop_helpers{false};
+  std::vector<std::int64_t> helper_counts(static_cast<std::size_t>(readers - 1), 0);
+  std::vector<std::thread> helpers;
+  for (int r = 1; r < readers; ++r) {
+    helpers.emplace_back(reader_loop, 100U + static_cast<std::uint32_t>(r), std::cref(stop_helpers),
+                         &helper_counts[static_cast<std::size_t>(r - 1)]);
+  }
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> back(0.05, 0.9);
+  std::vector<double> offsets(256);
+  for (double& o : offsets) o = back(rng);
+  std::int64_t n = 0;
+  double base = newest.load(std::memory_order_relaxed);
+  for (auto _ : state) {
+    if ((n & 255) == 0) base = newest.load(std::memory_order_relaxed);
+    benchmark::DoNotOptimize(b->Lookup(base - offsets[static_cast<std::size_t>(n & 255)]));
+    ++n;
+  }
+  stop_helpers.store(true);
+  for (auto& h : helpers) h.join();
+  stop_writer.store(true);
+  writer.join();
+  std::int64_t total = n;
+  for (const std::int64_t c : helper_counts) total += c;
+  state.SetItemsProcessed(total);
+}
+
+void BM_Lookup_Chain10_Interpolated(benchmark::State& state) { LookupInterpolated<FramegraphBackend>(state); }
+void BM_Lookup_Chain10_Latest(benchmark::State& state) { LookupLatest<FramegraphBackend>(state); }
+void BM_Insert(benchmark::State& state) { Insert<FramegraphBackend>(state); }
+void BM_Lookup_Chain10_1Reader(benchmark::State& state) { LookupUnderWriter<FramegraphBackend>(state, 1); }
+void BM_Lookup_Chain10_2Readers(benchmark::State& state) { LookupUnderWriter<FramegraphBackend>(state, 2); }
+BENCHMARK(BM_Lookup_Chain10_Interpolated);
+BENCHMARK(BM_Lookup_Chain10_Latest);
+BENCHMARK(BM_Insert);
+BENCHMARK(BM_Lookup_Chain10_1Reader)->UseRealTime();
+BENCHMARK(BM_Lookup_Chain10_2Readers)->UseRealTime();
+
+#ifdef FRAMEGRAPH_BENCH_WITH_TF2
+void BM_Tf2_Lookup_Chain10_Interpolated(benchmark::State& state) { LookupInterpolated<Tf2Backend>(state); }
+void BM_Tf2_Lookup_Chain10_Latest(benchmark::State& state) { LookupLatest<Tf2Backend>(state); }
+void BM_Tf2_Insert(benchmark::State& state) { Insert<Tf2Backend>(state); }
+void BM_Tf2_Lookup_Chain10_1Reader(benchmark::State& state) { LookupUnderWriter<Tf2Backend>(state, 1); }
+void BM_Tf2_Lookup_Chain10_2Readers(benchmark::State& state) { LookupUnderWriter<Tf2Backend>(state, 2); }
+BENCHMARK(BM_Tf2_Lookup_Chain10_Interpolated);
+BENCHMARK(BM_Tf2_Lookup_Chain10_Latest);
+BENCHMARK(BM_Tf2_Insert);
+BENCHMARK(BM_Tf2_Lookup_Chain10_1Reader)->UseRealTime();
+BENCHMARK(BM_Tf2_Lookup_Chain10_2Readers)->UseRealTime();
+#endif
+
+}  // namespace
+
+BENCHMARK_MAIN();
