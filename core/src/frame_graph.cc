@@ -234,8 +234,119 @@ class FrameGraph::Impl {
   /// (the resolved time) are set.
   bool Walk(const Frame& target, const Frame& source, std::int64_t* t_ns, bool compute, Pose* X_TS,
             WalkFailure* fail) const {
-    if (*t_ns == 0 && !LatestCommonTime(target, source, t_ns, fail)) return false;
-    const std::int64_t t = *t_ns;
+    if (*t_ns != 0) return WalkAt(target, source, *t_ns, compute, X_TS, fail);
+    // Latest: a reader does not stop the writer, so data at the resolved time may be pruned
+    // before the walk reaches it if this thread stalls for a whole cache_time; then resolve again.
+    for (int attempt = 0;; ++attempt) {
+      std::int64_t t = 0;
+      switch (LatestFast(target, source, &t, compute, X_TS, fail)) {
+        case FastOutcome::kDone:
+          *t_ns = t;
+          return true;
+        case FastOutcome::kFailed:
+          return false;
+        case FastOutcome::kTooDeep:
+          if (!LatestCommonTime(target, source, &t, fail)) return false;
+          break;
+        case FastOutcome::kWalk:
+          break;
+      }
+      if (WalkAt(target, source, t, compute, X_TS, fail)) {
+        *t_ns = t;
+        return true;
+      }
+      if (fail->error.extrapolation != ExtrapolationKind::kPast || attempt >= 3) return false;
+    }
+  }
+
+  enum class FastOutcome { kDone, kFailed, kWalk, kTooDeep };
+  static constexpr std::size_t kFastDepth = 32;
+
+  /// Latest common time (exactly as LatestCommonTime) while reading each link's newest sample.
+  /// If every link the result needs has its newest sample at the resolved time (or is static),
+  /// the walk at that time would read exactly these samples, so they are composed directly
+  /// (kDone). Otherwise *t_ns is the resolved time and the caller walks (kWalk). Chains deeper
+  /// than kFastDepth give kTooDeep.
+  FastOutcome LatestFast(const Frame& target, const Frame& source, std::int64_t* t_ns, bool compute, Pose* X_TS,
+                         WalkFailure* fail) const {
+    constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+    std::array<internal::NewestRead, kFastDepth> src;
+    std::array<internal::NewestRead, kFastDepth> tgt;
+    std::size_t ns = 0;
+    std::size_t nt = 0;
+    const auto usable = [](const internal::NewestRead* reads, std::size_t n, std::int64_t t) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!reads[i].is_static && reads[i].stamp_ns != t) return false;
+      }
+      return true;
+    };
+    const auto product = [](const internal::NewestRead* reads, std::size_t n) {
+      Pose X;
+      for (std::size_t i = 0; i < n; ++i) X = internal::Compose(reads[i].X_PC, X);
+      return X;
+    };
+    std::int64_t common = kMax;
+    FrameId frame = source.id();
+    for (;;) {
+      const Frame* f = table_.Get(frame);
+      if (f == nullptr) break;
+      const internal::NewestRead r = f->ReadNewest();
+      if (r.parent == kNoFrame) break;
+      if (ns == kFastDepth) return FastOutcome::kTooDeep;
+      if (!r.is_static) common = std::min(common, r.stamp_ns);
+      src[ns++] = r;
+      frame = r.parent;
+      if (frame == target.id()) {  // the target is on the source's chain
+        *t_ns = common == kMax ? 0 : common;
+        if (!usable(src.data(), ns, *t_ns)) return FastOutcome::kWalk;
+        if (compute) *X_TS = product(src.data(), ns);
+        return FastOutcome::kDone;
+      }
+    }
+    common = kMax;
+    frame = target.id();
+    std::size_t common_index = kFastDepth;
+    for (;;) {
+      const Frame* f = table_.Get(frame);
+      if (f == nullptr) break;
+      const internal::NewestRead r = f->ReadNewest();
+      if (r.parent == kNoFrame) break;
+      if (nt == kFastDepth) return FastOutcome::kTooDeep;
+      if (!r.is_static) common = std::min(common, r.stamp_ns);
+      tgt[nt++] = r;
+      for (std::size_t i = 0; i < ns; ++i) {
+        if (src[i].parent == r.parent) {
+          common_index = i;
+          break;
+        }
+      }
+      if (common_index != kFastDepth) break;
+      frame = r.parent;
+      if (frame == source.id()) {  // the source is on the target's chain
+        *t_ns = common == kMax ? 0 : common;
+        if (!usable(tgt.data(), nt, *t_ns)) return FastOutcome::kWalk;
+        if (compute) *X_TS = internal::Inverse(product(tgt.data(), nt));
+        return FastOutcome::kDone;
+      }
+    }
+    if (common_index == kFastDepth) {
+      fail->error = ConnectivityError(target, source);
+      return FastOutcome::kFailed;
+    }
+    for (std::size_t i = 0; i <= common_index; ++i) {
+      if (!src[i].is_static) common = std::min(common, src[i].stamp_ns);
+    }
+    *t_ns = common == kMax ? 0 : common;
+    if (!usable(tgt.data(), nt, *t_ns) || !usable(src.data(), common_index + 1, *t_ns)) return FastOutcome::kWalk;
+    if (compute) {
+      *X_TS = internal::Compose(internal::Inverse(product(tgt.data(), nt)), product(src.data(), common_index + 1));
+    }
+    return FastOutcome::kDone;
+  }
+
+  /// tf2's walkToTopParent (ROS 2) at a resolved time.
+  bool WalkAt(const Frame& target, const Frame& source, std::int64_t t, bool compute, Pose* X_TS,
+              WalkFailure* fail) const {
     // Source side: X_top_source.
     Pose X_top_S;
     FrameId frame = source.id();

@@ -174,6 +174,40 @@ LatestMeta Frame::ReadLatest() const {
   return m;
 }
 
+NewestRead Frame::ReadNewest() const {
+  NewestRead n;
+  Sample a;
+  for (;;) {
+    const std::uint64_t s1 = seq_.load(std::memory_order_acquire);
+    if (s1 & 1U) {
+      CpuRelax();
+      continue;
+    }
+    bool have = false;
+    const CacheKind kind = kind_.load(std::memory_order_relaxed);
+    const SampleBuffer* buf = buffer_.load(std::memory_order_acquire);
+    if (kind != CacheKind::kNone && buf != nullptr) {
+      std::uint32_t count = buf->count.load(std::memory_order_relaxed);
+      if (count > buf->capacity()) count = buf->capacity();
+      const std::uint32_t head = buf->head.load(std::memory_order_relaxed);
+      if (count > 0) {
+        buf->at(head, count - 1).Load(a);
+        have = true;
+      }
+    }
+    std::atomic_thread_fence(std::memory_order_acquire);
+    if (seq_.load(std::memory_order_relaxed) == s1) {
+      if (have) {
+        n.parent = a.parent;
+        n.stamp_ns = a.stamp_ns;
+        n.is_static = kind == CacheKind::kStatic;
+        CopyPose(a, &n.X_PC);
+      }
+      return n;
+    }
+  }
+}
+
 std::uint32_t Frame::count_w() const {
   const SampleBuffer* buf = buffer_.load(std::memory_order_relaxed);
   return buf == nullptr ? 0 : buf->count.load(std::memory_order_relaxed);

@@ -97,6 +97,14 @@ struct LatestMeta {
   FrameId parent = kNoFrame;
 };
 
+/// The newest sample of a link, with its pose (for the latest-time fast path).
+struct NewestRead {
+  FrameId parent = kNoFrame;  ///< 0: no cache or empty
+  std::int64_t stamp_ns = 0;
+  bool is_static = false;
+  Pose X_PC;
+};
+
 /// One frame. `id`, `name` and `hash` never change after publication; the rest is under the
 /// seqlock (shared part) or the writer mutex (writer part).
 class Frame {
@@ -115,6 +123,7 @@ class Frame {
   /// tf2's TimeCache::getData (ROS 2), with interpolation done outside the seqlock.
   LinkRead ReadAt(std::int64_t t_ns) const;
   LatestMeta ReadLatest() const;
+  NewestRead ReadNewest() const;
 
   // ---- Writer (caller holds the writer mutex) ----
   CacheKind kind_w() const { return kind_.load(std::memory_order_relaxed); }
