@@ -16,6 +16,8 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <new>
+#include <type_traits>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -72,6 +74,14 @@ class LctList {
   std::array<LatestMeta, 32> inline_{};
   std::vector<LatestMeta> overflow_;
   std::size_t size_ = 0;
+};
+
+/// Storage for up to N trivially destructible T, constructed one by one by the user.
+template <typename T, std::size_t N>
+struct RawArray {
+  static_assert(std::is_trivially_destructible_v<T>);
+  T* data() { return std::launder(reinterpret_cast<T*>(bytes)); }
+  alignas(T) unsigned char bytes[sizeof(T) * N];
 };
 
 }  // namespace
@@ -270,8 +280,11 @@ class FrameGraph::Impl {
   FastOutcome LatestFast(const Frame& target, const Frame& source, std::int64_t* t_ns, bool compute, Pose* X_TS,
                          WalkFailure* fail) const {
     constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
-    std::array<internal::NewestRead, kFastDepth> src;
-    std::array<internal::NewestRead, kFastDepth> tgt;
+    // Uninitialised storage: value-initialising 2 x 32 reads costs more than the whole walk.
+    RawArray<internal::NewestRead, kFastDepth> src_storage;
+    RawArray<internal::NewestRead, kFastDepth> tgt_storage;
+    internal::NewestRead* const src = src_storage.data();
+    internal::NewestRead* const tgt = tgt_storage.data();
     std::size_t ns = 0;
     std::size_t nt = 0;
     const auto usable = [](const internal::NewestRead* reads, std::size_t n, std::int64_t t) {
@@ -290,16 +303,17 @@ class FrameGraph::Impl {
     for (;;) {
       const Frame* f = table_.Get(frame);
       if (f == nullptr) break;
-      const internal::NewestRead r = f->ReadNewest();
-      if (r.parent == kNoFrame) break;
       if (ns == kFastDepth) return FastOutcome::kTooDeep;
+      internal::NewestRead& r = *new (&src[ns]) internal::NewestRead;
+      f->ReadNewest(&r);
+      if (r.parent == kNoFrame) break;
+      ++ns;
       if (!r.is_static) common = std::min(common, r.stamp_ns);
-      src[ns++] = r;
       frame = r.parent;
       if (frame == target.id()) {  // the target is on the source's chain
         *t_ns = common == kMax ? 0 : common;
-        if (!usable(src.data(), ns, *t_ns)) return FastOutcome::kWalk;
-        if (compute) *X_TS = product(src.data(), ns);
+        if (!usable(src, ns, *t_ns)) return FastOutcome::kWalk;
+        if (compute) *X_TS = product(src, ns);
         return FastOutcome::kDone;
       }
     }
@@ -309,11 +323,12 @@ class FrameGraph::Impl {
     for (;;) {
       const Frame* f = table_.Get(frame);
       if (f == nullptr) break;
-      const internal::NewestRead r = f->ReadNewest();
-      if (r.parent == kNoFrame) break;
       if (nt == kFastDepth) return FastOutcome::kTooDeep;
+      internal::NewestRead& r = *new (&tgt[nt]) internal::NewestRead;
+      f->ReadNewest(&r);
+      if (r.parent == kNoFrame) break;
+      ++nt;
       if (!r.is_static) common = std::min(common, r.stamp_ns);
-      tgt[nt++] = r;
       for (std::size_t i = 0; i < ns; ++i) {
         if (src[i].parent == r.parent) {
           common_index = i;
@@ -324,8 +339,8 @@ class FrameGraph::Impl {
       frame = r.parent;
       if (frame == source.id()) {  // the source is on the target's chain
         *t_ns = common == kMax ? 0 : common;
-        if (!usable(tgt.data(), nt, *t_ns)) return FastOutcome::kWalk;
-        if (compute) *X_TS = internal::Inverse(product(tgt.data(), nt));
+        if (!usable(tgt, nt, *t_ns)) return FastOutcome::kWalk;
+        if (compute) *X_TS = internal::Inverse(product(tgt, nt));
         return FastOutcome::kDone;
       }
     }
@@ -337,9 +352,9 @@ class FrameGraph::Impl {
       if (!src[i].is_static) common = std::min(common, src[i].stamp_ns);
     }
     *t_ns = common == kMax ? 0 : common;
-    if (!usable(tgt.data(), nt, *t_ns) || !usable(src.data(), common_index + 1, *t_ns)) return FastOutcome::kWalk;
+    if (!usable(tgt, nt, *t_ns) || !usable(src, common_index + 1, *t_ns)) return FastOutcome::kWalk;
     if (compute) {
-      *X_TS = internal::Compose(internal::Inverse(product(tgt.data(), nt)), product(src.data(), common_index + 1));
+      *X_TS = internal::Compose(internal::Inverse(product(tgt, nt)), product(src, common_index + 1));
     }
     return FastOutcome::kDone;
   }

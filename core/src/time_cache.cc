@@ -78,6 +78,7 @@ LinkRead Frame::ReadAt(std::int64_t t_ns) const {
       continue;
     }
     n = 0;
+    const SampleSlot* one = nullptr;
     r.status = Status::kOk;
     const CacheKind kind = kind_.load(std::memory_order_relaxed);
     const SampleBuffer* buf = buffer_.load(std::memory_order_acquire);
@@ -90,16 +91,13 @@ LinkRead Frame::ReadAt(std::int64_t t_ns) const {
       if (count == 0) {
         r.status = Status::kEmpty;
       } else if (kind == CacheKind::kStatic) {
-        buf->at(head, 0).Load(a);
-        n = 1;
+        one = &buf->at(head, 0);
       } else if (t_ns == 0) {
-        buf->at(head, count - 1).Load(a);
-        n = 1;
+        one = &buf->at(head, count - 1);
       } else if (count == 1) {
         const std::int64_t only = StampAt(*buf, head, 0);
         if (only == t_ns) {
-          buf->at(head, 0).Load(a);
-          n = 1;
+          one = &buf->at(head, 0);
         } else {
           r.status = Status::kSingleMismatch;
           r.oldest_ns = r.newest_ns = only;
@@ -110,33 +108,37 @@ LinkRead Frame::ReadAt(std::int64_t t_ns) const {
         r.oldest_ns = oldest;
         r.newest_ns = newest;
         if (t_ns == newest) {
-          buf->at(head, count - 1).Load(a);
-          n = 1;
+          one = &buf->at(head, count - 1);
         } else if (t_ns == oldest) {
-          buf->at(head, 0).Load(a);
-          n = 1;
+          one = &buf->at(head, 0);
         } else if (t_ns > newest) {
           r.status = Status::kFuture;
         } else if (t_ns < oldest) {
           r.status = Status::kPast;
         } else {
           const std::uint32_t i = FindBracket(*buf, head, count, t_ns, oldest, newest);
-          buf->at(head, i).Load(a);
-          if (a.stamp_ns == t_ns) {
-            n = 1;
+          if (StampAt(*buf, head, i) == t_ns) {
+            one = &buf->at(head, i);
           } else {
+            buf->at(head, i).Load(a);
             buf->at(head, i + 1).Load(b);
             n = 2;
           }
         }
       }
     }
+    if (one != nullptr) {
+      r.parent = one->parent.load(std::memory_order_relaxed);
+      one->LoadPose(&r.X_PC);
+      n = 1;
+    }
     std::atomic_thread_fence(std::memory_order_acquire);
     if (seq_.load(std::memory_order_relaxed) == s1) break;
   }
   if (n == 0) return r;
+  if (n == 1) return r;
   r.parent = a.parent;
-  if (n == 1 || a.parent != b.parent) {
+  if (a.parent != b.parent) {
     // One sample, or a change of parent between the two: the older sample, not interpolated.
     CopyPose(a, &r.X_PC);
     return r;
@@ -174,16 +176,14 @@ LatestMeta Frame::ReadLatest() const {
   return m;
 }
 
-NewestRead Frame::ReadNewest() const {
-  NewestRead n;
-  Sample a;
+void Frame::ReadNewest(NewestRead* out) const {
   for (;;) {
     const std::uint64_t s1 = seq_.load(std::memory_order_acquire);
     if (s1 & 1U) {
       CpuRelax();
       continue;
     }
-    bool have = false;
+    out->parent = kNoFrame;
     const CacheKind kind = kind_.load(std::memory_order_relaxed);
     const SampleBuffer* buf = buffer_.load(std::memory_order_acquire);
     if (kind != CacheKind::kNone && buf != nullptr) {
@@ -191,20 +191,15 @@ NewestRead Frame::ReadNewest() const {
       if (count > buf->capacity()) count = buf->capacity();
       const std::uint32_t head = buf->head.load(std::memory_order_relaxed);
       if (count > 0) {
-        buf->at(head, count - 1).Load(a);
-        have = true;
+        const SampleSlot& slot = buf->at(head, count - 1);
+        out->parent = slot.parent.load(std::memory_order_relaxed);
+        out->stamp_ns = slot.stamp_ns.load(std::memory_order_relaxed);
+        out->is_static = kind == CacheKind::kStatic;
+        slot.LoadPose(&out->X_PC);
       }
     }
     std::atomic_thread_fence(std::memory_order_acquire);
-    if (seq_.load(std::memory_order_relaxed) == s1) {
-      if (have) {
-        n.parent = a.parent;
-        n.stamp_ns = a.stamp_ns;
-        n.is_static = kind == CacheKind::kStatic;
-        CopyPose(a, &n.X_PC);
-      }
-      return n;
-    }
+    if (seq_.load(std::memory_order_relaxed) == s1) return;
   }
 }
 

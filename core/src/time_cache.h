@@ -52,6 +52,10 @@ struct SampleSlot {
     s.parent = parent.load(std::memory_order_relaxed);
     for (int i = 0; i < kSampleValues; ++i) s.v[i] = v[i].load(std::memory_order_relaxed);
   }
+  void LoadPose(Pose* out) const {
+    for (int i = 0; i < 3; ++i) out->p[i] = v[i].load(std::memory_order_relaxed);
+    for (int i = 0; i < 4; ++i) out->q[i] = v[3 + i].load(std::memory_order_relaxed);
+  }
   void Store(const Sample& s) {
     stamp_ns.store(s.stamp_ns, std::memory_order_relaxed);
     parent.store(s.parent, std::memory_order_relaxed);
@@ -123,7 +127,8 @@ class Frame {
   /// tf2's TimeCache::getData (ROS 2), with interpolation done outside the seqlock.
   LinkRead ReadAt(std::int64_t t_ns) const;
   LatestMeta ReadLatest() const;
-  NewestRead ReadNewest() const;
+  /// Writes straight into *out (no intermediate copies: they stall store forwarding).
+  void ReadNewest(NewestRead* out) const;
 
   // ---- Writer (caller holds the writer mutex) ----
   CacheKind kind_w() const { return kind_.load(std::memory_order_relaxed); }
