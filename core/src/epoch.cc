@@ -48,7 +48,7 @@ void EpochDomain::Enter() {
   } else {
     overflow_readers_.fetch_add(1, std::memory_order_relaxed);
   }
-  std::atomic_thread_fence(std::memory_order_seq_cst);
+  FullFence(slots_[ts.index >= 0 ? static_cast<std::size_t>(ts.index) : 0].epoch);
 }
 
 void EpochDomain::Exit() {
@@ -62,7 +62,7 @@ void EpochDomain::Exit() {
 }
 
 std::uint64_t EpochDomain::SafeBelow() const {
-  std::atomic_thread_fence(std::memory_order_seq_cst);
+  FullFence(const_cast<std::atomic<std::uint64_t>&>(global_));
   if (overflow_readers_.load(std::memory_order_acquire) != 0) return 0;
   std::uint64_t safe = global_.load(std::memory_order_acquire);
   for (const Slot& slot : slots_) {

@@ -19,6 +19,36 @@
 
 namespace framegraph::core::internal {
 
+// Fences. ThreadSanitizer does not model std::atomic_thread_fence (g++ rejects it under
+// -fsanitize=thread), so TSAN builds use the equivalent that TSAN does understand:
+//  - acquire/release fences emit no instruction on x86 (TSO) anyway, only a compiler barrier,
+//    which atomic_signal_fence provides; every shared datum is itself a std::atomic, so TSAN
+//    sees no data race either way;
+//  - the seq_cst fence becomes a seq_cst read-modify-write on a private atomic (a full barrier
+//    on x86: lock-prefixed).
+inline void AcquireFence() {
+#if defined(__SANITIZE_THREAD__)
+  std::atomic_signal_fence(std::memory_order_acquire);
+#else
+  std::atomic_thread_fence(std::memory_order_acquire);
+#endif
+}
+inline void ReleaseFence() {
+#if defined(__SANITIZE_THREAD__)
+  std::atomic_signal_fence(std::memory_order_release);
+#else
+  std::atomic_thread_fence(std::memory_order_release);
+#endif
+}
+inline void FullFence(std::atomic<std::uint64_t>& scratch) {
+#if defined(__SANITIZE_THREAD__)
+  scratch.fetch_add(0, std::memory_order_seq_cst);
+#else
+  (void)scratch;
+  std::atomic_thread_fence(std::memory_order_seq_cst);
+#endif
+}
+
 class EpochDomain {
  public:
   static constexpr std::size_t kSlots = 256;

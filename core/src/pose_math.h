@@ -61,23 +61,33 @@ inline Pose Inverse(const Pose& X_AB) {
   return X_BA;
 }
 
-/// sin and cos of x in [0, π/2] by Taylor polynomials (sin to x^17, cos to x^18): absolute error
-/// below 5e-14 on that range, several times cheaper than libm's sin + cos.
+/// sin and cos of x in [0, π/2] by Taylor polynomials, absolute error below 5e-14 on the whole
+/// range and below 1e-17 for x <= 0.25 (the usual case: consecutive samples are close), several
+/// times cheaper than libm's sin + cos. The degree drops for small x.
 inline void SinCosHalfPi(double x, double* s, double* c) {
   const double x2 = x * x;
-  double ps = 1.0 / 355687428096000.0;  // 1/17!
-  ps = -1.0 / 1307674368000.0 + x2 * ps;
-  ps = 1.0 / 6227020800.0 + x2 * ps;
-  ps = -1.0 / 39916800.0 + x2 * ps;
+  double ps;
+  double pc;
+  if (x <= 0.25) {
+    // Next terms: x^13/13! < 2.5e-18, x^14/14! < 5e-20.
+    ps = -1.0 / 39916800.0;
+    pc = 1.0 / 479001600.0;
+  } else {
+    // Next terms: x^19/19! < 4.4e-14, x^20/20! < 3.5e-15.
+    ps = 1.0 / 355687428096000.0;                 // 1/17!
+    ps = -1.0 / 1307674368000.0 + x2 * ps;
+    ps = 1.0 / 6227020800.0 + x2 * ps;
+    ps = -1.0 / 39916800.0 + x2 * ps;
+    pc = 1.0 / 6402373705728000.0;                // 1/18!
+    pc = 1.0 / 20922789888000.0 - x2 * pc;
+    pc = 1.0 / 87178291200.0 - x2 * pc;
+    pc = 1.0 / 479001600.0 - x2 * pc;
+  }
   ps = 1.0 / 362880.0 + x2 * ps;
   ps = -1.0 / 5040.0 + x2 * ps;
   ps = 1.0 / 120.0 + x2 * ps;
   ps = -1.0 / 6.0 + x2 * ps;
   *s = x + x * x2 * ps;
-  double pc = 1.0 / 6402373705728000.0;  // 1/18!
-  pc = 1.0 / 20922789888000.0 - x2 * pc;
-  pc = 1.0 / 87178291200.0 - x2 * pc;
-  pc = 1.0 / 479001600.0 - x2 * pc;
   pc = 1.0 / 3628800.0 - x2 * pc;
   pc = 1.0 / 40320.0 - x2 * pc;
   pc = 1.0 / 720.0 - x2 * pc;

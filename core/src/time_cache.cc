@@ -132,7 +132,7 @@ LinkRead Frame::ReadAt(std::int64_t t_ns) const {
       one->LoadPose(&r.X_PC);
       n = 1;
     }
-    std::atomic_thread_fence(std::memory_order_acquire);
+    AcquireFence();
     if (seq_.load(std::memory_order_relaxed) == s1) break;
   }
   if (n == 0) return r;
@@ -170,7 +170,7 @@ LatestMeta Frame::ReadLatest() const {
         m.stamp_ns = kind == CacheKind::kStatic ? 0 : s.stamp_ns.load(std::memory_order_relaxed);
       }
     }
-    std::atomic_thread_fence(std::memory_order_acquire);
+    AcquireFence();
     if (seq_.load(std::memory_order_relaxed) == s1) break;
   }
   return m;
@@ -198,7 +198,7 @@ void Frame::ReadNewest(NewestRead* out) const {
         slot.LoadPose(&out->X_PC);
       }
     }
-    std::atomic_thread_fence(std::memory_order_acquire);
+    AcquireFence();
     if (seq_.load(std::memory_order_relaxed) == s1) return;
   }
 }

@@ -16,6 +16,7 @@
 #include <memory>
 #include <string>
 
+#include "epoch.h"
 #include "framegraph/core/frame_graph.h"
 #include "pose_math.h"
 
@@ -146,7 +147,7 @@ class Frame {
  private:
   void BeginWrite() {
     seq_.store(seq_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_release);
+    ReleaseFence();
   }
   void EndWrite() { seq_.store(seq_.load(std::memory_order_relaxed) + 1, std::memory_order_release); }
   void UpdateSegment_w(SampleBuffer& b, std::uint32_t head, std::uint32_t i, std::uint32_t count);
