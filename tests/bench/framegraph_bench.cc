@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -62,6 +63,13 @@ Edge MakeEdge(int i, double t) {
   e.q[2] = q.y();
   e.q[3] = q.z();
   return e;
+}
+
+/// CPU time of the calling thread, in ns.
+std::int64_t ThreadCpuNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
 double StampSeconds(int k) { return kT0 + kDt * k; }
@@ -181,26 +189,30 @@ void LookupUnderWriter(benchmark::State& state, int readers) {
     }
   });
   // Readers look up at times 50..900 ms behind the newest stamp, refreshing the window now and then.
-  const auto reader_loop = [&](std::uint32_t seed, const std::atomic<bool>& stop, std::int64_t* count) {
+  const auto reader_loop = [&](std::uint32_t seed, const std::atomic<bool>& stop, std::int64_t* count,
+                               std::int64_t* cpu_ns) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> back(0.05, 0.9);
     std::vector<double> offsets(256);
     for (double& o : offsets) o = back(rng);
     std::int64_t n = 0;
     double base = newest.load(std::memory_order_relaxed);
+    const std::int64_t cpu0 = ThreadCpuNs();
     while (!stop.load(std::memory_order_relaxed)) {
       if ((n & 255) == 0) base = newest.load(std::memory_order_relaxed);
       benchmark::DoNotOptimize(b->Lookup(base - offsets[static_cast<std::size_t>(n & 255)]));
       ++n;
     }
+    *cpu_ns = ThreadCpuNs() - cpu0;
     *count = n;
   };
   std::atomic<bool> stop_helpers{false};
   std::vector<std::int64_t> helper_counts(static_cast<std::size_t>(readers - 1), 0);
+  std::vector<std::int64_t> helper_cpu(static_cast<std::size_t>(readers - 1), 0);
   std::vector<std::thread> helpers;
   for (int r = 1; r < readers; ++r) {
     helpers.emplace_back(reader_loop, 100U + static_cast<std::uint32_t>(r), std::cref(stop_helpers),
-                         &helper_counts[static_cast<std::size_t>(r - 1)]);
+                         &helper_counts[static_cast<std::size_t>(r - 1)], &helper_cpu[static_cast<std::size_t>(r - 1)]);
   }
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> back(0.05, 0.9);
@@ -208,18 +220,24 @@ void LookupUnderWriter(benchmark::State& state, int readers) {
   for (double& o : offsets) o = back(rng);
   std::int64_t n = 0;
   double base = newest.load(std::memory_order_relaxed);
+  const std::int64_t cpu0 = ThreadCpuNs();
   for (auto _ : state) {
     if ((n & 255) == 0) base = newest.load(std::memory_order_relaxed);
     benchmark::DoNotOptimize(b->Lookup(base - offsets[static_cast<std::size_t>(n & 255)]));
     ++n;
   }
+  std::int64_t cpu_total = ThreadCpuNs() - cpu0;
   stop_helpers.store(true);
   for (auto& h : helpers) h.join();
+  for (const std::int64_t c : helper_cpu) cpu_total += c;
   stop_writer.store(true);
   writer.join();
   std::int64_t total = n;
   for (const std::int64_t c : helper_counts) total += c;
   state.SetItemsProcessed(total);
+  // Load-independent contention measure: reader CPU time per lookup over all reader threads. If
+  // readers do not contend, it stays flat from 1 to 2 readers.
+  state.counters["reader_cpu_ns_per_lookup"] = static_cast<double>(cpu_total) / static_cast<double>(total);
 }
 
 void BM_Lookup_Chain10_Interpolated(benchmark::State& state) { LookupInterpolated<FramegraphBackend>(state); }
