@@ -74,13 +74,14 @@ class EpochDomain {
 
  private:
   EpochDomain() = default;
-  struct alignas(64) Slot {
+  // 128 bytes: a line plus its adjacent-line-prefetch buddy, so two readers never share either.
+  struct alignas(128) Slot {
     std::atomic<std::uint64_t> epoch{0};  ///< 0: not reading
     std::atomic<bool> claimed{false};
   };
   Slot slots_[kSlots];
-  alignas(64) std::atomic<std::uint64_t> global_{1};
-  alignas(64) std::atomic<std::uint64_t> overflow_readers_{0};
+  alignas(128) std::atomic<std::uint64_t> global_{1};
+  alignas(128) std::atomic<std::uint64_t> overflow_readers_{0};
 };
 
 /// RAII reader section.
