@@ -28,6 +28,12 @@ if(FRAMEGRAPH_TF2_INCLUDE_DIR AND FRAMEGRAPH_GEOMETRY_MSGS_INCLUDE_DIR AND FRAME
   framegraph_set_warnings(framegraph_bench_tf2)
   target_compile_definitions(framegraph-bench PRIVATE FRAMEGRAPH_BENCH_WITH_TF2=1)
   target_link_libraries(framegraph-bench PRIVATE framegraph_bench_tf2)
+  target_include_directories(framegraph_bench_tf2 INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+  # The unit tests cross-check FrameGraph against tf2 on random scenarios through the same wrapper.
+  if(TARGET framegraph_core_test)
+    target_link_libraries(framegraph_core_test PRIVATE framegraph_bench_tf2)
+    target_compile_definitions(framegraph_core_test PRIVATE FRAMEGRAPH_TEST_WITH_TF2=1)
+  endif()
 else()
   message(STATUS "framegraph-bench: tf2 not found, BM_Tf2_* baselines skipped")
 endif()

@@ -2,6 +2,7 @@
 
 #include <geometry_msgs/TransformStamped.h>
 #include <tf2/buffer_core.h>
+#include <tf2/exceptions.h>
 
 namespace framegraph::bench {
 
@@ -32,6 +33,26 @@ bool Tf2Baseline::Insert(const std::string& parent, const std::string& child, do
 double Tf2Baseline::LookupX(const std::string& target, const std::string& source, double t_s) const {
   const ros::Time t = t_s == 0 ? ros::Time(0) : ros::Time(t_s);
   return impl_->core.lookupTransform(target, source, t).transform.translation.x;
+}
+
+bool Tf2Baseline::TryLookup(const std::string& target, const std::string& source, double t_s, double* stamp_s,
+                            double* p, double* q, std::string* error) const {
+  try {
+    const ros::Time t = t_s == 0 ? ros::Time(0) : ros::Time(t_s);
+    const geometry_msgs::TransformStamped m = impl_->core.lookupTransform(target, source, t);
+    *stamp_s = m.header.stamp.toSec();
+    p[0] = m.transform.translation.x;
+    p[1] = m.transform.translation.y;
+    p[2] = m.transform.translation.z;
+    q[0] = m.transform.rotation.w;
+    q[1] = m.transform.rotation.x;
+    q[2] = m.transform.rotation.y;
+    q[3] = m.transform.rotation.z;
+    return true;
+  } catch (const tf2::TransformException& e) {
+    *error = e.what();
+    return false;
+  }
 }
 
 }  // namespace framegraph::bench

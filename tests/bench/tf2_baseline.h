@@ -20,6 +20,10 @@ class Tf2Baseline {
   bool Insert(const std::string& parent, const std::string& child, double t_s, const double* p, const double* q);
   /// lookupTransform(target, source, t) translation x; t = 0 is the latest. Throws tf2's exceptions.
   double LookupX(const std::string& target, const std::string& source, double t_s) const;
+  /// Full lookup without throwing: false and *error on failure; else *stamp_s, p (x, y, z),
+  /// q (w, x, y, z). Used by the cross-check test.
+  bool TryLookup(const std::string& target, const std::string& source, double t_s, double* stamp_s, double* p,
+                 double* q, std::string* error) const;
 
  private:
   struct Impl;
