@@ -16,6 +16,7 @@
 #include <memory>
 #include <string>
 
+#include "epoch.h"
 #include "framegraph/core/frame_graph.h"
 #include "pose_math.h"
 
@@ -51,6 +52,10 @@ struct SampleSlot {
     s.stamp_ns = stamp_ns.load(std::memory_order_relaxed);
     s.parent = parent.load(std::memory_order_relaxed);
     for (int i = 0; i < kSampleValues; ++i) s.v[i] = v[i].load(std::memory_order_relaxed);
+  }
+  void LoadPose(Pose* out) const {
+    for (int i = 0; i < 3; ++i) out->p[i] = v[i].load(std::memory_order_relaxed);
+    for (int i = 0; i < 4; ++i) out->q[i] = v[3 + i].load(std::memory_order_relaxed);
   }
   void Store(const Sample& s) {
     stamp_ns.store(s.stamp_ns, std::memory_order_relaxed);
@@ -97,6 +102,14 @@ struct LatestMeta {
   FrameId parent = kNoFrame;
 };
 
+/// The newest sample of a link, with its pose (for the latest-time fast path).
+struct NewestRead {
+  FrameId parent = kNoFrame;  ///< 0: no cache or empty
+  std::int64_t stamp_ns = 0;
+  bool is_static = false;
+  Pose X_PC;
+};
+
 /// One frame. `id`, `name` and `hash` never change after publication; the rest is under the
 /// seqlock (shared part) or the writer mutex (writer part).
 class Frame {
@@ -115,6 +128,8 @@ class Frame {
   /// tf2's TimeCache::getData (ROS 2), with interpolation done outside the seqlock.
   LinkRead ReadAt(std::int64_t t_ns) const;
   LatestMeta ReadLatest() const;
+  /// Writes straight into *out (no intermediate copies: they stall store forwarding).
+  void ReadNewest(NewestRead* out) const;
 
   // ---- Writer (caller holds the writer mutex) ----
   CacheKind kind_w() const { return kind_.load(std::memory_order_relaxed); }
@@ -132,7 +147,7 @@ class Frame {
  private:
   void BeginWrite() {
     seq_.store(seq_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_release);
+    ReleaseFence();
   }
   void EndWrite() { seq_.store(seq_.load(std::memory_order_relaxed) + 1, std::memory_order_release); }
   void UpdateSegment_w(SampleBuffer& b, std::uint32_t head, std::uint32_t i, std::uint32_t count);
