@@ -13,3 +13,12 @@ endif()
 if(FRAMEGRAPH_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# Unit tests of the transport (DDS on loopback, own domain ids 30-39).
+file(GLOB transport_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/transport/*_test.cc)
+if(transport_test_sources)
+  add_executable(framegraph_transport_test ${transport_test_sources})
+  target_link_libraries(framegraph_transport_test PRIVATE framegraph::transport GTest::gtest GTest::gtest_main)
+  framegraph_set_warnings(framegraph_transport_test)
+  gtest_discover_tests(framegraph_transport_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endif()

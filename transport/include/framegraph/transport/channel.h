@@ -1,0 +1,123 @@
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include <dds/dds.h>
+
+#include "framegraph.h"
+#include "framegraph/transport/domain.h"
+#include "framegraph/transport/entity.h"
+
+namespace framegraph::transport {
+
+/// Server side of the request/reply channel: a request reader and the keyed reply writer.
+///
+/// Requests are taken and handed to `handler` on the Cyclone thread that delivered them (a
+/// listener), because every hand-off to another thread costs ~12 µs on the target machine; the
+/// handler must not block (it may offload). Replies go out through Deliver().
+///
+/// Discovery race: a reply written before the reply writer has matched the asking client's reply
+/// reader would be lost. Deliver() therefore checks the client id (= its reply reader's GUID)
+/// against the writer's matched subscriptions and parks the send until that reader matches.
+///
+/// Thread-safety: Deliver and the accessors may be called from any thread.
+/// Non-copyable, non-movable (Cyclone holds a pointer to it).
+class ServerChannel {
+ public:
+  /// Called for each valid request sample, on a Cyclone listener thread. The sample is a loan
+  /// valid only during the call.
+  using RequestHandler = std::function<void(const framegraph_wire_Request& request)>;
+  using Clock = std::chrono::steady_clock;
+
+  ServerChannel(dds_entity_t participant, RequestHandler handler);
+  ~ServerChannel();
+  ServerChannel(const ServerChannel&) = delete;
+  ServerChannel& operator=(const ServerChannel&) = delete;
+
+  /// Runs `send` now if `client`'s reply reader is matched, else parks it until it matches (or
+  /// ExpireParked drops it). `send` runs without any channel lock held.
+  void Deliver(const Guid128& client, std::function<void()> send);
+  /// Writes one reply sample (thread-safe). Returns false (and logs) on a DDS error.
+  bool Write(const framegraph_wire_Reply& reply);
+
+  /// Drops parked sends older than `max_age`; returns how many.
+  std::size_t ExpireParked(Clock::duration max_age);
+  std::size_t parked() const;
+  std::size_t matched_clients() const;
+  /// Requests taken that were invalid (e.g. samples the handler never saw).
+  std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
+
+ private:
+  static void OnRequestData(dds_entity_t reader, void* arg);
+  static void OnReplyMatched(dds_entity_t writer, dds_publication_matched_status_t status, void* arg);
+  void RefreshMatched();
+
+  RequestHandler handler_;
+  struct Parked {
+    Clock::time_point since;
+    std::function<void()> send;
+  };
+  mutable std::mutex mutex_;
+  std::unordered_set<Guid128, Guid128Hash> matched_;
+  std::unordered_map<Guid128, std::vector<Parked>, Guid128Hash> parked_;
+  std::size_t parked_count_ = 0;
+  std::atomic<std::uint64_t> dropped_{0};
+
+  Entity request_topic_;
+  Entity reply_topic_;
+  Entity reply_writer_;
+  Entity request_reader_;
+};
+
+/// Client side: a request writer and a reply reader whose topic carries a filter that accepts
+/// only replies keyed with this client's id, so the reader is never woken for other clients'
+/// replies. The client id is the reply reader's GUID.
+///
+/// Replies reach `on_reply` on the Cyclone thread that delivered them (no hand-off).
+/// Thread-safety: Send and the accessors may be called from any thread.
+/// Non-copyable, non-movable.
+class ClientChannel {
+ public:
+  using ReplyHandler = std::function<void(const framegraph_wire_Reply& reply)>;
+
+  ClientChannel(dds_entity_t participant, ReplyHandler on_reply);
+  ~ClientChannel();
+  ClientChannel(const ClientChannel&) = delete;
+  ClientChannel& operator=(const ClientChannel&) = delete;
+
+  const Guid128& id() const { return id_; }
+  /// Both the request writer and the reply reader have matched at least one server endpoint.
+  bool Connected() const;
+  /// Polls Connected() until true or `timeout`; returns Connected().
+  bool WaitConnected(std::chrono::nanoseconds timeout) const;
+  /// Writes a request; its header.client_* must be id(). Throws DdsError.
+  void Send(const framegraph_wire_Request& request);
+
+  /// Replies taken that were addressed to another client (the filter makes this 0).
+  std::uint64_t foreign_replies() const { return foreign_.load(std::memory_order_relaxed); }
+  std::uint64_t replies() const { return replies_.load(std::memory_order_relaxed); }
+
+ private:
+  static bool Filter(const void* sample, void* arg);
+  static void OnReplyData(dds_entity_t reader, void* arg);
+
+  ReplyHandler on_reply_;
+  Guid128 id_;
+  std::atomic<std::uint64_t> filter_hi_{0};
+  std::atomic<std::uint64_t> filter_lo_{0};
+  std::atomic<std::uint64_t> foreign_{0};
+  std::atomic<std::uint64_t> replies_{0};
+  Entity request_topic_;
+  Entity reply_topic_;
+  Entity request_writer_;
+  Entity reply_reader_;
+};
+
+}  // namespace framegraph::transport

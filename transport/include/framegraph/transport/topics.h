@@ -1,0 +1,48 @@
+#pragma once
+
+#include <cstdint>
+
+#include <dds/dds.h>
+
+#include "framegraph/transport/entity.h"
+
+namespace framegraph::transport {
+
+/// Topic names (idl/framegraph.idl states the QoS of each).
+inline constexpr const char* kTfTopic = "framegraph/tf";
+inline constexpr const char* kTfStaticTopic = "framegraph/tf_static";
+inline constexpr const char* kRequestTopic = "framegraph/request";
+inline constexpr const char* kReplyTopic = "framegraph/reply";
+inline constexpr const char* kPoseTopic = "framegraph/pose";
+inline constexpr const char* kStatsTopic = "framegraph/stats";
+/// ROS 2 (rmw_cyclonedds: "rt" + ROS name).
+inline constexpr const char* kRosTfTopic = "rt/tf";
+inline constexpr const char* kRosTfStaticTopic = "rt/tf_static";
+
+/// Largest number of ops in one request; more gets INVALID_ARGUMENT.
+inline constexpr std::uint32_t kMaxBatchOps = 4096;
+/// Largest number of transforms in one TransformBatch sample; more is a counted drop.
+inline constexpr std::uint32_t kMaxTransformsPerSample = 65536;
+
+/// QoS of each endpoint kind, in one place so that both sides always agree.
+Qos TfWriterQos();          // RELIABLE, VOLATILE, KEEP_LAST 100
+Qos TfReaderQos();          // RELIABLE, VOLATILE, KEEP_ALL (ingest must not lose samples)
+Qos TfStaticWriterQos();    // RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1
+Qos TfStaticReaderQos();    // RELIABLE, TRANSIENT_LOCAL, KEEP_ALL
+Qos RosTfWriterQos();       // ROS 2 TransformBroadcaster: KEEP_LAST 100, RELIABLE, VOLATILE, XCDR1
+Qos RosTfReaderQos();       // ROS 2 TransformListener
+Qos RosTfStaticWriterQos();  // KEEP_LAST 1, RELIABLE, TRANSIENT_LOCAL, XCDR1
+Qos RosTfStaticReaderQos();  // KEEP_LAST 100, RELIABLE, TRANSIENT_LOCAL, XCDR1
+Qos RequestWriterQos();
+Qos RequestReaderQos();
+Qos ReplyWriterQos();
+Qos ReplyReaderQos();
+Qos PoseWriterQos();
+Qos PoseReaderQos();
+Qos StatsWriterQos();
+Qos StatsReaderQos();
+
+/// dds_create_topic with the descriptor and name; throws DdsError.
+Entity CreateTopic(dds_entity_t participant, const dds_topic_descriptor_t* descriptor, const char* name);
+
+}  // namespace framegraph::transport

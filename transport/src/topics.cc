@@ -1,0 +1,30 @@
+#include "framegraph/transport/topics.h"
+
+namespace framegraph::transport {
+
+Qos TfWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(100)); }
+Qos TfReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
+Qos TfStaticWriterQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepLast(1)); }
+Qos TfStaticReaderQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepAll()); }
+Qos RosTfWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(100).Xcdr1().NoAutodispose()); }
+Qos RosTfReaderQos() { return std::move(Qos().Reliable().Volatile().KeepLast(100).Xcdr1()); }
+Qos RosTfStaticWriterQos() {
+  return std::move(Qos().Reliable().TransientLocal(1).KeepLast(1).Xcdr1().NoAutodispose());
+}
+Qos RosTfStaticReaderQos() { return std::move(Qos().Reliable().TransientLocal(100).KeepLast(100).Xcdr1()); }
+Qos RequestWriterQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
+Qos RequestReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
+// Per-client instances; KEEP_LAST deep enough for any client's outstanding async calls, so a
+// slow client can never block the writer (and with it the server's listener).
+Qos ReplyWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1024)); }
+Qos ReplyReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
+Qos PoseWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(4)); }
+Qos PoseReaderQos() { return std::move(Qos().Reliable().Volatile().KeepLast(16)); }
+Qos StatsWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1)); }
+Qos StatsReaderQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1)); }
+
+Entity CreateTopic(dds_entity_t participant, const dds_topic_descriptor_t* descriptor, const char* name) {
+  return Entity(dds_create_topic(participant, descriptor, name, nullptr, nullptr), "dds_create_topic");
+}
+
+}  // namespace framegraph::transport
