@@ -1,1 +1,10 @@
-# placeholder
+# framegraph::server_lib (service logic, config) and framegraphd (main only wires).
+add_library(framegraph_server_lib STATIC src/server.cc src/config.cc)
+add_library(framegraph::server_lib ALIAS framegraph_server_lib)
+target_include_directories(framegraph_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(framegraph_server_lib PUBLIC framegraph::transport framegraph::proto spdlog::spdlog)
+framegraph_set_warnings(framegraph_server_lib)
+
+add_executable(framegraphd src/main.cc)
+target_link_libraries(framegraphd PRIVATE framegraph::server_lib CLI11::CLI11)
+framegraph_set_warnings(framegraphd)

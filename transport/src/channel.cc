@@ -102,18 +102,6 @@ void ServerChannel::RefreshMatched() {
   for (auto& p : ready) p.send();
 }
 
-void ServerChannel::Deliver(const Guid128& client, std::function<void()> send) {
-  {
-    std::lock_guard lock(mutex_);
-    if (matched_.find(client) == matched_.end()) {
-      parked_[client].push_back(Parked{Clock::now(), std::move(send)});
-      ++parked_count_;
-      return;
-    }
-  }
-  send();
-}
-
 bool ServerChannel::Write(const framegraph_wire_Reply& reply) {
   const dds_return_t rc = dds_write(reply_writer_.get(), &reply);
   if (rc < 0) {

@@ -42,8 +42,20 @@ class ServerChannel {
   ServerChannel& operator=(const ServerChannel&) = delete;
 
   /// Runs `send` now if `client`'s reply reader is matched, else parks it until it matches (or
-  /// ExpireParked drops it). `send` runs without any channel lock held.
-  void Deliver(const Guid128& client, std::function<void()> send);
+  /// ExpireParked drops it). `send` runs without any channel lock held. The matched path does
+  /// not allocate.
+  template <typename Send>
+  void Deliver(const Guid128& client, Send&& send) {
+    {
+      std::lock_guard lock(mutex_);
+      if (matched_.find(client) == matched_.end()) {
+        parked_[client].push_back(Parked{Clock::now(), std::function<void()>(std::forward<Send>(send))});
+        ++parked_count_;
+        return;
+      }
+    }
+    send();
+  }
   /// Writes one reply sample (thread-safe). Returns false (and logs) on a DDS error.
   bool Write(const framegraph_wire_Reply& reply);
 

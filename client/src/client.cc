@@ -1,0 +1,655 @@
+#include "framegraph/client/client.h"
+
+#include <linux/futex.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdio>
+#include <thread>
+#include <unordered_map>
+
+#include "framegraph.h"
+#include "framegraph/transport/channel.h"
+#include "framegraph/transport/entity.h"
+#include "framegraph/transport/topics.h"
+
+namespace framegraph {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using transport::ServiceOp;
+using transport::ServiceResult;
+
+// Pending-call states. The caller spins on kWaiting, then announces kSleeping and sleeps on a
+// futex; the reply thread only makes the (costly) wake-up syscall when the caller sleeps.
+constexpr std::uint32_t kWaiting = 0;
+constexpr std::uint32_t kDone = 1;
+constexpr std::uint32_t kSleeping = 2;
+
+void FutexWait(std::atomic<std::uint32_t>* word, std::uint32_t expected, Clock::duration timeout) {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+  if (ns <= 0) return;
+  timespec ts{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
+  syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(word), FUTEX_WAIT_PRIVATE, expected, &ts, nullptr, 0);
+}
+void FutexWakeAll(std::atomic<std::uint32_t>* word) {
+  syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(word), FUTEX_WAKE_PRIVATE, INT32_MAX, nullptr, nullptr, 0);
+}
+
+inline void CpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
+core::Error TimeoutError(std::string what) {
+  return core::Error{core::ErrorCode::kTimeout, std::move(what), core::ExtrapolationKind::kNone};
+}
+
+std::string Seconds(Clock::duration d) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", std::chrono::duration<double>(d).count());
+  return buf;
+}
+
+core::TransformQuery Query(const std::string& target, const std::string& source, core::TimePoint time) {
+  return core::TransformQuery{target, source, time, std::nullopt};
+}
+
+/// The one result of a single-op call, or the error that stands for it.
+const core::Reply& Single(const std::vector<ServiceResult>& results, core::Reply& storage) {
+  if (results.size() == 1) return results.front().reply;
+  storage = core::Error{core::ErrorCode::kParse,
+                        "expected one result, got " + std::to_string(results.size()), core::ExtrapolationKind::kNone};
+  return storage;
+}
+
+template <typename T>
+core::Result<T> As(const core::Reply& reply) {
+  if (const auto* e = std::get_if<core::Error>(&reply)) return *e;
+  if (const auto* v = std::get_if<T>(&reply)) return *v;
+  return core::Error{core::ErrorCode::kParse, "unexpected reply type", core::ExtrapolationKind::kNone};
+}
+
+core::Result<core::StampedTransform> AsStamped(const std::vector<ServiceResult>& results) {
+  core::Reply storage;
+  core::Result<core::LookupReply> r = As<core::LookupReply>(Single(results, storage));
+  if (!r) return std::move(r).error();
+  return r->transform;
+}
+
+core::Status AsStatus(const std::vector<ServiceResult>& results) {
+  core::Reply storage;
+  const core::Reply& r = Single(results, storage);
+  if (const auto* e = std::get_if<core::Error>(&r)) return *e;
+  return core::Ok{};
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+class Client::Impl {
+ public:
+  explicit Impl(const ClientOptions& options);
+  ~Impl();
+
+  std::vector<ServiceResult> Call(std::vector<ServiceOp> ops, Duration timeout);
+  std::future<std::vector<ServiceResult>> CallAsync(std::vector<ServiceOp> ops, Duration timeout);
+
+  ClientOptions options_;
+  transport::Participant participant_;
+  std::atomic<std::uint64_t> late_{0};
+
+ private:
+  struct Pending {
+    std::atomic<std::uint32_t> state{kWaiting};
+    std::vector<ServiceResult> results;
+    // Async calls only:
+    std::promise<std::vector<ServiceResult>> promise;
+    bool async = false;
+    Clock::time_point deadline;
+    std::uint64_t seq = 0;
+    std::size_t op_count = 0;
+  };
+
+  void OnReply(const framegraph_wire_Reply& reply);
+  /// Registers a pending call and sends it; false (and no registration) when it could not be sent.
+  bool Send(const std::shared_ptr<Pending>& p, const std::vector<ServiceOp>& ops, Clock::time_point deadline,
+            core::Error* error);
+  std::vector<ServiceResult> Fail(const core::Error& e, std::size_t n) const;
+  void Reap();
+
+  std::atomic<std::uint64_t> next_seq_{1};
+  std::mutex mutex_;
+  std::unordered_map<std::uint64_t, std::shared_ptr<Pending>> pending_;
+  std::size_t async_pending_ = 0;
+
+  std::mutex reaper_mutex_;
+  std::condition_variable reaper_cv_;
+  bool stopping_ = false;
+
+ public:
+  std::unique_ptr<transport::ClientChannel> channel_;
+
+ private:
+  std::thread reaper_;
+};
+
+Client::Impl::Impl(const ClientOptions& options)
+    : options_(options), participant_(static_cast<dds_domainid_t>(options.domain_id), options.cyclone_config) {
+  channel_ = std::make_unique<transport::ClientChannel>(participant_.get(),
+                                                        [this](const framegraph_wire_Reply& r) { OnReply(r); });
+  reaper_ = std::thread([this] { Reap(); });
+}
+
+Client::Impl::~Impl() {
+  {
+    std::lock_guard lock(reaper_mutex_);
+    stopping_ = true;
+  }
+  reaper_cv_.notify_all();
+  reaper_.join();
+  channel_.reset();  // no more replies after this
+  std::unordered_map<std::uint64_t, std::shared_ptr<Pending>> left;
+  {
+    std::lock_guard lock(mutex_);
+    left.swap(pending_);
+  }
+  for (auto& [seq, p] : left) {
+    if (p->async) p->promise.set_value(Fail(TimeoutError("client destroyed before the reply arrived"), p->op_count));
+  }
+}
+
+std::vector<ServiceResult> Client::Impl::Fail(const core::Error& e, std::size_t n) const {
+  std::vector<ServiceResult> out(std::max<std::size_t>(n, 1));
+  for (auto& r : out) r.reply = e;
+  return out;
+}
+
+void Client::Impl::OnReply(const framegraph_wire_Reply& reply) {
+  std::shared_ptr<Pending> p;
+  {
+    std::lock_guard lock(mutex_);
+    auto it = pending_.find(reply.seq);
+    if (it == pending_.end()) {
+      late_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    p = std::move(it->second);
+    pending_.erase(it);
+    if (p->async) --async_pending_;
+  }
+  std::vector<ServiceResult> results;
+  results.reserve(reply.results._length);
+  for (std::uint32_t i = 0; i < reply.results._length; ++i) results.push_back(transport::FromWire(reply.results._buffer[i]));
+  if (p->async) {
+    p->promise.set_value(std::move(results));
+    return;
+  }
+  p->results = std::move(results);
+  if (p->state.exchange(kDone, std::memory_order_acq_rel) == kSleeping) FutexWakeAll(&p->state);
+}
+
+bool Client::Impl::Send(const std::shared_ptr<Pending>& p, const std::vector<ServiceOp>& ops,
+                        Clock::time_point deadline, core::Error* error) {
+  if (!channel_->Connected() && !channel_->WaitConnected(deadline - Clock::now())) {
+    *error = TimeoutError("no framegraph server matched on domain " + std::to_string(options_.domain_id) +
+                          " before the call's deadline (is framegraphd running?)");
+    return false;
+  }
+  if (ops.size() > transport::kMaxBatchOps) {
+    *error = core::InvalidArgument("batch of " + std::to_string(ops.size()) + " ops exceeds the limit of " +
+                                   std::to_string(transport::kMaxBatchOps));
+    return false;
+  }
+  p->seq = next_seq_.fetch_add(1, std::memory_order_relaxed);
+  p->deadline = deadline;
+  p->op_count = ops.size();
+  {
+    std::lock_guard lock(mutex_);
+    pending_[p->seq] = p;
+    if (p->async) ++async_pending_;
+  }
+  transport::WireRequest wire(channel_->id(), p->seq, ops);
+  try {
+    channel_->Send(wire.get());
+  } catch (const std::exception& e) {
+    std::lock_guard lock(mutex_);
+    if (pending_.erase(p->seq) != 0 && p->async) --async_pending_;
+    *error = core::Error{core::ErrorCode::kTimeout, std::string("could not send the request: ") + e.what(),
+                         core::ExtrapolationKind::kNone};
+    return false;
+  }
+  return true;
+}
+
+std::vector<ServiceResult> Client::Impl::Call(std::vector<ServiceOp> ops, Duration timeout) {
+  const Clock::time_point start = Clock::now();
+  const Clock::time_point deadline = start + std::chrono::duration_cast<Clock::duration>(timeout);
+  auto p = std::make_shared<Pending>();
+  core::Error error;
+  if (!Send(p, ops, deadline, &error)) return Fail(error, ops.size());
+
+  // Spin briefly: the reply usually arrives within one DDS round trip.
+  const Clock::time_point spin_until = std::min(deadline, Clock::now() + options_.spin);
+  while (p->state.load(std::memory_order_acquire) != kDone) {
+    if (Clock::now() >= spin_until) break;
+    for (int i = 0; i < 16; ++i) CpuRelax();
+  }
+  std::uint32_t expected = kWaiting;
+  if (p->state.load(std::memory_order_acquire) != kDone &&
+      p->state.compare_exchange_strong(expected, kSleeping, std::memory_order_acq_rel)) {
+    for (;;) {
+      const auto now = Clock::now();
+      if (p->state.load(std::memory_order_acquire) == kDone || now >= deadline) break;
+      FutexWait(&p->state, kSleeping, deadline - now);
+    }
+  }
+  if (p->state.load(std::memory_order_acquire) != kDone) {
+    bool removed;
+    {
+      std::lock_guard lock(mutex_);
+      removed = pending_.erase(p->seq) != 0;
+    }
+    if (removed) {
+      return Fail(TimeoutError("no reply from framegraphd within " + Seconds(deadline - start) + " s (request " +
+                               std::to_string(p->seq) + " on domain " + std::to_string(options_.domain_id) +
+                               "; the server may be down or restarting)"),
+                  ops.size());
+    }
+    // The reply is being delivered right now: wait for it to land.
+    while (p->state.load(std::memory_order_acquire) != kDone) std::this_thread::yield();
+  }
+  return std::move(p->results);
+}
+
+std::future<std::vector<ServiceResult>> Client::Impl::CallAsync(std::vector<ServiceOp> ops, Duration timeout) {
+  const Clock::time_point deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(timeout);
+  auto p = std::make_shared<Pending>();
+  p->async = true;
+  auto future = p->promise.get_future();
+  // Matching may take a while after start: do not block the caller for it.
+  if (!channel_->Connected()) {
+    auto ops_ptr = std::make_shared<std::vector<ServiceOp>>(std::move(ops));
+    std::thread([this, p, ops_ptr, deadline] {
+      core::Error error;
+      if (!Send(p, *ops_ptr, deadline, &error)) p->promise.set_value(Fail(error, ops_ptr->size()));
+    }).detach();
+    return future;
+  }
+  core::Error error;
+  if (!Send(p, ops, deadline, &error)) p->promise.set_value(Fail(error, ops.size()));
+  return future;
+}
+
+void Client::Impl::Reap() {
+  std::unique_lock lock(reaper_mutex_);
+  while (!stopping_) {
+    reaper_cv_.wait_for(lock, std::chrono::milliseconds(5));
+    if (stopping_) break;
+    std::vector<std::shared_ptr<Pending>> expired;
+    {
+      std::lock_guard plock(mutex_);
+      if (async_pending_ == 0) continue;
+      const auto now = Clock::now();
+      for (auto it = pending_.begin(); it != pending_.end();) {
+        if (it->second->async && it->second->deadline <= now) {
+          expired.push_back(std::move(it->second));
+          it = pending_.erase(it);
+          --async_pending_;
+        } else {
+          ++it;
+        }
+      }
+    }
+    for (auto& p : expired) {
+      p->promise.set_value(Fail(TimeoutError("no reply from framegraphd before the deadline (request " +
+                                             std::to_string(p->seq) + "; the server may be down or restarting)"),
+                                p->op_count));
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+Client::Client(ClientOptions options) : options_(options), impl_(std::make_unique<Impl>(options_)) {}
+Client::~Client() = default;
+
+std::vector<ServiceResult> Client::Call(std::vector<ServiceOp> ops, Duration timeout) {
+  return impl_->Call(std::move(ops), timeout);
+}
+std::future<std::vector<ServiceResult>> Client::CallAsync(std::vector<ServiceOp> ops, Duration timeout) {
+  return impl_->CallAsync(std::move(ops), timeout);
+}
+
+bool Client::WaitForServer(Duration timeout) {
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(timeout);
+  if (!impl_->channel_->WaitConnected(timeout)) return false;
+  // Matched is not answered: the server parks our first reply until it has matched our reader.
+  while (Clock::now() < deadline) {
+    const auto left = std::min<Clock::duration>(deadline - Clock::now(), std::chrono::milliseconds(500));
+    std::vector<ServiceOp> ops;
+    ops.emplace_back(transport::PingOp{});
+    auto r = Call(std::move(ops), left);
+    if (r.size() == 1 && !core::IsError(r[0].reply)) return true;
+  }
+  return false;
+}
+
+namespace {
+std::vector<ServiceOp> One(core::Request r) {
+  std::vector<ServiceOp> ops;
+  ops.emplace_back(std::move(r));
+  return ops;
+}
+std::vector<ServiceOp> One(ServiceOp op) {
+  std::vector<ServiceOp> ops;
+  ops.push_back(std::move(op));
+  return ops;
+}
+}  // namespace
+
+Client::StampedResult Client::Lookup(const std::string& target, const std::string& source, core::TimePoint time) {
+  return Lookup(target, source, time, options_.default_timeout);
+}
+
+Client::StampedResult Client::Lookup(const std::string& target, const std::string& source, core::TimePoint time,
+                                     Duration timeout) {
+  return AsStamped(Call(One(core::Request(core::LookupRequest{Query(target, source, time)})), timeout));
+}
+
+Client::StampedResult Client::Lookup(const std::string& target, core::TimePoint target_time, const std::string& source,
+                                     core::TimePoint source_time, const std::string& fixed, Duration timeout) {
+  core::TransformQuery q{target, source, target_time, core::TimeTravel{source_time, fixed}};
+  return AsStamped(Call(One(core::Request(core::LookupRequest{q})), timeout));
+}
+
+std::future<Client::StampedResult> Client::LookupAsync(const std::string& target, const std::string& source,
+                                                       core::TimePoint time, Duration timeout) {
+  auto f = CallAsync(One(core::Request(core::LookupRequest{Query(target, source, time)})), timeout);
+  return std::async(std::launch::deferred, [f = std::move(f)]() mutable { return AsStamped(f.get()); });
+}
+
+core::Result<core::CanTransformReply> Client::CanTransform(const std::string& target, const std::string& source,
+                                                           core::TimePoint time, Duration timeout) {
+  auto results = Call(One(core::Request(core::CanTransformRequest{Query(target, source, time)})), timeout);
+  core::Reply storage;
+  return As<core::CanTransformReply>(Single(results, storage));
+}
+
+std::future<core::Result<core::CanTransformReply>> Client::CanTransformAsync(const std::string& target,
+                                                                             const std::string& source,
+                                                                             core::TimePoint time, Duration timeout) {
+  auto f = CallAsync(One(core::Request(core::CanTransformRequest{Query(target, source, time)})), timeout);
+  return std::async(std::launch::deferred, [f = std::move(f)]() mutable {
+    auto results = f.get();
+    core::Reply storage;
+    return As<core::CanTransformReply>(Single(results, storage));
+  });
+}
+
+Client::StampedResult Client::WaitForTransform(const std::string& target, const std::string& source,
+                                               core::TimePoint time, Duration timeout) {
+  // The server times the wait; the client allows it a little longer to hear the answer.
+  return AsStamped(Call(One(ServiceOp(transport::WaitOp{Query(target, source, time), timeout})),
+                        timeout + std::chrono::milliseconds(500)));
+}
+
+std::future<Client::StampedResult> Client::WaitForTransformAsync(const std::string& target, const std::string& source,
+                                                                 core::TimePoint time, Duration timeout) {
+  auto f = CallAsync(One(ServiceOp(transport::WaitOp{Query(target, source, time), timeout})),
+                     timeout + std::chrono::milliseconds(500));
+  return std::async(std::launch::deferred, [f = std::move(f)]() mutable { return AsStamped(f.get()); });
+}
+
+core::SetRequest MakeSet(const std::string& parent, const std::string& child, core::TimePoint stamp,
+                         const core::RigidTransform& X_PC, bool is_static) {
+  core::SetRequest s;
+  s.parent = parent;
+  s.child = child;
+  s.stamp = stamp;
+  s.is_static = is_static;
+  s.p_PoCo_P = X_PC.translation();
+  const Eigen::Quaterniond& q = X_PC.rotation().quaternion();
+  s.q_PC = {q.w(), q.x(), q.y(), q.z()};
+  return s;
+}
+
+core::Status Client::Set(const std::string& parent, const std::string& child, core::TimePoint stamp,
+                         const core::RigidTransform& X_PC, bool is_static, Duration timeout) {
+  return AsStatus(Call(One(core::Request(MakeSet(parent, child, stamp, X_PC, is_static))), timeout));
+}
+
+core::Result<Eigen::Vector3d> Client::TransformPoint(const std::string& target, const std::string& source,
+                                                     core::TimePoint time, const Eigen::Vector3d& p_SQ,
+                                                     Duration timeout) {
+  auto results = Call(One(core::Request(core::TransformPointRequest{Query(target, source, time), p_SQ})), timeout);
+  core::Reply storage;
+  auto r = As<core::TransformPointReply>(Single(results, storage));
+  if (!r) return std::move(r).error();
+  if (const auto* p = std::get_if<Eigen::Vector3d>(&r->output)) return *p;
+  return core::Error{core::ErrorCode::kParse, "expected a point", core::ExtrapolationKind::kNone};
+}
+
+core::Result<core::PoseOutput> Client::TransformPose(const std::string& target, const std::string& source,
+                                                     core::TimePoint time, const core::PoseInput& X_SQ,
+                                                     Duration timeout) {
+  auto results = Call(One(core::Request(core::TransformPointRequest{Query(target, source, time), X_SQ})), timeout);
+  core::Reply storage;
+  auto r = As<core::TransformPointReply>(Single(results, storage));
+  if (!r) return std::move(r).error();
+  if (const auto* p = std::get_if<core::PoseOutput>(&r->output)) return *p;
+  return core::Error{core::ErrorCode::kParse, "expected a pose", core::ExtrapolationKind::kNone};
+}
+
+core::Result<core::ConvertReply> Client::Convert(const core::ConvertRequest& request, Duration timeout) {
+  auto results = Call(One(core::Request(request)), timeout);
+  core::Reply storage;
+  return As<core::ConvertReply>(Single(results, storage));
+}
+
+core::Result<std::vector<core::FrameInfo>> Client::ListFrames(Duration timeout) {
+  auto results = Call(One(core::Request(core::FramesRequest{})), timeout);
+  core::Reply storage;
+  auto r = As<core::FramesReply>(Single(results, storage));
+  if (!r) return std::move(r).error();
+  return std::move(r->frames);
+}
+
+core::Result<std::string> Client::Graph(Duration timeout) {
+  auto results = Call(One(ServiceOp(transport::GraphOp{})), timeout);
+  if (core::Status s = AsStatus(results); !s) return std::move(s).error();
+  return results.front().text;
+}
+
+core::Result<transport::StatsSnapshot> Client::Stats(Duration timeout) {
+  auto results = Call(One(ServiceOp(transport::StatsOp{})), timeout);
+  if (core::Status s = AsStatus(results); !s) return std::move(s).error();
+  return results.front().stats;
+}
+
+core::Reply Client::Execute(const core::Request& request, Duration timeout) {
+  auto results = Call(One(request), timeout);
+  core::Reply storage;
+  return Single(results, storage);
+}
+
+std::vector<core::Reply> Client::Batch(const std::vector<core::Request>& requests, Duration timeout) {
+  std::vector<ServiceOp> ops;
+  ops.reserve(requests.size());
+  for (const auto& r : requests) ops.emplace_back(r);
+  auto results = Call(std::move(ops), timeout);
+  std::vector<core::Reply> replies;
+  replies.reserve(results.size());
+  for (auto& r : results) replies.push_back(std::move(r.reply));
+  replies.resize(requests.size(), core::Reply(core::Error{core::ErrorCode::kParse, "missing reply",
+                                                          core::ExtrapolationKind::kNone}));
+  return replies;
+}
+
+core::Status Client::CreatePoseStream(const std::string& name, const std::string& target, const std::string& source,
+                                      double rate_hz, Duration timeout) {
+  return AsStatus(Call(One(ServiceOp(transport::CreateStreamOp{name, target, source, rate_hz})), timeout));
+}
+
+core::Status Client::DeletePoseStream(const std::string& name, Duration timeout) {
+  return AsStatus(Call(One(ServiceOp(transport::DeleteStreamOp{name})), timeout));
+}
+
+transport::Guid128 Client::id() const { return impl_->channel_->id(); }
+std::uint64_t Client::foreign_replies() const { return impl_->channel_->foreign_replies(); }
+std::uint64_t Client::late_replies() const { return impl_->late_.load(); }
+dds_entity_t Client::participant() const { return impl_->participant_.get(); }
+
+// ---- pose subscription ---------------------------------------------------------------------
+namespace {
+
+class PoseSubscriptionImpl final : public PoseSubscription {
+ public:
+  PoseSubscriptionImpl(dds_entity_t participant, std::string name, std::function<void(const PoseUpdate&)> callback)
+      : name_(std::move(name)), callback_(std::move(callback)) {
+    topic_ = transport::CreateTopic(participant, &framegraph_wire_PoseSample_desc, transport::kPoseTopic);
+    dds_topic_filter filter{};
+    filter.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
+    filter.f.sample_arg = &PoseSubscriptionImpl::Filter;
+    filter.arg = this;
+    transport::CheckDds(dds_set_topic_filter_extended(topic_.get(), &filter), "dds_set_topic_filter_extended");
+    transport::Listener listener(this);
+    dds_lset_data_available_arg(listener.get(), &PoseSubscriptionImpl::OnData, this, true);
+    reader_ = transport::Entity(
+        dds_create_reader(participant, topic_.get(), transport::PoseReaderQos().get(), listener.get()),
+        "dds_create_reader(pose)");
+  }
+  ~PoseSubscriptionImpl() override {
+    reader_.reset();
+    topic_.reset();
+  }
+  std::uint64_t received() const override { return received_.load(); }
+
+ private:
+  static bool Filter(const void* sample, void* arg) {
+    const auto* self = static_cast<const PoseSubscriptionImpl*>(arg);
+    const auto* s = static_cast<const framegraph_wire_PoseSample*>(sample);
+    return s->stream_name != nullptr && self->name_ == s->stream_name;
+  }
+  static void OnData(dds_entity_t reader, void* arg) {
+    auto* self = static_cast<PoseSubscriptionImpl*>(arg);
+    try {
+      void* samples[8] = {};
+      dds_sample_info_t infos[8];
+      for (;;) {
+        const dds_return_t n = dds_take(reader, samples, infos, 8, 8);
+        if (n <= 0) break;
+        for (int i = 0; i < n; ++i) {
+          if (!infos[i].valid_data) continue;
+          const auto& s = *static_cast<const framegraph_wire_PoseSample*>(samples[i]);
+          PoseUpdate u;
+          u.stream = s.stream_name;
+          u.target = s.target;
+          u.source = s.source;
+          u.stamp = transport::FromWire(s.stamp);
+          const auto& X = s.X_target_source;
+          u.X_target_source = core::RigidTransform(
+              core::Rotation::MakeUnchecked(Eigen::Quaterniond(X.rotation.w, X.rotation.x, X.rotation.y, X.rotation.z)),
+              Eigen::Vector3d(X.translation.x, X.translation.y, X.translation.z));
+          u.seq = s.seq;
+          self->received_.fetch_add(1);
+          self->callback_(u);
+        }
+        dds_return_loan(reader, samples, n);
+        if (n < 8) break;
+      }
+    } catch (const std::exception& e) {
+      transport::Logger()->error("pose callback failed: {}", e.what());
+    } catch (...) {
+      transport::Logger()->error("pose callback failed");
+    }
+  }
+
+  std::string name_;
+  std::function<void(const PoseUpdate&)> callback_;
+  std::atomic<std::uint64_t> received_{0};
+  transport::Entity topic_;
+  transport::Entity reader_;
+};
+
+}  // namespace
+
+std::unique_ptr<PoseSubscription> Client::SubscribePose(const std::string& name,
+                                                        std::function<void(const PoseUpdate&)> callback) {
+  return std::make_unique<PoseSubscriptionImpl>(impl_->participant_.get(), name, std::move(callback));
+}
+
+// ---- broadcasters --------------------------------------------------------------------------
+class Broadcaster::Impl {
+ public:
+  Impl(dds_entity_t participant, std::string authority) : authority_(std::move(authority)) {
+    topic_ = transport::CreateTopic(participant, &framegraph_wire_TransformBatch_desc, transport::kTfTopic);
+    writer_ = transport::Entity(dds_create_writer(participant, topic_.get(), transport::TfWriterQos().get(), nullptr),
+                                "dds_create_writer(tf)");
+  }
+  std::string authority_;
+  transport::Entity topic_;
+  transport::Entity writer_;
+};
+
+Broadcaster::Broadcaster(Client& client, std::string authority)
+    : impl_(std::make_unique<Impl>(client.participant(), std::move(authority))) {}
+Broadcaster::~Broadcaster() = default;
+
+void Broadcaster::SendTransforms(const std::vector<core::SetRequest>& transforms) {
+  transport::WireTransformBatch wire(impl_->authority_, transforms);
+  transport::CheckDds(dds_write(impl_->writer_.get(), &wire.get()), "dds_write(tf)");
+}
+
+void Broadcaster::SendTransform(const std::string& parent, const std::string& child, core::TimePoint stamp,
+                                const core::RigidTransform& X_PC) {
+  SendTransforms({MakeSet(parent, child, stamp, X_PC, false)});
+}
+
+bool Broadcaster::Matched() const {
+  dds_publication_matched_status_t st{};
+  if (dds_get_publication_matched_status(impl_->writer_.get(), &st) < 0) return false;
+  return st.current_count > 0;
+}
+
+class StaticBroadcaster::Impl {
+ public:
+  Impl(dds_entity_t participant, std::string authority) : authority_(std::move(authority)) {
+    topic_ = transport::CreateTopic(participant, &framegraph_wire_TransformBatch_desc, transport::kTfStaticTopic);
+    writer_ = transport::Entity(
+        dds_create_writer(participant, topic_.get(), transport::TfStaticWriterQos().get(), nullptr),
+        "dds_create_writer(tf_static)");
+  }
+  std::string authority_;
+  std::mutex mutex_;
+  std::map<std::string, core::SetRequest> by_child_;
+  transport::Entity topic_;
+  transport::Entity writer_;
+};
+
+StaticBroadcaster::StaticBroadcaster(Client& client, std::string authority)
+    : impl_(std::make_unique<Impl>(client.participant(), std::move(authority))) {}
+StaticBroadcaster::~StaticBroadcaster() = default;
+
+void StaticBroadcaster::SendTransforms(const std::vector<core::SetRequest>& transforms) {
+  std::lock_guard lock(impl_->mutex_);
+  for (const auto& t : transforms) {
+    core::SetRequest s = t;
+    s.is_static = true;
+    impl_->by_child_[s.child] = std::move(s);
+  }
+  std::vector<core::SetRequest> all;
+  all.reserve(impl_->by_child_.size());
+  for (const auto& [child, s] : impl_->by_child_) all.push_back(s);
+  transport::WireTransformBatch wire(impl_->authority_, all);
+  transport::CheckDds(dds_write(impl_->writer_.get(), &wire.get()), "dds_write(tf_static)");
+}
+
+void StaticBroadcaster::SendTransform(const std::string& parent, const std::string& child,
+                                      const core::RigidTransform& X_PC) {
+  SendTransforms({MakeSet(parent, child, core::kTimeZero, X_PC, true)});
+}
+
+}  // namespace framegraph

@@ -1,0 +1,46 @@
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <spdlog/logger.h>
+
+#include "framegraph/config.pb.h"
+
+namespace framegraph::server {
+
+/// framegraphd's service: a core::FrameGraph fed from the transform topics and queried over the
+/// request/reply channel, plus pose streams and 1 Hz stats.
+///
+/// Threading model:
+///  - Ingest: Cyclone's listener threads take transform samples and Set them into the graph
+///    (the graph serialises writers internally; readers never wait for them).
+///  - Requests: a single-op request is answered on the Cyclone listener thread that delivered
+///    it (no thread hand-off, ~12 µs each on the target VM). Batches of several ops go to a small
+///    worker pool so that the listener stays responsive.
+///  - wait_for_transform registers FrameGraph::AddTransformableRequest; the answer is written by
+///    whichever thread's Set made it possible. Timeouts, rate-based pose streams, frame expiry
+///    and stats run on one scheduler thread.
+///  - Replies to a client whose reply reader the server has not matched yet are parked and
+///    flushed on match (transport::ServerChannel).
+///
+/// Construction starts everything; the destructor (or Stop) stops it. Non-copyable.
+class Server {
+ public:
+  struct Loggers {
+    std::shared_ptr<spdlog::logger> server;
+  };
+  Server(const config::ServerConfig& config, Loggers loggers);
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  /// Stops serving; idempotent and thread-safe.
+  void Stop();
+
+ private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace framegraph::server

@@ -1,0 +1,69 @@
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+
+namespace framegraph::server {
+
+/// Reply-latency histogram: 1 µs buckets up to 4 ms, then one overflow bucket. Record() is
+/// lock-free and wait-free (one relaxed fetch_add) so the request path never contends on it;
+/// TakePercentiles() reads and clears it (a concurrent Record may land in either window).
+class LatencyHistogram {
+ public:
+  static constexpr std::size_t kBuckets = 4096;
+
+  void Record(std::chrono::nanoseconds latency) {
+    auto us = static_cast<std::size_t>(latency.count() < 0 ? 0 : latency.count() / 1000);
+    if (us >= kBuckets) us = kBuckets - 1;
+    buckets_[us].fetch_add(1, std::memory_order_relaxed);
+  }
+
+  struct Percentiles {
+    double p50_us = 0;
+    double p99_us = 0;
+    std::uint64_t count = 0;
+  };
+  /// p50 and p99 (bucket midpoints) of what was recorded since the last call, then clears.
+  Percentiles TakePercentiles() {
+    std::array<std::uint64_t, kBuckets> snap{};
+    std::uint64_t total = 0;
+    for (std::size_t i = 0; i < kBuckets; ++i) {
+      snap[i] = buckets_[i].exchange(0, std::memory_order_relaxed);
+      total += snap[i];
+    }
+    Percentiles p;
+    p.count = total;
+    if (total == 0) return p;
+    const auto at = [&](double q) {
+      const auto rank = static_cast<std::uint64_t>(q * static_cast<double>(total - 1));
+      std::uint64_t seen = 0;
+      for (std::size_t i = 0; i < kBuckets; ++i) {
+        seen += snap[i];
+        if (seen > rank) return static_cast<double>(i) + 0.5;
+      }
+      return static_cast<double>(kBuckets);
+    };
+    p.p50_us = at(0.50);
+    p.p99_us = at(0.99);
+    return p;
+  }
+
+ private:
+  std::array<std::atomic<std::uint64_t>, kBuckets> buckets_{};
+};
+
+/// Counters the server publishes on framegraph/stats. Relaxed atomics: each is independent.
+struct ServerCounters {
+  std::atomic<std::uint64_t> transforms{0};        ///< accepted into the graph from topics
+  std::atomic<std::uint64_t> dropped_samples{0};   ///< topic data rejected (bad values, oversize)
+  std::atomic<std::uint64_t> requests{0};          ///< request samples answered
+  std::atomic<std::uint64_t> ops{0};
+  std::atomic<std::uint64_t> errors{0};            ///< error results sent
+  std::atomic<std::uint64_t> pose_failures{0};     ///< pose-stream ticks whose lookup failed
+  std::atomic<std::uint64_t> poses_published{0};
+  std::atomic<std::uint64_t> parked_expired{0};    ///< replies dropped: client never matched
+};
+
+}  // namespace framegraph::server
