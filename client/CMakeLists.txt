@@ -1,5 +1,16 @@
+# framegraph::client — the C++ client library of framegraphd (client/include/framegraph/client/client.h).
+add_library(framegraph_client STATIC src/client.cc)
+add_library(framegraph::client ALIAS framegraph_client)
+target_include_directories(framegraph_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(framegraph_client PUBLIC framegraph::transport framegraph::core)
+framegraph_set_warnings(framegraph_client)
+
+add_executable(framegraph-example-minimal examples/minimal.cc)
+target_link_libraries(framegraph-example-minimal PRIVATE framegraph::client)
+framegraph_set_warnings(framegraph-example-minimal)
+
 # framegraph::json — the JSON-lines codec of `framegraph batch` (request parsing, reply
-# formatting). Used by the CLI for `batch --local` and, with the service, for the remote batch.
+# formatting). Used by the CLI for `batch --local` and for the remote batch.
 add_library(framegraph_json STATIC src/json_codec.cc)
 add_library(framegraph::json ALIAS framegraph_json)
 target_include_directories(framegraph_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -9,14 +20,6 @@ framegraph_set_warnings(framegraph_json)
 
 # The framegraph CLI: main.cc wires CLI11 subcommands; each subcommand lives in its own
 # <name>_command.{h,cc} in cli/ (globbed), so new subcommands add files, not conflicts.
-# `batch --local` and `convert` use the core and the codec only; the DDS client library
-# (framegraph::client) joins here with the service.
-# TEMPORARY (branch batch, until rotation.cc and frame_graph.cc are merged): the CLI cannot link
-# without them, so it is only built once they exist. Removed by the merge commit.
-if(NOT (EXISTS ${PROJECT_SOURCE_DIR}/core/src/rotation.cc AND EXISTS ${PROJECT_SOURCE_DIR}/core/src/frame_graph.cc))
-  message(STATUS "framegraph CLI skipped: core/src/rotation.cc or frame_graph.cc not merged yet")
-  return()
-endif()
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_executable(framegraph ${cli_sources})
 target_link_libraries(framegraph PRIVATE framegraph::core framegraph::json CLI11::CLI11)
