@@ -244,6 +244,10 @@ class Server::Impl {
   /// failure only when the previous one succeeded (they run after every ingested sample).
   void EvaluateStream(Stream& s, bool on_change);
   void EvaluateOnChangeStreams();
+  /// After graph data changed: on-change pose streams look again.
+  void AfterSet() {
+    if (on_change_streams_.load(std::memory_order_relaxed) > 0) EvaluateOnChangeStreams();
+  }
 
   void AddIngestReader(const char* topic, bool is_static, bool ros);
   static void OnIngestData(dds_entity_t reader, void* arg);
@@ -253,6 +257,10 @@ class Server::Impl {
   transport::StatsSnapshot CurrentStats();
   void PublishStats();
   void ExpireFrames();
+  void RetryParked() {
+    if (channel_) channel_->RetryParked();
+    scheduler_->Schedule(Clock::now() + std::chrono::milliseconds(5), [this] { RetryParked(); });
+  }
 
   config::ServerConfig cfg_;
   std::shared_ptr<spdlog::logger> log_;
@@ -350,6 +358,7 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers)
   }
 
   scheduler_->Schedule(Clock::now() + stats_period_, [this] { PublishStats(); });
+  scheduler_->Schedule(Clock::now() + std::chrono::milliseconds(5), [this] { RetryParked(); });
   if (cfg_.frame_expiry_s() > 0) scheduler_->Schedule(Clock::now() + std::chrono::seconds(1), [this] { ExpireFrames(); });
   log_->info("framegraphd {} serving on domain {} ({} static transforms, {} pose streams, ROS 2 interop {})",
              server_id_, cfg_.domain_id(), cfg_.static_transforms_size(), cfg_.pose_streams_size(),
@@ -431,7 +440,9 @@ void Server::Impl::RunBatch(const Guid128& client, std::uint64_t seq, Clock::tim
     } else if (!transport::IsBatchable(*op)) {
       results.push_back(ErrorResult(core::InvalidArgument("this op cannot be part of a batch; send it on its own")));
     } else {
-      results.push_back(ServiceResult{ResultKind::kCore, core::Execute(graph_, std::get<core::Request>(*op)), {}, {}});
+      const auto& request = std::get<core::Request>(*op);
+      results.push_back(ServiceResult{ResultKind::kCore, core::Execute(graph_, request), {}, {}});
+      if (std::holds_alternative<core::SetRequest>(request)) AfterSet();
     }
   }
   Respond(client, seq, std::move(results), t0);
@@ -440,7 +451,9 @@ void Server::Impl::RunBatch(const Guid128& client, std::uint64_t seq, Clock::tim
 std::optional<ServiceResult> Server::Impl::RunOp(ServiceOp& op, const Guid128& client, std::uint64_t seq,
                                                  Clock::time_point t0) {
   if (auto* request = std::get_if<core::Request>(&op)) {
-    return ServiceResult{ResultKind::kCore, core::Execute(graph_, *request), {}, {}};
+    ServiceResult r{ResultKind::kCore, core::Execute(graph_, *request), {}, {}};
+    if (std::holds_alternative<core::SetRequest>(*request)) AfterSet();
+    return r;
   }
   if (auto* wait = std::get_if<transport::WaitOp>(&op)) {
     StartWait(std::move(*wait), client, seq, t0);
@@ -705,7 +718,7 @@ void Server::Impl::OnIngestData(dds_entity_t reader, void* arg) {
         }
       }
       dds_return_loan(reader, samples, n);
-      if (self->on_change_streams_.load(std::memory_order_relaxed) > 0) self->EvaluateOnChangeStreams();
+      self->AfterSet();
       if (n < kTakeBatch) break;
     }
   } catch (const std::exception& e) {

@@ -102,6 +102,14 @@ void ServerChannel::RefreshMatched() {
   for (auto& p : ready) p.send();
 }
 
+void ServerChannel::RetryParked() {
+  {
+    std::lock_guard lock(mutex_);
+    if (parked_count_ == 0) return;
+  }
+  RefreshMatched();
+}
+
 bool ServerChannel::Write(const framegraph_wire_Reply& reply) {
   const dds_return_t rc = dds_write(reply_writer_.get(), &reply);
   if (rc < 0) {

@@ -46,7 +46,10 @@ class ServerChannel {
   /// not allocate.
   template <typename Send>
   void Deliver(const Guid128& client, Send&& send) {
-    {
+    if (!IsMatched(client)) {
+      // A miss: the matched-listener may not have run yet. Ask Cyclone now, then park if the
+      // reader is really not matched; the park is re-checked by RetryParked().
+      RefreshMatched();
       std::lock_guard lock(mutex_);
       if (matched_.find(client) == matched_.end()) {
         parked_[client].push_back(Parked{Clock::now(), std::function<void()>(std::forward<Send>(send))});
@@ -56,6 +59,9 @@ class ServerChannel {
     }
     send();
   }
+  /// Re-reads the writer's matched subscriptions and flushes what has become deliverable. Cheap
+  /// when nothing is parked; the server calls it every few milliseconds.
+  void RetryParked();
   /// Writes one reply sample (thread-safe). Returns false (and logs) on a DDS error.
   bool Write(const framegraph_wire_Reply& reply);
 
@@ -70,6 +76,10 @@ class ServerChannel {
   static void OnRequestData(dds_entity_t reader, void* arg);
   static void OnReplyMatched(dds_entity_t writer, dds_publication_matched_status_t status, void* arg);
   void RefreshMatched();
+  bool IsMatched(const Guid128& client) const {
+    std::lock_guard lock(mutex_);
+    return matched_.find(client) != matched_.end();
+  }
 
   RequestHandler handler_;
   struct Parked {
