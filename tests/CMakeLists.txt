@@ -46,3 +46,6 @@ if(integration_test_sources)
   framegraph_set_warnings(framegraph_integration_test)
   gtest_discover_tests(framegraph_integration_test PROPERTIES LABELS integration TIMEOUT 60 DISCOVERY_TIMEOUT 60)
 endif()
+
+# Load generator, consumer-cost and scale probes, and the ctest load test (label load, domains 130-139).
+add_subdirectory(load)

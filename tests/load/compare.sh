@@ -1,0 +1,120 @@
+#!/bin/bash
+# Side-by-side performance report in ONE run (ratios are only fair within one run on this noisy
+# 2-core VM): raw Cyclone DDS round trip (ddsperf ping/pong), framegraph-load at 1/4/16/64 clients
+# for lookup and mixed, the in-process tf2 comparison (framegraph-bench), the per-client cost of
+# 16 consumers (tf2 model vs framegraph model), the 100k transforms/s ingest test, scale and
+# memory probes. Raw results go to $RAW (JSON lines); tests/load/report.py turns them into
+# docs/performance.md with gnuplot PNGs.
+#
+#   tests/load/compare.sh            # from the repository root, after building build/
+#   DURATION=3 tests/load/compare.sh # shorter runs
+#
+# Every participant is loopback-only (tests/load/loopback.xml, multicast off). Every run is
+# bounded by its own --duration and by `timeout`; the whole script aims at <= 10 min.
+set -u
+cd "$(dirname "$0")/../.."
+ROOT=$PWD
+BUILD=${BUILD:-$ROOT/build}
+BIN=$BUILD/bin
+D=${DURATION:-5}
+RAW=${RAW:-$BUILD/perf}
+DOC=${DOC:-$ROOT/docs/performance.md}
+export CYCLONEDDS_URI=file://$ROOT/tests/load/loopback.xml
+mkdir -p "$RAW" "$(dirname "$DOC")"
+rm -f "$RAW"/*.json "$RAW"/*.txt
+LOG=$RAW/commands.txt
+START=$(date +%s)
+
+note() { echo "[compare $(($(date +%s) - START))s] $*" >&2; }
+# run NAME CMD...: records the command, runs it bounded, keeps stdout in $RAW/NAME.json
+run() {
+  local name=$1; shift
+  echo "$name: $*" | sed "s|$ROOT/||g" >>"$LOG"
+  note "$name"
+  timeout -k 5 300 "$@" >"$RAW/$name.json" 2>"$RAW/$name.err" || note "$name exited $?"
+}
+
+# ---- machine --------------------------------------------------------------------------------
+{ lscpu; echo; uname -a; echo; date -u; echo; git -C "$ROOT" log -1 --format='commit %H %s'; echo;
+  echo "load average: $(cat /proc/loadavg)"; } >"$RAW/machine.txt" 2>&1
+
+# ---- 1. ddsperf ping/pong (one pair, listener mode, same loopback config) ---------------------
+echo "ddsperf: CYCLONEDDS_URI=tests/load/loopback.xml ddsperf -i 133 pong & ddsperf -i 133 -D $((D * 2)) ping" >>"$LOG"
+note ddsperf
+ddsperf -i 133 pong >"$RAW/ddsperf_pong.txt" 2>&1 &
+PONG=$!
+timeout -k 5 60 ddsperf -i 133 -D $((D * 2)) ping >"$RAW/ddsperf_ping.txt" 2>&1
+kill $PONG 2>/dev/null; wait $PONG 2>/dev/null
+
+# ---- 2. framegraph-load: 1/4/16/64 clients, lookup and mixed ---------------------------------
+for mix in lookup mixed; do
+  for n in 1 4 16 64; do
+    run "load_${mix}_${n}" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" --mix "$mix" \
+      --frames 100 --publish-hz 100 --duration "$D" --json
+  done
+done
+# Threads vs processes for the client-mode decision (16 clients, lookup).
+run "load_lookup_16_threads" "$BIN/framegraph-load" --server spawn --domain 134 --clients 16 --client-mode threads \
+  --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json
+run "load_lookup_1_threads" "$BIN/framegraph-load" --server spawn --domain 134 --clients 1 --client-mode threads \
+  --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json
+run "load_batch_4" "$BIN/framegraph-load" --server spawn --domain 134 --clients 4 --mix batch --batch-size 16 \
+  --frames 100 --publish-hz 100 --duration "$D" --json
+
+# ---- 3. in-process tf2 comparison -----------------------------------------------------------
+echo "bench: framegraph-bench --benchmark_min_time=0.3 --benchmark_format=json" >>"$LOG"
+note bench
+timeout -k 5 180 "$BIN/framegraph-bench" --benchmark_min_time=0.3 --benchmark_format=json \
+  >"$RAW/bench.json" 2>"$RAW/bench.err" || note "bench exited $?"
+
+# ---- 4. per-client cost: 16 consumers while 1000 frames are published at 100 Hz --------------
+consumers() {  # consumers MODEL: 16 consumer processes for $CD s, their JSON lines in $RAW/consumers_MODEL.json
+  local model=$1 pids=() i
+  local T0=$(( ($(date +%s) + 3) * 1000000000 ))
+  local CD=$((D * 2))
+  "$BIN/framegraph-load" --server spawn --domain 135 --clients 0 --frames 1000 --publish-hz 100 \
+    --t0-ns "$T0" --warmup 0.5 --duration $((CD + 6)) --json >"$RAW/consumers_${model}_publisher.json" \
+    2>"$RAW/consumers_${model}_publisher.err" &
+  local PUB=$!
+  sleep 4
+  : >"$RAW/consumers_$model.json"
+  for i in $(seq 1 16); do
+    if [ "$model" = framegraph ]; then
+      timeout -k 5 120 "$BIN/framegraph-load" --server connect --domain 135 --clients 1 --client-mode threads \
+        --no-publisher --frames 1000 --publish-hz 100 --t0-ns "$T0" --warmup 0 --mix lookup --rate 10 \
+        --duration "$CD" --seed "$i" --json >>"$RAW/consumers_$model.json" 2>>"$RAW/consumers_$model.err" &
+    else
+      timeout -k 5 120 "$BIN/framegraph-tf2-listener" --domain 135 --buffer "$model" --frames 1000 --lookup-hz 10 \
+        --duration "$CD" >>"$RAW/consumers_$model.json" 2>>"$RAW/consumers_$model.err" &
+    fi
+    pids+=($!)
+  done
+  wait "${pids[@]}"
+  wait $PUB
+}
+echo "consumers_tf2: framegraph-load --server spawn --domain 135 --clients 0 --frames 1000 --publish-hz 100 --t0-ns T0 --duration $((D * 2 + 6)) & 16 x framegraph-tf2-listener --domain 135 --buffer tf2 --frames 1000 --lookup-hz 10 --duration $((D * 2))" >>"$LOG"
+note consumers_tf2
+consumers tf2
+echo "consumers_framegraph: (same publisher) & 16 x framegraph-load --server connect --domain 135 --clients 1 --client-mode threads --no-publisher --frames 1000 --publish-hz 100 --t0-ns T0 --mix lookup --rate 10 --duration $((D * 2))" >>"$LOG"
+note consumers_framegraph
+consumers framegraph
+
+# ---- 5. ingest: 100,000 transforms/s (1000 frames at 100 Hz) while 16 clients query ----------
+run ingest_16 "$BIN/framegraph-load" --server spawn --domain 136 --clients 16 --mix lookup --frames 1000 \
+  --publish-hz 100 --publish-batch 100 --duration $((D * 2)) --timeout-ms 5000 --json
+
+# ---- 6. scale: 10 vs 10,000 frames over DDS, in-process lookup cost vs frames, memory --------
+run scale_dds_10 "$BIN/framegraph-load" --server spawn --domain 137 --clients 1 --mix lookup-interp --frames 10 \
+  --publish-hz 2 --warmup 3 --duration "$D" --json
+run scale_dds_10000 "$BIN/framegraph-load" --server spawn --domain 137 --clients 1 --mix lookup-interp \
+  --frames 10000 --publish-hz 2 --publish-batch 500 --warmup 3 --duration "$D" --json
+for impl in framegraph tf2; do
+  for f in 10 100 1000 10000; do
+    run "scale_lookup_${impl}_$f" "$BIN/framegraph-scale" lookup --impl "$impl" --frames "$f" --samples 100 --lookups 200000
+  done
+  run "memory_${impl}" "$BIN/framegraph-scale" memory --impl "$impl" --frames 1000 --history-s 10 --hz 100
+done
+
+note "measurements done in $(($(date +%s) - START)) s; writing $DOC"
+echo "total_seconds: $(($(date +%s) - START))" >>"$LOG"
+/usr/bin/python3 "$ROOT/tests/load/report.py" --raw "$RAW" --doc "$DOC" --duration "$D"

@@ -1,0 +1,896 @@
+// framegraph-load: concurrent clients against framegraphd, every reply checked against a known
+// analytic trajectory that a background publisher streams into the server.
+//
+//   framegraph-load [--server spawn|connect] [--domain N] [--clients N] [--client-mode threads|processes]
+//                   [--mix lookup|lookup-interp|batch|convert|mixed] [--batch-size B]
+//                   [--frames F] [--depth D] [--publish-hz R] [--duration S | --requests K] [--json]
+//
+// Clients are each their own DDS participant (framegraph::Client). In --client-mode processes
+// each client is a child process (this binary re-executed with --worker-*), which gives every
+// client its own Cyclone receive threads as separate programs have; in threads mode all clients
+// share one process (and so one Cyclone domain instance and receive thread). See
+// docs/performance.md for the measurement behind the default.
+//
+// Latency is measured per request (send to reply, steady clock) and every raw sample is kept:
+// percentiles come from the sorted union of all clients' samples (no averages of averages).
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <mutex>
+#include <numbers>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "framegraph/client/client.h"
+#include "framegraph/core/requests.h"
+#include "trajectory.h"
+
+extern char** environ;
+
+namespace framegraph::load {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using namespace std::chrono_literals;
+
+std::int64_t SteadyNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+std::int64_t SystemNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// ---- options ----------------------------------------------------------------------------------
+struct Options {
+  std::string server = "spawn";
+  int domain = -1;
+  std::string cyclone_config;
+  int clients = 1;
+  std::string client_mode = "processes";
+  std::string mix = "lookup";
+  int batch_size = 16;
+  int frames = 100;
+  int depth = 4;
+  double publish_hz = 100;
+  int publish_batch = 100;
+  bool publisher = true;
+  double duration_s = 5;
+  std::int64_t requests = 0;
+  double rate_hz = 0;
+  int timeout_ms = 2000;
+  int spin_us = -1;
+  double warmup_s = 1.0;
+  bool json = false;
+  bool check = false;
+  std::uint64_t seed = 1;
+  // Worker (child process) only.
+  int worker_first = -1;
+  int worker_count = 0;
+  std::string worker_result;
+  std::int64_t t0_ns = 0;
+};
+
+// ---- per-client results -----------------------------------------------------------------------
+struct Counts {
+  std::uint64_t requests = 0;
+  std::uint64_t ops = 0;
+  std::uint64_t ok = 0;
+  std::uint64_t wrong = 0;
+  std::uint64_t errors = 0;
+  std::uint64_t timeouts = 0;
+  std::uint64_t foreign = 0;
+  std::uint64_t late = 0;
+  std::uint64_t connect_failures = 0;
+  std::int64_t first_send_ns = 0;
+  std::int64_t last_reply_ns = 0;
+  void Add(const Counts& o) {
+    requests += o.requests;
+    ops += o.ops;
+    ok += o.ok;
+    wrong += o.wrong;
+    errors += o.errors;
+    timeouts += o.timeouts;
+    foreign += o.foreign;
+    late += o.late;
+    connect_failures += o.connect_failures;
+    if (o.first_send_ns != 0 && (first_send_ns == 0 || o.first_send_ns < first_send_ns)) first_send_ns = o.first_send_ns;
+    last_reply_ns = std::max(last_reply_ns, o.last_reply_ns);
+  }
+};
+
+struct ClientResult {
+  Counts counts;
+  std::vector<std::uint32_t> latency_ns;  // one per request, saturating at ~4.29 s
+  std::vector<std::string> samples_of_failures;
+};
+
+// ---- the requests and their expected answers --------------------------------------------------
+struct Expectation {
+  enum Kind { kLatest, kAt, kConvert, kPoint } kind = kLatest;
+  int target = -1;
+  int source = 0;
+  std::int64_t t_ns = 0;
+  Eigen::Quaterniond q_expected = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d p_SQ = Eigen::Vector3d::Zero();
+};
+
+constexpr double kTolerance = 1e-6;
+
+class RequestMaker {
+ public:
+  RequestMaker(const Options& o, const Trajectory& traj, std::uint64_t seed) : o_(o), traj_(traj), rng_(seed) {}
+
+  /// Fills ops/expectations for one request.
+  void Make(std::vector<transport::ServiceOp>* ops, std::vector<Expectation>* ex) {
+    ops->clear();
+    ex->clear();
+    std::string kind = o_.mix;
+    if (kind == "mixed") {
+      const int r = Uniform(0, 99);
+      kind = r < 40 ? "lookup" : r < 70 ? "lookup-interp" : r < 80 ? "batch" : r < 90 ? "convert" : "point";
+    }
+    if (kind == "batch") {
+      for (int i = 0; i < o_.batch_size; ++i) Add(i % 2 == 0 ? "lookup" : "lookup-interp", ops, ex);
+    } else {
+      Add(kind, ops, ex);
+    }
+  }
+
+  int Uniform(int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng_); }
+  double UniformReal(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng_); }
+
+ private:
+  void PickPair(Expectation* e) {
+    e->source = Uniform(0, traj_.frames() - 1);
+    e->target = Uniform(0, 4) == 0 ? -1 : Uniform(0, traj_.frames() - 1);
+    if (e->target == e->source) e->target = -1;
+  }
+  core::TransformQuery Query(const Expectation& e, core::TimePoint t) const {
+    return core::TransformQuery{Trajectory::Name(e.target), Trajectory::Name(e.source), t, std::nullopt};
+  }
+  void Add(const std::string& kind, std::vector<transport::ServiceOp>* ops, std::vector<Expectation>* ex) {
+    Expectation e;
+    if (kind == "lookup") {
+      e.kind = Expectation::kLatest;
+      PickPair(&e);
+      ops->emplace_back(core::Request(core::LookupRequest{Query(e, core::kTimeZero)}));
+    } else if (kind == "lookup-interp" || kind == "point") {
+      PickPair(&e);
+      // Somewhere inside what has surely been published: between 2 s and 0.5 s ago, never
+      // before the first sample.
+      const std::int64_t now = SystemNs();
+      const std::int64_t period = static_cast<std::int64_t>(1e9 / o_.publish_hz);
+      const std::int64_t lo = std::max(now - 2'000'000'000, traj_.t0_ns() + period);
+      const std::int64_t hi = std::max(lo + 1, now - 500'000'000);
+      e.t_ns = lo + static_cast<std::int64_t>(UniformReal(0, 1) * static_cast<double>(hi - lo));
+      if (kind == "point") {
+        e.kind = Expectation::kPoint;
+        e.p_SQ = Eigen::Vector3d(UniformReal(-1, 1), UniformReal(-1, 1), UniformReal(-1, 1));
+        ops->emplace_back(core::Request(
+            core::TransformPointRequest{Query(e, core::FromNanoseconds(e.t_ns)), Eigen::Vector3d(e.p_SQ)}));
+      } else {
+        e.kind = Expectation::kAt;
+        ops->emplace_back(core::Request(core::LookupRequest{Query(e, core::FromNanoseconds(e.t_ns))}));
+      }
+    } else {  // convert: roll-pitch-yaw -> quaternion, checked against Eigen's own composition
+      e.kind = Expectation::kConvert;
+      const double roll = UniformReal(-3, 3), pitch = UniformReal(-1.5, 1.5), yaw = UniformReal(-3, 3);
+      e.q_expected = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                     Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX());
+      core::ConvertRequest c;
+      c.from = core::RpyRep{roll, pitch, yaw, false};
+      c.to = core::RotationKind::kQuaternion;
+      ops->emplace_back(core::Request(c));
+    }
+    ex->push_back(e);
+  }
+
+  const Options& o_;
+  const Trajectory& traj_;
+  std::mt19937_64 rng_;
+};
+
+enum class Verdict { kOk, kWrong, kError, kTimeout };
+
+std::string Describe(const Expectation& e) {
+  return Trajectory::Name(e.target) + " <- " + Trajectory::Name(e.source) + " t=" + std::to_string(e.t_ns);
+}
+
+Verdict Check(const Trajectory& traj, std::int64_t period_ns, const Expectation& e, const core::Reply& reply,
+              std::string* why) {
+  if (const auto* err = std::get_if<core::Error>(&reply)) {
+    *why = Describe(e) + ": " + std::string(core::ToString(err->code)) + ": " + err->message;
+    return err->code == core::ErrorCode::kTimeout ? Verdict::kTimeout : Verdict::kError;
+  }
+  switch (e.kind) {
+    case Expectation::kLatest:
+    case Expectation::kAt: {
+      const auto* l = std::get_if<core::LookupReply>(&reply);
+      if (l == nullptr) break;
+      const std::int64_t s = core::ToNanoseconds(l->transform.stamp);
+      if (e.kind == Expectation::kAt && s != e.t_ns) {
+        *why = Describe(e) + ": stamp " + std::to_string(s);
+        return Verdict::kWrong;
+      }
+      // Latest: the resolved stamp must be one the publisher used (its grid).
+      if (e.kind == Expectation::kLatest && ((s - traj.t0_ns()) % period_ns != 0 || s < traj.t0_ns())) {
+        *why = Describe(e) + ": latest stamp " + std::to_string(s) + " is not a published stamp";
+        return Verdict::kWrong;
+      }
+      const double d = Trajectory::Distance(l->transform.X_target_source, traj.Expected(e.target, e.source, s));
+      if (!(d <= kTolerance)) {
+        *why = Describe(e) + ": off by " + std::to_string(d);
+        return Verdict::kWrong;
+      }
+      return Verdict::kOk;
+    }
+    case Expectation::kPoint: {
+      const auto* p = std::get_if<core::TransformPointReply>(&reply);
+      if (p == nullptr) break;
+      const auto* v = std::get_if<Eigen::Vector3d>(&p->output);
+      if (v == nullptr) break;
+      const Eigen::Vector3d expected = traj.Expected(e.target, e.source, e.t_ns) * e.p_SQ;
+      if (!((*v - expected).norm() <= kTolerance) || core::ToNanoseconds(p->stamp) != e.t_ns) {
+        *why = Describe(e) + ": point off by " + std::to_string((*v - expected).norm());
+        return Verdict::kWrong;
+      }
+      return Verdict::kOk;
+    }
+    case Expectation::kConvert: {
+      const auto* c = std::get_if<core::ConvertReply>(&reply);
+      if (c == nullptr) break;
+      const auto* q = std::get_if<core::QuaternionRep>(&c->result);
+      if (q == nullptr) break;
+      const Eigen::Quaterniond got(q->q.w, q->q.x, q->q.y, q->q.z);
+      const double d = got.angularDistance(e.q_expected) + std::abs(got.norm() - 1.0);
+      if (!(d <= kTolerance)) {
+        *why = "convert: off by " + std::to_string(d);
+        return Verdict::kWrong;
+      }
+      return Verdict::kOk;
+    }
+  }
+  *why = Describe(e) + ": unexpected reply type";
+  return Verdict::kWrong;
+}
+
+// ---- one client -------------------------------------------------------------------------------
+ClientOptions MakeClientOptions(const Options& o) {
+  ClientOptions c;
+  c.domain_id = o.domain;
+  c.cyclone_config = o.cyclone_config;
+  c.default_timeout = std::chrono::milliseconds(o.timeout_ms);
+  if (o.spin_us >= 0) c.spin = std::chrono::microseconds(o.spin_us);
+  return c;
+}
+
+/// Runs one client from start_ns (steady) until end_ns or `max_requests`.
+void RunClient(const Options& o, int index, Client& client, std::int64_t start_ns, std::int64_t end_ns,
+               std::int64_t max_requests, ClientResult* out) {
+  const Trajectory traj(o.frames, o.depth, o.t0_ns);
+  const auto period_ns = static_cast<std::int64_t>(1e9 / o.publish_hz);
+  RequestMaker maker(o, traj, o.seed * 1000003u + static_cast<std::uint64_t>(index));
+  std::vector<transport::ServiceOp> ops;
+  std::vector<Expectation> ex;
+  Counts& c = out->counts;
+  out->latency_ns.reserve(max_requests > 0 ? static_cast<std::size_t>(max_requests) : 1 << 16);
+  std::this_thread::sleep_until(Clock::time_point(std::chrono::nanoseconds(start_ns)));
+  const double interval_ns = o.rate_hz > 0 ? 1e9 / o.rate_hz : 0;
+  for (std::int64_t k = 0;; ++k) {
+    if (max_requests > 0 && k >= max_requests) break;
+    if (interval_ns > 0) {
+      const auto at = start_ns + static_cast<std::int64_t>(interval_ns * static_cast<double>(k));
+      if (at >= end_ns) break;
+      std::this_thread::sleep_until(Clock::time_point(std::chrono::nanoseconds(at)));
+    }
+    const std::int64_t t_send = SteadyNs();
+    if (max_requests <= 0 && t_send >= end_ns) break;
+    maker.Make(&ops, &ex);
+    const std::size_t n_ops = ops.size();
+    std::vector<transport::ServiceResult> results = client.Call(std::move(ops), std::chrono::milliseconds(o.timeout_ms));
+    const std::int64_t t_reply = SteadyNs();
+    if (c.first_send_ns == 0) c.first_send_ns = t_send;
+    c.last_reply_ns = t_reply;
+    ++c.requests;
+    c.ops += n_ops;
+    const std::int64_t lat = t_reply - t_send;
+    out->latency_ns.push_back(static_cast<std::uint32_t>(std::min<std::int64_t>(lat, UINT32_MAX)));
+    Verdict worst = Verdict::kOk;
+    std::string why;
+    if (results.size() != n_ops) {
+      worst = results.size() == 1 && std::holds_alternative<core::Error>(results[0].reply) &&
+                      std::get<core::Error>(results[0].reply).code == core::ErrorCode::kTimeout
+                  ? Verdict::kTimeout
+                  : Verdict::kWrong;
+      why = "reply holds " + std::to_string(results.size()) + " results for " + std::to_string(n_ops) + " ops";
+    } else {
+      for (std::size_t i = 0; i < n_ops; ++i) {
+        std::string w;
+        const Verdict v = Check(traj, period_ns, ex[i], results[i].reply, &w);
+        if (static_cast<int>(v) > static_cast<int>(worst)) {
+          worst = v;
+          why = std::move(w);
+        }
+      }
+    }
+    // Precedence when ops of one batch disagree: timeout > error > wrong is not meaningful, so
+    // count the request once by its worst verdict in the enum's order (wrong < error < timeout).
+    switch (worst) {
+      case Verdict::kOk: ++c.ok; break;
+      case Verdict::kWrong: ++c.wrong; break;
+      case Verdict::kError: ++c.errors; break;
+      case Verdict::kTimeout: ++c.timeouts; break;
+    }
+    if (worst != Verdict::kOk && out->samples_of_failures.size() < 5) out->samples_of_failures.push_back(why);
+    ops.clear();
+  }
+  c.foreign = client.foreign_replies();
+  c.late = client.late_replies();
+}
+
+// ---- result files (worker -> parent) ---------------------------------------------------------
+void WriteResult(const std::string& path, const std::vector<ClientResult>& results) {
+  std::ofstream f(path, std::ios::binary);
+  Counts total;
+  std::vector<std::uint32_t> lat;
+  std::vector<std::string> why;
+  for (const auto& r : results) {
+    total.Add(r.counts);
+    lat.insert(lat.end(), r.latency_ns.begin(), r.latency_ns.end());
+    for (const auto& w : r.samples_of_failures) why.push_back(w);
+  }
+  f.write(reinterpret_cast<const char*>(&total), sizeof total);
+  const std::uint64_t n = lat.size();
+  f.write(reinterpret_cast<const char*>(&n), sizeof n);
+  f.write(reinterpret_cast<const char*>(lat.data()), static_cast<std::streamsize>(n * sizeof(std::uint32_t)));
+  for (const auto& w : why) f << w << '\n';
+}
+
+bool ReadResult(const std::string& path, ClientResult* out) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return false;
+  f.read(reinterpret_cast<char*>(&out->counts), sizeof out->counts);
+  std::uint64_t n = 0;
+  f.read(reinterpret_cast<char*>(&n), sizeof n);
+  if (!f || n > (1ull << 32)) return false;
+  out->latency_ns.resize(n);
+  f.read(reinterpret_cast<char*>(out->latency_ns.data()), static_cast<std::streamsize>(n * sizeof(std::uint32_t)));
+  std::string line;
+  while (std::getline(f, line)) out->samples_of_failures.push_back(line);
+  return static_cast<bool>(f) || f.eof();
+}
+
+// ---- child processes --------------------------------------------------------------------------
+struct Child {
+  pid_t pid = -1;
+  int ready_fd = -1;  // we read 'R' when its clients have found the server
+  int go_fd = -1;     // we write "start_ns end_ns max_requests\n"
+  std::string result_path;
+};
+
+std::string SelfDir() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  std::string p(buf, static_cast<std::size_t>(n));
+  return p.substr(0, p.rfind('/'));
+}
+
+pid_t Spawn(const std::vector<std::string>& args, int stdin_fd, int stdout_fd) {
+  std::vector<char*> argv;
+  std::vector<std::string> copy = args;
+  for (auto& a : copy) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  if (stdin_fd >= 0) posix_spawn_file_actions_adddup2(&fa, stdin_fd, 0);
+  if (stdout_fd >= 0) posix_spawn_file_actions_adddup2(&fa, stdout_fd, 1);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) pid = -1;
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
+}
+
+// Children and the spawned server, for the watchdog.
+std::mutex g_pids_mutex;
+std::vector<pid_t> g_pids;
+void Track(pid_t pid) {
+  std::lock_guard lock(g_pids_mutex);
+  g_pids.push_back(pid);
+}
+void KillAllTracked() {
+  std::lock_guard lock(g_pids_mutex);
+  for (pid_t p : g_pids) kill(p, SIGKILL);
+}
+
+void StartWatchdog(double seconds) {
+  std::thread([seconds] {
+    std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+    std::fprintf(stderr, "framegraph-load: watchdog: run exceeded %.0f s, killing everything\n", seconds);
+    KillAllTracked();
+    _exit(124);
+  }).detach();
+}
+
+// ---- server process ---------------------------------------------------------------------------
+struct ProcStats {
+  double cpu_s = -1;
+  long peak_rss_kb = -1;
+};
+
+ProcStats ReadProcStats(pid_t pid) {
+  ProcStats s;
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string content;
+  std::getline(stat, content);  // one line
+  const auto rp = content.rfind(')');
+  if (rp != std::string::npos) {
+    std::istringstream in(content.substr(rp + 2));
+    std::vector<std::string> f;
+    std::string x;
+    while (in >> x) f.push_back(x);
+    // After the comm field: state is field 3, utime 14, stime 15 (1-based) -> indices 11, 12 here.
+    if (f.size() > 12) {
+      const double tck = static_cast<double>(sysconf(_SC_CLK_TCK));
+      s.cpu_s = (std::stod(f[11]) + std::stod(f[12])) / tck;
+    }
+  }
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) s.peak_rss_kb = std::stol(line.substr(6));
+  }
+  return s;
+}
+
+// ---- statistics -------------------------------------------------------------------------------
+struct Percentiles {
+  double p50 = 0, p90 = 0, p99 = 0, p999 = 0, max = 0, mean = 0;
+};
+Percentiles ComputePercentiles(std::vector<std::uint32_t>& v) {
+  Percentiles p;
+  if (v.empty()) return p;
+  std::sort(v.begin(), v.end());
+  const auto at = [&](double q) {
+    // Nearest rank on the sorted union of every sample.
+    const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) - 1;
+    return static_cast<double>(v[std::min(rank, v.size() - 1)]) / 1000.0;
+  };
+  p.p50 = at(0.50);
+  p.p90 = at(0.90);
+  p.p99 = at(0.99);
+  p.p999 = at(0.999);
+  p.max = static_cast<double>(v.back()) / 1000.0;
+  double sum = 0;
+  for (auto x : v) sum += static_cast<double>(x);
+  p.mean = sum / static_cast<double>(v.size()) / 1000.0;
+  return p;
+}
+
+double SelfCpu(int who) {
+  rusage ru{};
+  getrusage(who, &ru);
+  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+         static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
+}
+
+// ---- publisher --------------------------------------------------------------------------------
+class Publisher {
+ public:
+  Publisher(const Options& o, Client& client) : o_(o), broadcaster_(client, "framegraph-load") {}
+  ~Publisher() { Stop(); }
+
+  void Start() {
+    thread_ = std::thread([this] { Run(); });
+  }
+  void Stop() {
+    stop_.store(true);
+    if (thread_.joinable()) thread_.join();
+  }
+  bool Matched() const { return broadcaster_.Matched(); }
+  std::uint64_t sent() const { return sent_.load(); }
+  std::uint64_t samples() const { return samples_.load(); }
+  std::uint64_t ticks() const { return ticks_.load(); }
+  std::uint64_t late_ticks() const { return late_ticks_.load(); }
+  std::uint64_t send_errors() const { return send_errors_.load(); }
+
+ private:
+  void Run() {
+    const Trajectory traj(o_.frames, o_.depth, o_.t0_ns);
+    const auto period_ns = static_cast<std::int64_t>(1e9 / o_.publish_hz);
+    // The first stamp is t0 itself; tick k is published at its own stamp's wall time.
+    std::vector<core::SetRequest> chunk;
+    chunk.reserve(static_cast<std::size_t>(o_.publish_batch));
+    for (std::int64_t k = 0; !stop_.load(std::memory_order_relaxed); ++k) {
+      const std::int64_t stamp = o_.t0_ns + k * period_ns;
+      const std::int64_t wait_ns = stamp - SystemNs();
+      if (wait_ns > 0) {
+        std::this_thread::sleep_for(std::chrono::nanoseconds(wait_ns));
+      } else if (wait_ns < -period_ns) {
+        late_ticks_.fetch_add(1, std::memory_order_relaxed);
+      }
+      for (int i = 0; i < o_.frames; ++i) {
+        chunk.push_back(MakeSet(Trajectory::Name(traj.Parent(i)), Trajectory::Name(i), core::FromNanoseconds(stamp),
+                                traj.Link(i, stamp), false));
+        if (static_cast<int>(chunk.size()) == o_.publish_batch || i + 1 == o_.frames) {
+          try {
+            broadcaster_.SendTransforms(chunk);
+            sent_.fetch_add(chunk.size(), std::memory_order_relaxed);
+            samples_.fetch_add(1, std::memory_order_relaxed);
+          } catch (const std::exception&) {
+            send_errors_.fetch_add(chunk.size(), std::memory_order_relaxed);
+          }
+          chunk.clear();
+        }
+      }
+      ticks_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+
+  const Options& o_;
+  Broadcaster broadcaster_;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> sent_{0}, samples_{0}, ticks_{0}, late_ticks_{0}, send_errors_{0};
+  std::thread thread_;
+};
+
+// ---- worker main (child process) --------------------------------------------------------------
+int WorkerMain(const Options& o) {
+  std::vector<std::unique_ptr<Client>> clients;
+  for (int i = 0; i < o.worker_count; ++i) clients.push_back(std::make_unique<Client>(MakeClientOptions(o)));
+  std::uint64_t connect_failures = 0;
+  for (auto& c : clients) {
+    if (!c->WaitForServer(20s)) ++connect_failures;
+  }
+  if (write(1, "R", 1) != 1) return 1;
+  char line[128] = {};
+  std::size_t got = 0;
+  while (got < sizeof line - 1) {
+    const ssize_t n = read(0, line + got, 1);
+    if (n <= 0) return 1;
+    if (line[got] == '\n') break;
+    got += static_cast<std::size_t>(n);
+  }
+  long long start_ns = 0, end_ns = 0, max_requests = 0;
+  if (std::sscanf(line, "%lld %lld %lld", &start_ns, &end_ns, &max_requests) != 3) return 1;
+  std::vector<ClientResult> results(clients.size());
+  std::vector<std::thread> threads;
+  for (std::size_t i = 0; i < clients.size(); ++i) {
+    threads.emplace_back([&, i] {
+      RunClient(o, o.worker_first + static_cast<int>(i), *clients[i], start_ns, end_ns, max_requests, &results[i]);
+    });
+  }
+  for (auto& t : threads) t.join();
+  if (!results.empty()) results[0].counts.connect_failures = connect_failures;
+  WriteResult(o.worker_result, results);
+  return 0;
+}
+
+// ---- the run ----------------------------------------------------------------------------------
+std::string JsonEscape(const std::string& s) {
+  std::string out;
+  for (char ch : s) {
+    if (ch == '"' || ch == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (static_cast<unsigned char>(ch) < 0x20) {
+      out += ' ';
+    } else {
+      out += ch;
+    }
+  }
+  return out;
+}
+
+int Main(Options o) {
+  if (o.worker_first >= 0) return WorkerMain(o);
+
+  const bool spawn = o.server == "spawn";
+  if (o.domain < 0) o.domain = spawn ? 150 + static_cast<int>(getpid() % 70) : 0;
+  const double bound_s = o.duration_s;
+  // Setup (discovery of up to 64 participants on a busy 2-core VM) + run + teardown, generously.
+  StartWatchdog(60.0 + 2.0 * bound_s + 0.5 * o.clients + (o.requests > 0 ? 120.0 : 0.0));
+
+  pid_t server_pid = -1;
+  if (spawn) {
+    std::vector<std::string> args = {SelfDir() + "/framegraphd", "--domain", std::to_string(o.domain), "--log-level",
+                                     "warn"};
+    if (!o.cyclone_config.empty()) {
+      args.push_back("--cyclone-config");
+      args.push_back(o.cyclone_config);
+    }
+    server_pid = Spawn(args, -1, -1);
+    if (server_pid <= 0) {
+      std::fprintf(stderr, "framegraph-load: cannot start %s\n", args[0].c_str());
+      return 2;
+    }
+    Track(server_pid);
+  }
+
+  // Control client: server stats before/after; it also owns the publisher's participant.
+  Client control(MakeClientOptions(o));
+  if (!control.WaitForServer(30s)) {
+    std::fprintf(stderr, "framegraph-load: no server on domain %d\n", o.domain);
+    KillAllTracked();
+    return 2;
+  }
+  std::uint64_t base_transforms = 0, base_dropped = 0;
+  if (auto s = control.Stats(5s)) {
+    base_transforms = s->transforms_total;
+    base_dropped = s->dropped_samples;
+  }
+
+  // Stamps on a grid starting at t0 (a round second, so the numbers read well).
+  // Given with --t0-ns when another process publishes (or several runs share one publisher).
+  if (o.t0_ns == 0) o.t0_ns = (SystemNs() / 1'000'000'000 + 1) * 1'000'000'000;
+  std::unique_ptr<Publisher> publisher;
+  if (o.publisher && o.frames > 0) {
+    publisher = std::make_unique<Publisher>(o, control);
+    const auto deadline = Clock::now() + 10s;
+    while (!publisher->Matched() && Clock::now() < deadline) std::this_thread::sleep_for(1ms);
+    publisher->Start();
+  }
+
+  // Clients.
+  const std::int64_t per_client_requests =
+      o.requests > 0 && o.clients > 0 ? std::max<std::int64_t>(1, o.requests / o.clients) : 0;
+  std::vector<ClientResult> results;
+  std::vector<Child> children;
+  std::vector<std::unique_ptr<Client>> thread_clients;
+  std::uint64_t connect_failures = 0;
+  if (o.clients > 0 && o.client_mode == "processes") {
+    for (int i = 0; i < o.clients; ++i) {
+      int ready[2], go[2];
+      if (pipe(ready) != 0 || pipe(go) != 0) return 2;
+      Child c;
+      c.result_path = "/tmp/framegraph-load." + std::to_string(getpid()) + "." + std::to_string(i) + ".bin";
+      std::vector<std::string> args = {
+          SelfDir() + "/framegraph-load", "--server", "connect", "--domain", std::to_string(o.domain),
+          "--mix", o.mix, "--batch-size", std::to_string(o.batch_size), "--frames", std::to_string(o.frames),
+          "--depth", std::to_string(o.depth), "--publish-hz", std::to_string(o.publish_hz), "--rate",
+          std::to_string(o.rate_hz), "--timeout-ms", std::to_string(o.timeout_ms), "--spin-us",
+          std::to_string(o.spin_us), "--seed", std::to_string(o.seed), "--worker-first", std::to_string(i),
+          "--worker-count", "1", "--worker-result", c.result_path, "--t0-ns", std::to_string(o.t0_ns)};
+      if (!o.cyclone_config.empty()) {
+        args.push_back("--cyclone-config");
+        args.push_back(o.cyclone_config);
+      }
+      c.pid = Spawn(args, go[0], ready[1]);
+      close(go[0]);
+      close(ready[1]);
+      c.ready_fd = ready[0];
+      c.go_fd = go[1];
+      if (c.pid <= 0) return 2;
+      Track(c.pid);
+      children.push_back(c);
+    }
+    for (auto& c : children) {
+      char r = 0;
+      if (read(c.ready_fd, &r, 1) != 1) ++connect_failures;
+    }
+  } else if (o.clients > 0) {
+    for (int i = 0; i < o.clients; ++i) thread_clients.push_back(std::make_unique<Client>(MakeClientOptions(o)));
+    for (auto& c : thread_clients) {
+      if (!c->WaitForServer(20s)) ++connect_failures;
+    }
+  }
+
+  // Let the publisher fill at least the interpolation window's start (0.5 s behind now).
+  const std::int64_t pub_ready_ns = o.t0_ns + static_cast<std::int64_t>(o.warmup_s * 1e9);
+  if (publisher && SystemNs() < pub_ready_ns) std::this_thread::sleep_for(std::chrono::nanoseconds(pub_ready_ns - SystemNs()));
+  const double server_cpu0 = server_pid > 0 ? ReadProcStats(server_pid).cpu_s : 0;
+  const double self_cpu0 = SelfCpu(RUSAGE_SELF);
+
+  const std::int64_t start_ns = SteadyNs() + 20'000'000;
+  const std::int64_t end_ns = o.requests > 0 ? INT64_MAX / 2 : start_ns + static_cast<std::int64_t>(o.duration_s * 1e9);
+  if (!children.empty()) {
+    char line[128];
+    const int n = std::snprintf(line, sizeof line, "%lld %lld %lld\n", static_cast<long long>(start_ns),
+                                static_cast<long long>(end_ns), static_cast<long long>(per_client_requests));
+    for (auto& c : children) {
+      if (write(c.go_fd, line, static_cast<std::size_t>(n)) != n) ++connect_failures;
+      close(c.go_fd);
+    }
+    double children_cpu = 0;
+    for (auto& c : children) {
+      int status = 0;
+      rusage ru{};
+      wait4(c.pid, &status, 0, &ru);
+      children_cpu += static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                      static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
+      ClientResult r;
+      if (!ReadResult(c.result_path, &r) || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        ++connect_failures;
+        std::fprintf(stderr, "framegraph-load: worker %d failed (status %d)\n", static_cast<int>(c.pid), status);
+      }
+      std::remove(c.result_path.c_str());
+      close(c.ready_fd);
+      results.push_back(std::move(r));
+    }
+    (void)children_cpu;
+  } else if (!thread_clients.empty()) {
+    results.resize(thread_clients.size());
+    std::vector<std::thread> threads;
+    for (std::size_t i = 0; i < thread_clients.size(); ++i) {
+      threads.emplace_back(
+          [&, i] { RunClient(o, static_cast<int>(i), *thread_clients[i], start_ns, end_ns, per_client_requests, &results[i]); });
+    }
+    for (auto& t : threads) t.join();
+  } else {
+    std::this_thread::sleep_until(Clock::time_point(std::chrono::nanoseconds(end_ns)));
+  }
+  const double children_cpu_s = SelfCpu(RUSAGE_CHILDREN);
+  const double self_cpu_s = SelfCpu(RUSAGE_SELF) - self_cpu0;
+  const double server_cpu_run = server_pid > 0 ? ReadProcStats(server_pid).cpu_s - server_cpu0 : -1;
+
+  // Publisher stops; then every transform it sent must show up in the server's count.
+  if (publisher) publisher->Stop();
+  const std::uint64_t sent = publisher ? publisher->sent() : 0;
+  std::uint64_t received = 0, dropped = 0, server_errors = 0;
+  bool healthy = false;
+  const auto settle_deadline = Clock::now() + 5s;
+  for (;;) {
+    auto s = control.Stats(2s);
+    if (s) {
+      healthy = true;
+      received = s->transforms_total - base_transforms;
+      dropped = s->dropped_samples - base_dropped;
+      server_errors = s->errors;
+    } else {
+      healthy = false;
+    }
+    if (!s || received + dropped >= sent || Clock::now() > settle_deadline) break;
+    std::this_thread::sleep_for(20ms);
+  }
+  if (server_pid > 0 && waitpid(server_pid, nullptr, WNOHANG) != 0) healthy = false;
+  const ProcStats server_stats = server_pid > 0 ? ReadProcStats(server_pid) : ProcStats{};
+
+  Counts total;
+  total.connect_failures = connect_failures;
+  std::vector<std::uint32_t> all;
+  std::vector<std::string> failures;
+  for (auto& r : results) {
+    total.Add(r.counts);
+    all.insert(all.end(), r.latency_ns.begin(), r.latency_ns.end());
+    for (auto& w : r.samples_of_failures) {
+      if (failures.size() < 10) failures.push_back(w);
+    }
+  }
+  const Percentiles p = ComputePercentiles(all);
+  const double window_s =
+      total.last_reply_ns > total.first_send_ns ? static_cast<double>(total.last_reply_ns - total.first_send_ns) * 1e-9 : 0;
+  const double rps = window_s > 0 ? static_cast<double>(total.requests) / window_s : 0;
+  const double ops_s = window_s > 0 ? static_cast<double>(total.ops) / window_s : 0;
+  const std::int64_t lost = static_cast<std::int64_t>(sent) - static_cast<std::int64_t>(received + dropped);
+
+  if (server_pid > 0) {
+    kill(server_pid, SIGTERM);
+    const auto deadline = Clock::now() + 5s;
+    int status = 0;
+    while (waitpid(server_pid, &status, WNOHANG) == 0) {
+      if (Clock::now() > deadline) {
+        kill(server_pid, SIGKILL);
+        waitpid(server_pid, &status, 0);
+        break;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+  }
+
+  if (o.json) {
+    std::printf(
+        "{\"clients\": %d, \"client_mode\": \"%s\", \"mix\": \"%s\", \"batch_size\": %d, \"frames\": %d, "
+        "\"publish_hz\": %g, \"rate_hz\": %g, \"requests\": %" PRIu64 ", \"ops\": %" PRIu64 ", \"ok\": %" PRIu64
+        ", \"wrong\": %" PRIu64 ", \"errors\": %" PRIu64 ", \"timeouts\": %" PRIu64 ", \"foreign_replies\": %" PRIu64
+        ", \"late_replies\": %" PRIu64 ", \"connect_failures\": %" PRIu64
+        ", \"duration_s\": %.3f, \"throughput_rps\": %.1f, \"ops_per_s\": %.1f, "
+        "\"latency_us\": {\"p50\": %.2f, \"p90\": %.2f, \"p99\": %.2f, \"p999\": %.2f, \"max\": %.2f, \"mean\": %.2f}, "
+        "\"publisher\": {\"transforms_sent\": %" PRIu64 ", \"samples\": %" PRIu64 ", \"late_ticks\": %" PRIu64
+        ", \"send_errors\": %" PRIu64 "}, "
+        "\"server\": {\"healthy\": %s, \"cpu_s\": %.3f, \"cpu_s_during_run\": %.3f, \"peak_rss_kb\": %ld, "
+        "\"transforms_received\": %" PRIu64 ", \"dropped_samples\": %" PRIu64 ", \"lost_samples\": %lld, "
+        "\"errors\": %" PRIu64 "}, "
+        "\"load_cpu_s\": {\"self\": %.3f, \"children\": %.3f, \"process_total\": %.3f}, \"failures\": [",
+        o.clients, o.client_mode.c_str(), o.mix.c_str(), o.batch_size, o.frames, o.publish_hz, o.rate_hz,
+        total.requests, total.ops, total.ok, total.wrong, total.errors, total.timeouts, total.foreign, total.late,
+        total.connect_failures, window_s, rps, ops_s, p.p50, p.p90, p.p99, p.p999, p.max, p.mean, sent,
+        publisher ? publisher->samples() : 0, publisher ? publisher->late_ticks() : 0,
+        publisher ? publisher->send_errors() : 0, healthy ? "true" : "false", server_stats.cpu_s, server_cpu_run,
+        server_stats.peak_rss_kb, received, dropped, static_cast<long long>(lost), server_errors, self_cpu_s,
+        children_cpu_s, SelfCpu(RUSAGE_SELF));
+    for (std::size_t i = 0; i < failures.size(); ++i) {
+      std::printf("%s\"%s\"", i ? ", " : "", JsonEscape(failures[i]).c_str());
+    }
+    std::printf("]}\n");
+  } else {
+    std::printf("framegraph-load: %d clients (%s), mix %s, %d frames at %g Hz, domain %d\n", o.clients,
+                o.client_mode.c_str(), o.mix.c_str(), o.frames, o.publish_hz, o.domain);
+    std::printf("  %-22s %12" PRIu64 "   (ops %" PRIu64 ")\n", "requests", total.requests, total.ops);
+    std::printf("  %-22s %12" PRIu64 "\n", "ok", total.ok);
+    std::printf("  %-22s %12" PRIu64 "\n", "wrong", total.wrong);
+    std::printf("  %-22s %12" PRIu64 "\n", "errors", total.errors);
+    std::printf("  %-22s %12" PRIu64 "\n", "timeouts", total.timeouts);
+    std::printf("  %-22s %12" PRIu64 " / %" PRIu64 "\n", "foreign / late replies", total.foreign, total.late);
+    std::printf("  %-22s %12.1f req/s  (%.1f ops/s over %.2f s)\n", "throughput", rps, ops_s, window_s);
+    std::printf("  %-22s p50 %.1f  p90 %.1f  p99 %.1f  p99.9 %.1f  max %.1f  (mean %.1f)\n", "latency us", p.p50,
+                p.p90, p.p99, p.p999, p.max, p.mean);
+    std::printf("  %-22s sent %" PRIu64 ", received %" PRIu64 ", dropped %" PRIu64 ", lost %lld\n", "transforms",
+                sent, received, dropped, static_cast<long long>(lost));
+    std::printf("  %-22s %s, cpu %.2f s (run %.2f s), peak RSS %ld kB\n", "server", healthy ? "healthy" : "UNHEALTHY",
+                server_stats.cpu_s, server_cpu_run, server_stats.peak_rss_kb);
+    std::printf("  %-22s self %.2f s, children %.2f s\n", "load generator cpu", self_cpu_s, children_cpu_s);
+    for (const auto& w : failures) std::printf("  failure: %s\n", w.c_str());
+  }
+  if (o.check) {
+    const bool pass = total.wrong == 0 && total.errors == 0 && total.timeouts == 0 && total.foreign == 0 &&
+                      total.late == 0 && total.connect_failures == 0 && total.ok == total.requests &&
+                      total.requests > 0 && lost == 0 && dropped == 0 && healthy;
+    if (!pass) std::fprintf(stderr, "framegraph-load: CHECK FAILED\n");
+    return pass ? 0 : 1;
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace framegraph::load
+
+int main(int argc, char** argv) {
+  framegraph::load::Options o;
+  CLI::App app{"framegraph-load: concurrent, checked load against framegraphd"};
+  app.add_option("--server", o.server, "spawn (start framegraphd next to this binary) or connect")
+      ->check(CLI::IsMember({"spawn", "connect"}));
+  app.add_option("--domain", o.domain, "DDS domain id (spawn: default 150 + pid % 70)")->check(CLI::Range(0, 232));
+  app.add_option("--cyclone-config", o.cyclone_config, "Cyclone XML for every participant (else CYCLONEDDS_URI / embedded)");
+  app.add_option("--clients", o.clients, "concurrent clients, each its own DDS participant")->check(CLI::Range(0, 256));
+  app.add_option("--client-mode", o.client_mode, "processes (one child process per client) or threads")
+      ->check(CLI::IsMember({"processes", "threads"}));
+  app.add_option("--mix", o.mix, "lookup|lookup-interp|batch|convert|mixed")
+      ->check(CLI::IsMember({"lookup", "lookup-interp", "batch", "convert", "mixed"}));
+  app.add_option("--batch-size", o.batch_size, "ops per batch request")->check(CLI::Range(1, 4096));
+  app.add_option("--frames", o.frames, "frames the publisher streams (0: no publisher)")->check(CLI::Range(0, 100000));
+  app.add_option("--depth", o.depth, "links per chain under world")->check(CLI::Range(1, 64));
+  app.add_option("--publish-hz", o.publish_hz, "publisher rate")->check(CLI::Range(0.1, 10000.0));
+  app.add_option("--publish-batch", o.publish_batch, "transforms per DDS sample")->check(CLI::Range(1, 65536));
+  app.add_flag("!--no-publisher", o.publisher, "do not publish (another process does; --frames still describes it)");
+  app.add_option("--duration", o.duration_s, "seconds of load")->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--requests", o.requests, "total requests instead of a duration (split across clients)");
+  app.add_option("--rate", o.rate_hz, "per-client request rate in Hz (0: closed loop, as fast as replies come)");
+  app.add_option("--timeout-ms", o.timeout_ms, "per-request timeout")->check(CLI::Range(1, 60000));
+  app.add_option("--spin-us", o.spin_us, "client spin before sleeping (-1: the client's default)");
+  app.add_option("--warmup", o.warmup_s, "seconds the publisher runs before the clients start");
+  app.add_option("--seed", o.seed, "random seed of the request streams");
+  app.add_flag("--json", o.json, "one JSON object instead of the table");
+  app.add_flag("--check", o.check, "exit 1 unless every reply was right and nothing was lost");
+  app.add_option("--t0-ns", o.t0_ns, "publisher's first stamp (ns since the epoch; 0: the next whole second)");
+  app.add_option("--worker-first", o.worker_first)->group("");
+  app.add_option("--worker-count", o.worker_count)->group("");
+  app.add_option("--worker-result", o.worker_result)->group("");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return framegraph::load::Main(o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "framegraph-load: %s\n", e.what());
+    framegraph::load::KillAllTracked();
+    return 2;
+  }
+}

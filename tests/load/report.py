@@ -1,0 +1,324 @@
+#!/usr/bin/python3
+"""Turns tests/load/compare.sh's raw results into docs/performance.md (tables, targets, plots)."""
+import argparse
+import glob
+import json
+import os
+import re
+import statistics
+import subprocess
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--raw", required=True)
+ap.add_argument("--doc", required=True)
+ap.add_argument("--duration", type=float, default=5)
+args = ap.parse_args()
+RAW = args.raw
+DOC_DIR = os.path.dirname(os.path.abspath(args.doc))
+IMG_DIR = os.path.join(DOC_DIR, "performance")
+os.makedirs(IMG_DIR, exist_ok=True)
+
+
+def load(name):
+    path = os.path.join(RAW, name + ".json")
+    try:
+        with open(path) as f:
+            text = f.read().strip()
+        return json.loads(text) if text else None
+    except (OSError, ValueError):
+        return None
+
+
+def lines(name):
+    out = []
+    try:
+        with open(os.path.join(RAW, name + ".json")) as f:
+            for line in f:
+                line = line.strip()
+                if line.startswith("{"):
+                    try:
+                        out.append(json.loads(line))
+                    except ValueError:
+                        pass
+    except OSError:
+        pass
+    return out
+
+
+def fmt(x, digits=1):
+    if x is None:
+        return "n/a"
+    if isinstance(x, int):
+        return f"{x:,}"
+    return f"{x:,.{digits}f}"
+
+
+# ---- ddsperf ------------------------------------------------------------------------------
+# Per-second lines: "... size 12 mean 18.0us min 10.6us 50% 11.8us 90% 16.2us 99% 28.0us max 6674us cnt 27146".
+dds = {"p50": None, "p90": None, "p99": None, "rt_s": None, "intervals": 0}
+try:
+    with open(os.path.join(RAW, "ddsperf_ping.txt")) as f:
+        rows = []
+        for line in f:
+            m = re.search(r"50% ([\d.]+)us 90% ([\d.]+)us 99% ([\d.]+)us max ([\d.]+)us cnt (\d+)", line)
+            if m:
+                rows.append(tuple(float(v) for v in m.groups()))
+        t = re.findall(r"\] ([\d.]+)\s+\S+ size", open(os.path.join(RAW, "ddsperf_ping.txt")).read())
+    rows = rows[1:] if len(rows) > 2 else rows  # the first interval includes discovery
+    if rows:
+        # Cyclone prints per-interval percentiles only; the run's figure is their count-weighted
+        # median (p50) / the median of the per-interval p90 and p99.
+        dds["p50"] = statistics.median([r[0] for r in rows])
+        dds["p90"] = statistics.median([r[1] for r in rows])
+        dds["p99"] = statistics.median([r[2] for r in rows])
+        dds["rt_s"] = sum(r[4] for r in rows) / len(rows)
+        dds["intervals"] = len(rows)
+except OSError:
+    pass
+
+# ---- framegraph-load sweeps ---------------------------------------------------------------
+CLIENTS = [1, 4, 16, 64]
+sweep = {mix: {n: load(f"load_{mix}_{n}") for n in CLIENTS} for mix in ("lookup", "mixed")}
+
+
+def lat(r, k):
+    return r["latency_us"][k] if r else None
+
+
+def rps(r):
+    return r["throughput_rps"] if r else None
+
+
+# Plot data and PNGs.
+for mix in ("lookup", "mixed"):
+    with open(os.path.join(RAW, f"plot_{mix}.dat"), "w") as f:
+        for n in CLIENTS:
+            r = sweep[mix][n]
+            if r:
+                f.write(f"{n} {lat(r,'p50')} {lat(r,'p90')} {lat(r,'p99')} {lat(r,'p999')} {rps(r)}\n")
+gp = f"""
+set terminal pngcairo size 900,520 font 'sans,10'
+set logscale x 2
+set xtics (1,4,16,64)
+set grid
+set key left top
+set xlabel 'concurrent clients (one process and DDS participant each)'
+set output '{IMG_DIR}/latency_vs_clients.png'
+set title 'framegraph lookup round-trip latency vs clients (loopback, 2 cores)'
+set ylabel 'latency [us]'
+set logscale y
+plot '{RAW}/plot_lookup.dat' u 1:2 w lp lw 2 t 'lookup p50', \
+     '' u 1:4 w lp lw 2 t 'lookup p99', \
+     '' u 1:5 w lp lw 1 t 'lookup p99.9', \
+     '{RAW}/plot_mixed.dat' u 1:2 w lp dt 2 lw 2 t 'mixed p50', \
+     '' u 1:4 w lp dt 2 lw 2 t 'mixed p99', \
+     {dds['p50'] or 'NaN'} w l lc rgb 'gray' t 'ddsperf round trip p50', \
+     {dds['p99'] or 'NaN'} w l lc rgb 'gray' dt 3 t 'ddsperf round trip p99'
+unset logscale y
+set output '{IMG_DIR}/throughput_vs_clients.png'
+set title 'framegraph aggregate throughput vs clients'
+set ylabel 'requests / s'
+set yrange [0:*]
+plot '{RAW}/plot_lookup.dat' u 1:6 w lp lw 2 t 'lookup', \
+     '{RAW}/plot_mixed.dat' u 1:6 w lp lw 2 t 'mixed', \
+     {dds['rt_s'] or 'NaN'} w l lc rgb 'gray' t 'ddsperf round trips/s (one pair)'
+"""
+plots_ok = subprocess.run(["gnuplot"], input=gp, text=True, capture_output=True).returncode == 0
+
+# ---- bench --------------------------------------------------------------------------------
+bench = {}
+b = load("bench")
+if b:
+    for x in b.get("benchmarks", []):
+        bench[x["name"]] = x
+
+# ---- consumers ----------------------------------------------------------------------------
+cons_tf2 = lines("consumers_tf2")
+cons_fg = lines("consumers_framegraph")
+pub_tf2 = load("consumers_tf2_publisher")
+pub_fg = load("consumers_framegraph_publisher")
+tf2_cpu = sum(c.get("process_cpu_s", 0) for c in cons_tf2) if cons_tf2 else None
+fg_cpu = sum(c["load_cpu_s"]["process_total"] for c in cons_fg) if cons_fg else None
+fg_server_cpu = pub_fg["server"]["cpu_s_during_run"] if pub_fg else None
+
+ingest = load("ingest_16")
+scale10 = load("scale_dds_10")
+scale10k = load("scale_dds_10000")
+scale_lookup = {impl: {f: load(f"scale_lookup_{impl}_{f}") for f in (10, 100, 1000, 10000)} for impl in ("framegraph", "tf2")}
+mem = {impl: load(f"memory_{impl}") for impl in ("framegraph", "tf2")}
+
+# ---- targets ------------------------------------------------------------------------------
+targets = []
+
+
+def target(name, value, limit, ok, detail):
+    targets.append((name, value, limit, "met" if ok else ("MISSED" if ok is False else "n/a"), detail))
+
+
+one = sweep["lookup"][1]
+if one and dds["p50"]:
+    r = lat(one, "p50") / dds["p50"]
+    target("1-client lookup p50 / ddsperf p50", f"{r:.2f}x", "<= 1.3x", r <= 1.3, f"{lat(one,'p50'):.1f} vs {dds['p50']:.1f} us")
+    r = lat(one, "p99") / dds["p99"]
+    target("1-client lookup p99 / ddsperf p99", f"{r:.2f}x", "<= 3x", r <= 3.0, f"{lat(one,'p99'):.1f} vs {dds['p99']:.1f} us")
+s16 = sweep["lookup"][16]
+if one and s16:
+    r = rps(s16) / rps(one)
+    target("16 clients / 1 client throughput (lookup)", f"{r:.2f}x", ">= 2x", r >= 2.0, f"{rps(s16):,.0f} vs {rps(one):,.0f} req/s")
+if s16 and dds["rt_s"]:
+    r = rps(s16) / dds["rt_s"]
+    target("16 clients / ddsperf round trips/s", f"{r:.2f}x", ">= 1.0x", r >= 1.0, f"{rps(s16):,.0f} vs {dds['rt_s']:,.0f}")
+s64 = sweep["lookup"][64]
+if s64 and s16:
+    r = rps(s64) / rps(s16)
+    target("64 / 16 clients throughput (lookup)", f"{r:.2f}x", ">= 0.8x", r >= 0.8, f"{rps(s64):,.0f} vs {rps(s16):,.0f} req/s")
+if ingest:
+    srv = ingest["server"]
+    rate = ingest["publisher"]["transforms_sent"] / max(ingest["duration_s"], 1e-9)
+    ok = srv["lost_samples"] == 0 and srv["dropped_samples"] == 0 and rate >= 95000 and ingest["wrong"] == 0
+    target("ingest 100k transforms/s, 16 clients querying, zero loss", f"{rate:,.0f}/s, lost {srv['lost_samples']}, dropped {srv['dropped_samples']}",
+           "100k/s, 0 lost", ok, f"sent {ingest['publisher']['transforms_sent']:,}, received {srv['transforms_received']:,}")
+if scale10 and scale10k:
+    r = lat(scale10k, "p50") / lat(scale10, "p50")
+    target("lookup p50, 10,000 vs 10 frames (DDS)", f"{r:.2f}x", "~1x (independent)", r <= 1.3, f"{lat(scale10k,'p50'):.1f} vs {lat(scale10,'p50'):.1f} us")
+if mem["framegraph"] and mem["tf2"]:
+    a, b2 = mem["framegraph"]["bytes_per_frame"], mem["tf2"]["bytes_per_frame"]
+    target("memory per frame (10 s at 100 Hz), framegraph / tf2", f"{a/b2:.2f}x", "<= 1x", a <= b2, f"{a:,.0f} vs {b2:,.0f} bytes")
+if tf2_cpu and fg_cpu:
+    r = tf2_cpu / fg_cpu
+    target("16 consumers' CPU, tf2 model / framegraph model", f"{r:.1f}x", ">= 5x", r >= 5, f"{tf2_cpu:.2f} vs {fg_cpu:.2f} CPU s")
+
+
+# ---- write --------------------------------------------------------------------------------
+def read(name):
+    try:
+        with open(os.path.join(RAW, name)) as f:
+            return f.read()
+    except OSError:
+        return ""
+
+
+machine = read("machine.txt")
+commands = read("commands.txt")
+out = []
+w = out.append
+w("# framegraph performance\n")
+w("Generated by `tests/load/compare.sh` (raw JSON in `build/perf/`), every figure from **one run** on the machine below, "
+  "so ratios compare like with like. The VM has 2 cores shared with other work: absolute numbers move by "
+  "tens of percent between runs; the ratios are what the targets are about.\n")
+w("## Targets\n")
+w("| target | measured | limit | verdict | detail |\n|---|---|---|---|---|")
+for t in targets:
+    w(f"| {t[0]} | {t[1]} | {t[2]} | **{t[3]}** | {t[4]} |")
+w("")
+w("## Raw DDS round trip (the floor)\n")
+w(f"`ddsperf ping` / `ddsperf pong`, one pair, listener mode, same loopback XML: p50 **{fmt(dds['p50'])} us**, "
+  f"p90 {fmt(dds['p90'])} us, p99 **{fmt(dds['p99'])} us**, **{fmt(dds['rt_s'], 0)} round trips/s** "
+  f"(median of {dds['intervals']} one-second intervals after the first; ddsperf prints per-interval percentiles only).\n")
+w("## framegraph-load: latency and throughput vs clients\n")
+w("Each client is its own process and DDS participant, closed loop (next request when the reply is in), "
+  "background publisher 100 frames at 100 Hz, every reply checked against the analytic trajectory.\n")
+for mix in ("lookup", "mixed"):
+    w(f"### mix `{mix}`\n")
+    w("| clients | requests | ok | wrong | errors | timeouts | req/s | p50 us | p90 us | p99 us | p99.9 us | max us | server CPU s | server peak RSS MB |")
+    w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for n in CLIENTS:
+        r = sweep[mix][n]
+        if not r:
+            w(f"| {n} | (run failed) |||||||||||||")
+            continue
+        L = r["latency_us"]
+        w(f"| {n} | {r['requests']:,} | {r['ok']:,} | {r['wrong']} | {r['errors']} | {r['timeouts']} | {r['throughput_rps']:,.0f} | "
+          f"{L['p50']:.1f} | {L['p90']:.1f} | {L['p99']:.1f} | {L['p999']:.1f} | {L['max']:.0f} | {r['server']['cpu_s_during_run']:.2f} | "
+          f"{r['server']['peak_rss_kb']/1024:.1f} |")
+    w("")
+if plots_ok:
+    w("![latency vs clients](performance/latency_vs_clients.png)\n")
+    w("![throughput vs clients](performance/throughput_vs_clients.png)\n")
+w("### Client mode: processes vs threads\n")
+w("| run | req/s | p50 us | p99 us |\n|---|---|---|---|")
+for name, label in (("load_lookup_1", "1 client, process"), ("load_lookup_1_threads", "1 client, thread"),
+                    ("load_lookup_16", "16 clients, processes"), ("load_lookup_16_threads", "16 clients, threads in one process"),
+                    ("load_batch_4", "4 clients, batch of 16 lookups (req/s = batches/s)")):
+    r = load(name)
+    if r:
+        w(f"| {label} | {r['throughput_rps']:,.0f} ({r['ops_per_s']:,.0f} ops/s) | {r['latency_us']['p50']:.1f} | {r['latency_us']['p99']:.1f} |")
+w("")
+w("## In-process: framegraph core vs tf2::BufferCore (framegraph-bench)\n")
+if bench:
+    w("| benchmark | framegraph ns | tf2 ns | tf2 / framegraph |\n|---|---|---|---|")
+    for k in ("Lookup_Chain10_Interpolated", "Lookup_Chain10_Latest", "Insert", "Lookup_Chain10_1Reader", "Lookup_Chain10_2Readers"):
+        a = bench.get("BM_" + k) or bench.get("BM_" + k + "/real_time")
+        b2 = bench.get("BM_Tf2_" + k) or bench.get("BM_Tf2_" + k + "/real_time")
+        if a and b2:
+            w(f"| {k} | {a['real_time']:.0f} | {b2['real_time']:.0f} | {b2['real_time']/a['real_time']:.2f}x |")
+    w("")
+w("## Per-client cost: 16 consumers while 1000 frames are published at 100 Hz (100k transforms/s)\n")
+w("tf2's model: 16 `framegraph-tf2-listener` processes, each subscribed to all of `framegraph/tf` and inserting "
+  "into its own ROS 1 `tf2::BufferCore`, plus a local lookup at 10 Hz. framegraph's model: 16 `framegraph-load` "
+  "processes each doing one checked lookup at 10 Hz against the service. CPU is each consumer process's whole "
+  "life (getrusage at exit, including DDS start-up and discovery).\n")
+w("| model | consumers | total consumer CPU s | per consumer CPU s | transforms received per consumer | requests ok / wrong |")
+w("|---|---|---|---|---|---|")
+if cons_tf2:
+    recv = statistics.mean(c["transforms"] for c in cons_tf2)
+    w(f"| tf2 (own buffer each) | {len(cons_tf2)} | **{tf2_cpu:.2f}** | {tf2_cpu/len(cons_tf2):.3f} | {recv:,.0f} | n/a |")
+if cons_fg:
+    okk = sum(c["ok"] for c in cons_fg)
+    wr = sum(c["wrong"] for c in cons_fg)
+    w(f"| framegraph (query the service) | {len(cons_fg)} | **{fg_cpu:.2f}** | {fg_cpu/len(cons_fg):.3f} | 0 | {okk:,} / {wr} |")
+w("")
+if pub_tf2 and pub_fg:
+    w(f"Published during the tf2 run: {pub_tf2['publisher']['transforms_sent']:,} transforms; during the framegraph run: "
+      f"{pub_fg['publisher']['transforms_sent']:,}. The framegraphd that serves the framegraph consumers used "
+      f"{fg_server_cpu:.2f} CPU s over that run (ingest of all 100k/s included); consumers + server = "
+      f"{(fg_cpu or 0) + (fg_server_cpu or 0):.2f} CPU s.\n")
+w("## Ingest: 100,000 transforms/s while 16 clients query\n")
+if ingest:
+    s = ingest["server"]
+    w("| sent | received by the server | dropped | lost | publisher late ticks | client requests ok / wrong / errors / timeouts | lookup p50 / p99 us | server CPU s | server peak RSS MB |")
+    w("|---|---|---|---|---|---|---|---|---|")
+    w(f"| {ingest['publisher']['transforms_sent']:,} in {ingest['publisher']['samples']:,} samples | {s['transforms_received']:,} | {s['dropped_samples']} | "
+      f"{s['lost_samples']} | {ingest['publisher']['late_ticks']} | {ingest['ok']:,} / {ingest['wrong']} / {ingest['errors']} / {ingest['timeouts']} | "
+      f"{ingest['latency_us']['p50']:.1f} / {ingest['latency_us']['p99']:.1f} | {s['cpu_s_during_run']:.2f} | {s['peak_rss_kb']/1024:.1f} |")
+    w("")
+    w("Every publisher sample is accounted for: after the publisher stops, the load generator polls the server's "
+      "`transforms_total` until it equals what was sent (lost = sent − received − dropped).\n")
+w("## Scale\n")
+w("### Lookup cost vs number of frames\n")
+w("Interpolated lookups between random frames; the frames hang in chains of 4 under `world`, so each lookup walks at most 8 edges whatever the frame count.\n")
+w("| frames | framegraph in-process ns | tf2 in-process ns |\n|---|---|---|")
+for f in (10, 100, 1000, 10000):
+    a = scale_lookup["framegraph"][f]
+    b2 = scale_lookup["tf2"][f]
+    w(f"| {f:,} | {fmt(a and a['ns_per_lookup'])} | {fmt(b2 and b2['ns_per_lookup'])} |")
+w("")
+if scale10 and scale10k:
+    w(f"Over DDS, one client, `lookup-interp`: 10 frames p50 {lat(scale10,'p50'):.1f} us / p99 {lat(scale10,'p99'):.1f} us; "
+      f"10,000 frames p50 {lat(scale10k,'p50'):.1f} us / p99 {lat(scale10k,'p99'):.1f} us "
+      f"(server peak RSS {scale10k['server']['peak_rss_kb']/1024:.1f} MB, {scale10k['wrong']} wrong).\n")
+w("### Memory per frame, 10 s of history at 100 Hz\n")
+w("| implementation | frames | samples per frame | RSS growth | bytes per frame | bytes per sample |\n|---|---|---|---|---|---|")
+for impl in ("framegraph", "tf2"):
+    m = mem[impl]
+    if m:
+        w(f"| {impl} | {m['frames']:,} | {m['samples_per_frame']:,} | {m['rss_delta_kb']/1024:.1f} MB | {m['bytes_per_frame']:,.0f} | {m['bytes_per_sample']:.1f} |")
+w("")
+notes = ""
+try:
+    with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "perf_notes.md")) as f:
+        notes = f.read()
+except OSError:
+    pass
+if notes:
+    w(notes)
+w("## Machine\n")
+w("```\n" + machine.strip() + "\n```\n")
+w("## Exact commands\n")
+w("With `CYCLONEDDS_URI=file://$PWD/tests/load/loopback.xml` (loopback only, multicast off, MaxAutoParticipantIndex 160):\n")
+w("```\n" + commands.strip() + "\n```\n")
+with open(args.doc, "w") as f:
+    f.write("\n".join(out) + "\n")
+print(f"wrote {args.doc}")
+for t in targets:
+    print(" | ".join(t))
