@@ -36,3 +36,10 @@ if(integration_test_sources)
   framegraph_set_warnings(framegraph_integration_test)
   gtest_discover_tests(framegraph_integration_test PROPERTIES LABELS integration TIMEOUT 60 DISCOVERY_TIMEOUT 60)
 endif()
+
+# framegraph-service-bench: client round trip against framegraphd (compare with ddsperf ping/pong).
+add_executable(framegraph-service-bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/service_latency.cc)
+target_link_libraries(framegraph-service-bench PRIVATE framegraph::client)
+target_compile_definitions(framegraph-service-bench PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>")
+add_dependencies(framegraph-service-bench framegraphd)
+framegraph_set_warnings(framegraph-service-bench)
