@@ -9,9 +9,18 @@ add_executable(framegraph-example-minimal examples/minimal.cc)
 target_link_libraries(framegraph-example-minimal PRIVATE framegraph::client)
 framegraph_set_warnings(framegraph-example-minimal)
 
-# The framegraph CLI. `batch --local` and `convert` use the core only; the DDS client library
-# (framegraph::client) joins here with the service.
+# framegraph::json — the JSON-lines codec of `framegraph batch` (request parsing, reply
+# formatting). Used by the CLI for `batch --local` and for the remote batch.
+add_library(framegraph_json STATIC src/json_codec.cc)
+add_library(framegraph::json ALIAS framegraph_json)
+target_include_directories(framegraph_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# nlohmann stays PRIVATE: the codec's header speaks core types and strings only.
+target_link_libraries(framegraph_json PUBLIC framegraph::core PRIVATE nlohmann_json::nlohmann_json)
+framegraph_set_warnings(framegraph_json)
+
+# The framegraph CLI: main.cc wires CLI11 subcommands; each subcommand lives in its own
+# <name>_command.{h,cc} in cli/ (globbed), so new subcommands add files, not conflicts.
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_executable(framegraph ${cli_sources})
-target_link_libraries(framegraph PRIVATE framegraph::core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(framegraph PRIVATE framegraph::core framegraph::json CLI11::CLI11)
 framegraph_set_warnings(framegraph)
