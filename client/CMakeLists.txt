@@ -24,3 +24,7 @@ file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_executable(framegraph ${cli_sources})
 target_link_libraries(framegraph PRIVATE framegraph::core framegraph::json CLI11::CLI11)
 framegraph_set_warnings(framegraph)
+
+add_executable(framegraph-demo-publisher examples/demo_publisher.cc)
+target_link_libraries(framegraph-demo-publisher PRIVATE framegraph::client)
+framegraph_set_warnings(framegraph-demo-publisher)

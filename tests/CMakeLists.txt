@@ -53,3 +53,13 @@ target_link_libraries(framegraph-service-bench PRIVATE framegraph::client)
 target_compile_definitions(framegraph-service-bench PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>")
 add_dependencies(framegraph-service-bench framegraphd)
 framegraph_set_warnings(framegraph-service-bench)
+
+# Unit tests of the server library (no DDS).
+file(GLOB server_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/server/*_test.cc)
+if(server_test_sources)
+  add_executable(framegraph_server_test ${server_test_sources})
+  target_link_libraries(framegraph_server_test PRIVATE framegraph::server_lib GTest::gtest GTest::gtest_main)
+  target_compile_definitions(framegraph_server_test PRIVATE FRAMEGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  framegraph_set_warnings(framegraph_server_test)
+  gtest_discover_tests(framegraph_server_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endif()

@@ -641,6 +641,35 @@ TEST(ServiceTest, RemoteRepliesEqualLocalRepliesOnAGeneratedScenario) {
   }
 }
 
+TEST(ServiceTest, StatsArePublishedAtOneHertz) {
+  ServerProcess server(51);
+  Client client(Options(51));
+  ASSERT_TRUE(client.WaitForServer(10s));
+  transport::Entity topic = transport::CreateTopic(client.participant(), &framegraph_wire_Stats_desc, transport::kStatsTopic);
+  transport::Entity reader(dds_create_reader(client.participant(), topic.get(), transport::StatsReaderQos().get(), nullptr),
+                           "dds_create_reader(stats)");
+  ASSERT_OK(client.Set("world", "a", Sec(1), Tr(1, 0, 0), false, kTimeout));
+  for (int i = 0; i < 50; ++i) (void)client.Lookup("world", "a", core::kTimeZero, kTimeout);
+  std::vector<transport::StatsSnapshot> got;
+  const auto deadline = std::chrono::steady_clock::now() + 4s;
+  while (got.size() < 2 && std::chrono::steady_clock::now() < deadline) {
+    void* samples[1] = {};
+    dds_sample_info_t info;
+    if (dds_take(reader.get(), samples, &info, 1, 1) == 1) {
+      if (info.valid_data) got.push_back(transport::FromWire(*static_cast<framegraph_wire_Stats*>(samples[0])));
+      dds_return_loan(reader.get(), samples, 1);
+    } else {
+      std::this_thread::sleep_for(20ms);
+    }
+  }
+  ASSERT_GE(got.size(), 2u);
+  EXPECT_GE(got.back().frames, 1u);
+  EXPECT_GE(got.back().requests_total, 51u);
+  EXPECT_FALSE(got.back().server_id.empty());
+  EXPECT_GT(got.front().reply_latency_p50_us + got.back().reply_latency_p50_us, 0);
+  EXPECT_LE(got.back().reply_latency_p50_us, got.back().reply_latency_p99_us);
+}
+
 TEST(ServiceTest, BadConfigStopsStartUpNamingTheField) {
   const std::string path = ::testing::TempDir() + "/fg_bad_config.json";
   {

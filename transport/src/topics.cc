@@ -18,8 +18,8 @@ Qos RequestReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll())
 // slow client can never block the writer (and with it the server's listener).
 Qos ReplyWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1024)); }
 Qos ReplyReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
-Qos PoseWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(4)); }
-Qos PoseReaderQos() { return std::move(Qos().Reliable().Volatile().KeepLast(16)); }
+Qos PoseWriterQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepLast(1)); }
+Qos PoseReaderQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepLast(16)); }
 Qos StatsWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1)); }
 Qos StatsReaderQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1)); }
 
