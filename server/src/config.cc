@@ -47,6 +47,10 @@ config::ServerConfig ParseConfig(const std::string& json) {
     CheckFinite(t.translation().y(), f + ".translation.y");
     CheckFinite(t.translation().z(), f + ".translation.z");
   }
+  if (!cfg.request_dispatch().empty() && cfg.request_dispatch() != "listener" && cfg.request_dispatch() != "waitset") {
+    throw std::invalid_argument("config: request_dispatch must be \"listener\" or \"waitset\", got \"" +
+                                cfg.request_dispatch() + "\"");
+  }
   std::unordered_set<std::string> names;
   for (int i = 0; i < cfg.pose_streams_size(); ++i) {
     const auto& s = cfg.pose_streams(i);

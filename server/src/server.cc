@@ -348,7 +348,9 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers)
   }
 
   channel_ = std::make_unique<transport::ServerChannel>(
-      participant_.get(), [this](const framegraph_wire_Request& request) { OnRequest(request); });
+      participant_.get(), [this](const framegraph_wire_Request& request) { OnRequest(request); },
+      cfg_.request_dispatch() == "waitset" ? transport::ServerChannel::Dispatch::kWaitSet
+                                           : transport::ServerChannel::Dispatch::kListener);
 
   AddIngestReader(transport::kTfTopic, false, false);
   AddIngestReader(transport::kTfStaticTopic, true, false);

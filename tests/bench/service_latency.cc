@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   int requests = 20000;
   int spin_us = 100;
   int fresh = 20;
+  std::string dispatch;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
@@ -44,16 +45,22 @@ int main(int argc, char** argv) {
       requests = std::atoi(argv[++i]);
     } else if (a == "--spin-us" && has_value) {
       spin_us = std::atoi(argv[++i]);
+    } else if (a == "--dispatch" && has_value) {
+      dispatch = argv[++i];
     } else if (a == "--fresh" && has_value) {
       fresh = std::atoi(argv[++i]);
     } else {
-      std::fprintf(stderr, "usage: %s [--domain N] [--spawn] [--requests K] [--spin-us US] [--fresh N]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--domain N] [--spawn] [--requests K] [--spin-us US] [--fresh N] [--dispatch listener|waitset]\n", argv[0]);
       return 2;
     }
   }
 
   std::unique_ptr<framegraph::testing::ServerProcess> server;
-  if (spawn) server = std::make_unique<framegraph::testing::ServerProcess>(domain);
+  if (spawn) {
+    std::vector<std::string> extra;
+    if (!dispatch.empty()) extra = {"--dispatch", dispatch};
+    server = std::make_unique<framegraph::testing::ServerProcess>(domain, extra);
+  }
 
   framegraph::ClientOptions options;
   options.domain_id = domain;

@@ -10,7 +10,8 @@ constexpr int kTakeBatch = 16;
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-ServerChannel::ServerChannel(dds_entity_t participant, RequestHandler handler) : handler_(std::move(handler)) {
+ServerChannel::ServerChannel(dds_entity_t participant, RequestHandler handler, Dispatch dispatch)
+    : handler_(std::move(handler)) {
   request_topic_ = CreateTopic(participant, &framegraph_wire_Request_desc, kRequestTopic);
   reply_topic_ = CreateTopic(participant, &framegraph_wire_Reply_desc, kReplyTopic);
 
@@ -19,21 +20,51 @@ ServerChannel::ServerChannel(dds_entity_t participant, RequestHandler handler) :
   reply_writer_ = Entity(dds_create_writer(participant, reply_topic_.get(), ReplyWriterQos().get(), writer_listener.get()),
                          "dds_create_writer(reply)");
 
-  Listener reader_listener(this);
-  dds_lset_data_available_arg(reader_listener.get(), &ServerChannel::OnRequestData, this, true);
-  request_reader_ = Entity(
-      dds_create_reader(participant, request_topic_.get(), RequestReaderQos().get(), reader_listener.get()),
-      "dds_create_reader(request)");
+  if (dispatch == Dispatch::kListener) {
+    Listener reader_listener(this);
+    dds_lset_data_available_arg(reader_listener.get(), &ServerChannel::OnRequestData, this, true);
+    request_reader_ = Entity(
+        dds_create_reader(participant, request_topic_.get(), RequestReaderQos().get(), reader_listener.get()),
+        "dds_create_reader(request)");
+    return;
+  }
+  request_reader_ = Entity(dds_create_reader(participant, request_topic_.get(), RequestReaderQos().get(), nullptr),
+                           "dds_create_reader(request)");
+  waitset_ = Entity(dds_create_waitset(participant), "dds_create_waitset");
+  guard_ = Entity(dds_create_guardcondition(participant), "dds_create_guardcondition");
+  CheckDds(dds_set_status_mask(request_reader_.get(), DDS_DATA_AVAILABLE_STATUS), "dds_set_status_mask");
+  CheckDds(dds_waitset_attach(waitset_.get(), request_reader_.get(), 1), "dds_waitset_attach(reader)");
+  CheckDds(dds_waitset_attach(waitset_.get(), guard_.get(), 0), "dds_waitset_attach(guard)");
+  waitset_thread_ = std::thread([this] { WaitSetLoop(); });
+}
+
+void ServerChannel::WaitSetLoop() {
+  while (!stopping_.load()) {
+    dds_attach_t triggered[2];
+    const dds_return_t n = dds_waitset_wait(waitset_.get(), triggered, 2, DDS_SECS(1));
+    if (n < 0) break;
+    if (stopping_.load()) break;
+    TakeAndHandle(request_reader_.get());
+  }
 }
 
 ServerChannel::~ServerChannel() {
+  if (waitset_thread_.joinable()) {
+    stopping_.store(true);
+    dds_set_guardcondition(guard_.get(), true);
+    waitset_thread_.join();
+  }
   // Readers first: dds_delete waits for a running listener, so no callback outlives handler_.
   request_reader_.reset();
   reply_writer_.reset();
 }
 
 void ServerChannel::OnRequestData(dds_entity_t reader, void* arg) {
-  auto* self = static_cast<ServerChannel*>(arg);
+  static_cast<ServerChannel*>(arg)->TakeAndHandle(reader);
+}
+
+void ServerChannel::TakeAndHandle(dds_entity_t reader) {
+  ServerChannel* self = this;
   try {
     void* samples[kTakeBatch] = {};
     dds_sample_info_t infos[kTakeBatch];

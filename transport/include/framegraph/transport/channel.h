@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <mutex>
+#include <thread>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
@@ -36,7 +37,11 @@ class ServerChannel {
   using RequestHandler = std::function<void(const framegraph_wire_Request& request)>;
   using Clock = std::chrono::steady_clock;
 
-  ServerChannel(dds_entity_t participant, RequestHandler handler);
+  /// How requests reach the handler: on Cyclone's listener thread (default: no hand-off), or on
+  /// a dedicated thread blocked on a WaitSet (one hand-off per wake-up; kept for measurement).
+  enum class Dispatch { kListener, kWaitSet };
+
+  ServerChannel(dds_entity_t participant, RequestHandler handler, Dispatch dispatch = Dispatch::kListener);
   ~ServerChannel();
   ServerChannel(const ServerChannel&) = delete;
   ServerChannel& operator=(const ServerChannel&) = delete;
@@ -74,6 +79,8 @@ class ServerChannel {
 
  private:
   static void OnRequestData(dds_entity_t reader, void* arg);
+  void TakeAndHandle(dds_entity_t reader);
+  void WaitSetLoop();
   static void OnReplyMatched(dds_entity_t writer, dds_publication_matched_status_t status, void* arg);
   void RefreshMatched();
   bool IsMatched(const Guid128& client) const {
@@ -96,6 +103,10 @@ class ServerChannel {
   Entity reply_topic_;
   Entity reply_writer_;
   Entity request_reader_;
+  Entity waitset_;
+  Entity guard_;
+  std::atomic<bool> stopping_{false};
+  std::thread waitset_thread_;
 };
 
 /// Client side: a request writer and a reply reader whose topic carries a filter that accepts
