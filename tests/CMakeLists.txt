@@ -47,5 +47,22 @@ if(integration_test_sources)
   gtest_discover_tests(framegraph_integration_test PROPERTIES LABELS integration TIMEOUT 60 DISCOVERY_TIMEOUT 60)
 endif()
 
+# framegraph-service-bench: client round trip against framegraphd (compare with ddsperf ping/pong).
+add_executable(framegraph-service-bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/service_latency.cc)
+target_link_libraries(framegraph-service-bench PRIVATE framegraph::client)
+target_compile_definitions(framegraph-service-bench PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>")
+add_dependencies(framegraph-service-bench framegraphd)
+framegraph_set_warnings(framegraph-service-bench)
+
+# Unit tests of the server library (no DDS).
+file(GLOB server_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/server/*_test.cc)
+if(server_test_sources)
+  add_executable(framegraph_server_test ${server_test_sources})
+  target_link_libraries(framegraph_server_test PRIVATE framegraph::server_lib GTest::gtest GTest::gtest_main)
+  target_compile_definitions(framegraph_server_test PRIVATE FRAMEGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  framegraph_set_warnings(framegraph_server_test)
+  gtest_discover_tests(framegraph_server_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endif()
+
 # Load generator, consumer-cost and scale probes, and the ctest load test (label load, domains 130-139).
 add_subdirectory(load)
