@@ -1,5 +1,7 @@
 #include "framegraph/transport/channel.h"
 
+#include <algorithm>
+#include <cstdio>
 #include <thread>
 
 #include "framegraph/transport/topics.h"
@@ -11,14 +13,9 @@ constexpr int kTakeBatch = 16;
 
 // ---------------------------------------------------------------------------------------------
 ServerChannel::ServerChannel(dds_entity_t participant, RequestHandler handler, Dispatch dispatch)
-    : handler_(std::move(handler)) {
+    : handler_(std::move(handler)), participant_(participant) {
   request_topic_ = CreateTopic(participant, &framegraph_wire_Request_desc, kRequestTopic);
   reply_topic_ = CreateTopic(participant, &framegraph_wire_Reply_desc, kReplyTopic);
-
-  Listener writer_listener(this);
-  dds_lset_publication_matched_arg(writer_listener.get(), &ServerChannel::OnReplyMatched, this, true);
-  reply_writer_ = Entity(dds_create_writer(participant, reply_topic_.get(), ReplyWriterQos().get(), writer_listener.get()),
-                         "dds_create_writer(reply)");
 
   if (dispatch == Dispatch::kListener) {
     Listener reader_listener(this);
@@ -56,7 +53,12 @@ ServerChannel::~ServerChannel() {
   }
   // Readers first: dds_delete waits for a running listener, so no callback outlives handler_.
   request_reader_.reset();
-  reply_writer_.reset();
+  std::unordered_map<Guid128, std::shared_ptr<ClientWriter>, Guid128Hash> writers;
+  {
+    std::lock_guard lock(mutex_);
+    writers.swap(writers_);
+  }
+  writers.clear();
 }
 
 void ServerChannel::OnRequestData(dds_entity_t reader, void* arg) {
@@ -90,9 +92,21 @@ void ServerChannel::TakeAndHandle(dds_entity_t reader) {
   }
 }
 
-void ServerChannel::OnReplyMatched(dds_entity_t, dds_publication_matched_status_t, void* arg) {
+void ServerChannel::OnReplyMatched(dds_entity_t writer, dds_publication_matched_status_t status, void* arg) {
   auto* self = static_cast<ServerChannel*>(arg);
   try {
+    if (status.current_count == 0 && status.total_count > 0) {
+      // The client's reader went away: forget it; RetryParked deletes the writer (an entity may
+      // not be deleted from its own listener).
+      std::lock_guard lock(self->mutex_);
+      for (const auto& [client, w] : self->writers_) {
+        if (w->writer.get() != writer) continue;
+        self->matched_.erase(client);
+        self->unmatched_.push_back(client);
+        break;
+      }
+      return;
+    }
     self->RefreshMatched();
   } catch (const std::exception& e) {
     Logger()->error("reply matched listener: {}", e.what());
@@ -101,39 +115,81 @@ void ServerChannel::OnReplyMatched(dds_entity_t, dds_publication_matched_status_
   }
 }
 
-void ServerChannel::RefreshMatched() {
-  std::vector<dds_instance_handle_t> handles(64);
-  dds_return_t n;
-  for (;;) {
-    n = dds_get_matched_subscriptions(reply_writer_.get(), handles.data(), handles.size());
-    if (n < 0) return;  // writer being deleted
-    if (static_cast<std::size_t>(n) <= handles.size()) break;
-    handles.resize(static_cast<std::size_t>(n) * 2);
+void ServerChannel::EnsureWriter(const Guid128& client) {
+  {
+    std::lock_guard lock(mutex_);
+    if (writers_.count(client) != 0) return;
   }
-  std::unordered_set<Guid128, Guid128Hash> now;
-  for (dds_return_t i = 0; i < n; ++i) {
-    dds_builtintopic_endpoint_t* ep =
-        dds_get_matched_subscription_data(reply_writer_.get(), handles[static_cast<std::size_t>(i)]);
-    if (ep == nullptr) continue;
-    now.insert(ToGuid128(ep->key));
-    dds_builtintopic_free_endpoint(ep);
+  // Created without the lock: the matched listener may run inside dds_create_writer.
+  auto w = std::make_shared<ClientWriter>();
+  const std::string partition = ReplyPartition(client);
+  w->publisher = Entity(dds_create_publisher(participant_, Qos().Partition(partition.c_str()).get(), nullptr),
+                        "dds_create_publisher(reply)");
+  Listener writer_listener(this);
+  dds_lset_publication_matched_arg(writer_listener.get(), &ServerChannel::OnReplyMatched, this, true);
+  w->writer = Entity(dds_create_writer(w->publisher.get(), reply_topic_.get(), ReplyWriterQos().get(), writer_listener.get()),
+                     "dds_create_writer(reply)");
+  std::shared_ptr<ClientWriter> loser;
+  {
+    std::lock_guard lock(mutex_);
+    auto [it, inserted] = writers_.emplace(client, w);
+    if (!inserted) loser = std::move(w);  // another thread made one first; delete ours unlocked
+  }
+}
+
+void ServerChannel::RefreshMatched() {
+  // Clients with parked replies and their writers (only those can become deliverable).
+  std::vector<std::pair<Guid128, std::shared_ptr<ClientWriter>>> candidates;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& [client, sends] : parked_) {
+      auto it = writers_.find(client);
+      if (it != writers_.end()) candidates.emplace_back(client, it->second);
+    }
+  }
+  std::vector<Guid128> now;
+  dds_instance_handle_t handles[8];
+  for (const auto& [client, w] : candidates) {
+    const dds_return_t n = dds_get_matched_subscriptions(w->writer.get(), handles, 8);
+    for (dds_return_t i = 0; i < std::min<dds_return_t>(n, 8); ++i) {
+      dds_builtintopic_endpoint_t* ep = dds_get_matched_subscription_data(w->writer.get(), handles[i]);
+      if (ep == nullptr) continue;
+      const bool is_client = ToGuid128(ep->key) == client;
+      dds_builtintopic_free_endpoint(ep);
+      if (is_client) {
+        now.push_back(client);
+        break;
+      }
+    }
   }
   std::vector<Parked> ready;
   {
     std::lock_guard lock(mutex_);
     for (const Guid128& g : now) {
+      matched_.insert(g);
       auto it = parked_.find(g);
       if (it == parked_.end()) continue;
       for (auto& p : it->second) ready.push_back(std::move(p));
       parked_count_ -= it->second.size();
       parked_.erase(it);
     }
-    matched_ = std::move(now);
   }
   for (auto& p : ready) p.send();
 }
 
 void ServerChannel::RetryParked() {
+  std::vector<std::shared_ptr<ClientWriter>> stale;
+  {
+    std::lock_guard lock(mutex_);
+    for (const Guid128& client : unmatched_) {
+      auto it = writers_.find(client);
+      if (it == writers_.end() || matched_.count(client) != 0) continue;
+      stale.push_back(std::move(it->second));
+      writers_.erase(it);
+    }
+    unmatched_.clear();
+  }
+  stale.clear();  // dds_delete, outside the lock and outside any of their listeners
   {
     std::lock_guard lock(mutex_);
     if (parked_count_ == 0) return;
@@ -142,7 +198,17 @@ void ServerChannel::RetryParked() {
 }
 
 bool ServerChannel::Write(const framegraph_wire_Reply& reply) {
-  const dds_return_t rc = dds_write(reply_writer_.get(), &reply);
+  std::shared_ptr<ClientWriter> w;
+  {
+    std::lock_guard lock(mutex_);
+    auto it = writers_.find(Guid128{reply.client_hi, reply.client_lo});
+    if (it != writers_.end()) w = it->second;
+  }
+  if (!w) {
+    Logger()->warn("reply to a client without a reply writer dropped");
+    return false;
+  }
+  const dds_return_t rc = dds_write(w->writer.get(), &reply);
   if (rc < 0) {
     Logger()->warn("dds_write(reply) failed: {}", dds_strretcode(rc));
     return false;
@@ -180,6 +246,13 @@ std::size_t ServerChannel::matched_clients() const {
 }
 
 // ---------------------------------------------------------------------------------------------
+std::string ReplyPartition(const Guid128& client) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "framegraph.reply.%016llx%08llx", static_cast<unsigned long long>(client.hi),
+                static_cast<unsigned long long>(client.lo >> 32));
+  return buf;
+}
+
 ClientChannel::ClientChannel(dds_entity_t participant, ReplyHandler on_reply) : on_reply_(std::move(on_reply)) {
   request_topic_ = CreateTopic(participant, &framegraph_wire_Request_desc, kRequestTopic);
   // A topic entity of our own for the reply reader: Cyclone's filter is per topic entity and
@@ -193,12 +266,18 @@ ClientChannel::ClientChannel(dds_entity_t participant, ReplyHandler on_reply) : 
 
   request_writer_ = Entity(dds_create_writer(participant, request_topic_.get(), RequestWriterQos().get(), nullptr),
                            "dds_create_writer(request)");
+  // The reply reader lives in this participant's reply partition (ServerChannel's comment). A
+  // reader's GUID prefix is its participant's, so the partition named from the participant is
+  // the one the server derives from our id.
+  const std::string partition = ReplyPartition(EntityGuid(participant));
+  subscriber_ = Entity(dds_create_subscriber(participant, Qos().Partition(partition.c_str()).get(), nullptr),
+                       "dds_create_subscriber(reply)");
   Listener listener(this);
   dds_lset_data_available_arg(listener.get(), &ClientChannel::OnReplyData, this, true);
   // The id is the reader's GUID, known only once it exists. Until filter_* are set the filter
   // accepts nothing (no reply is keyed {0,0}), and no reply to us can exist before our first
   // request anyway.
-  reply_reader_ = Entity(dds_create_reader(participant, reply_topic_.get(), ReplyReaderQos().get(), listener.get()),
+  reply_reader_ = Entity(dds_create_reader(subscriber_.get(), reply_topic_.get(), ReplyReaderQos().get(), listener.get()),
                          "dds_create_reader(reply)");
   id_ = EntityGuid(reply_reader_.get());
   filter_lo_.store(id_.lo, std::memory_order_relaxed);
@@ -249,10 +328,8 @@ void ClientChannel::OnReplyData(dds_entity_t reader, void* arg) {
 
 bool ClientChannel::Connected() const {
   dds_publication_matched_status_t pub{};
-  dds_subscription_matched_status_t sub{};
   if (dds_get_publication_matched_status(request_writer_.get(), &pub) < 0) return false;
-  if (dds_get_subscription_matched_status(reply_reader_.get(), &sub) < 0) return false;
-  return pub.current_count > 0 && sub.current_count > 0;
+  return pub.current_count > 0;
 }
 
 bool ClientChannel::WaitConnected(std::chrono::nanoseconds timeout) const {

@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <unordered_map>
 #include <unordered_set>
@@ -27,6 +29,14 @@ namespace framegraph::transport {
 /// Discovery race: a reply written before the reply writer has matched the asking client's reply
 /// reader would be lost. Deliver() therefore checks the client id (= its reply reader's GUID)
 /// against the writer's matched subscriptions and parks the send until that reader matches.
+///
+/// One reply writer per client, in that client's own partition (ReplyPartition()): a DDS writer
+/// sends every sample to every matched reader, and a reader-side filter only drops it after it
+/// has been received and deserialised, so one shared reply writer made each reply cost
+/// O(clients) sends, wake-ups and deserialisations (measured: 16 client processes served 1.3k
+/// req/s instead of 8k). The writer is created on the client's first request; its first reply
+/// waits (parked) until it has matched. Writers of clients that went away are deleted by
+/// RetryParked().
 ///
 /// Thread-safety: Deliver and the accessors may be called from any thread.
 /// Non-copyable, non-movable (Cyclone holds a pointer to it).
@@ -52,8 +62,10 @@ class ServerChannel {
   template <typename Send>
   void Deliver(const Guid128& client, Send&& send) {
     if (!IsMatched(client)) {
-      // A miss: the matched-listener may not have run yet. Ask Cyclone now, then park if the
-      // reader is really not matched; the park is re-checked by RetryParked().
+      // A miss: a new client (its writer is made here), or the matched-listener has not run yet.
+      // Ask Cyclone now, then park if the reader is really not matched; the park is re-checked
+      // by RetryParked().
+      EnsureWriter(client);
       RefreshMatched();
       std::lock_guard lock(mutex_);
       if (matched_.find(client) == matched_.end()) {
@@ -67,7 +79,8 @@ class ServerChannel {
   /// Re-reads the writer's matched subscriptions and flushes what has become deliverable. Cheap
   /// when nothing is parked; the server calls it every few milliseconds.
   void RetryParked();
-  /// Writes one reply sample (thread-safe). Returns false (and logs) on a DDS error.
+  /// Writes one reply sample through its client's writer (thread-safe). Returns false (and logs)
+  /// on a DDS error or when the client has no writer.
   bool Write(const framegraph_wire_Reply& reply);
 
   /// Drops parked sends older than `max_age`; returns how many.
@@ -83,6 +96,8 @@ class ServerChannel {
   void WaitSetLoop();
   static void OnReplyMatched(dds_entity_t writer, dds_publication_matched_status_t status, void* arg);
   void RefreshMatched();
+  /// Creates `client`'s reply writer (in its partition) if it has none.
+  void EnsureWriter(const Guid128& client);
   bool IsMatched(const Guid128& client) const {
     std::lock_guard lock(mutex_);
     return matched_.find(client) != matched_.end();
@@ -97,11 +112,18 @@ class ServerChannel {
   std::unordered_set<Guid128, Guid128Hash> matched_;
   std::unordered_map<Guid128, std::vector<Parked>, Guid128Hash> parked_;
   std::size_t parked_count_ = 0;
+  struct ClientWriter {
+    Entity publisher;
+    Entity writer;
+  };
+  // shared_ptr: Write() holds one while writing, so RetryParked() may drop a stale writer meanwhile.
+  std::unordered_map<Guid128, std::shared_ptr<ClientWriter>, Guid128Hash> writers_;
+  std::vector<Guid128> unmatched_;  // clients whose writer lost its reader: deleted by RetryParked
   std::atomic<std::uint64_t> dropped_{0};
 
+  dds_entity_t participant_;
   Entity request_topic_;
   Entity reply_topic_;
-  Entity reply_writer_;
   Entity request_reader_;
   Entity waitset_;
   Entity guard_;
@@ -109,9 +131,15 @@ class ServerChannel {
   std::thread waitset_thread_;
 };
 
-/// Client side: a request writer and a reply reader whose topic carries a filter that accepts
-/// only replies keyed with this client's id, so the reader is never woken for other clients'
-/// replies. The client id is the reply reader's GUID.
+/// The partition of the reply writer and reader of the client whose id (reply reader GUID) is
+/// `client`: "framegraph.reply." and the 12-byte GUID prefix in hex, i.e. one partition per
+/// participant, which both sides can compute (the client from its participant before its reader
+/// exists, the server from the request header).
+std::string ReplyPartition(const Guid128& client);
+
+/// Client side: a request writer and a reply reader in the client's own reply partition (see
+/// ServerChannel), whose topic also carries a filter that accepts only replies keyed with this
+/// client's id. The client id is the reply reader's GUID.
 ///
 /// Replies reach `on_reply` on the Cyclone thread that delivered them (no hand-off).
 /// Thread-safety: Send and the accessors may be called from any thread.
@@ -126,7 +154,8 @@ class ClientChannel {
   ClientChannel& operator=(const ClientChannel&) = delete;
 
   const Guid128& id() const { return id_; }
-  /// Both the request writer and the reply reader have matched at least one server endpoint.
+  /// The request writer has matched a server's request reader. (The server makes its reply
+  /// writer for this client on the first request and parks that reply until it has matched.)
   bool Connected() const;
   /// Polls Connected() until true or `timeout`; returns Connected().
   bool WaitConnected(std::chrono::nanoseconds timeout) const;
@@ -150,6 +179,7 @@ class ClientChannel {
   Entity request_topic_;
   Entity reply_topic_;
   Entity request_writer_;
+  Entity subscriber_;
   Entity reply_reader_;
 };
 

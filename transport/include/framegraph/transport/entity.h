@@ -113,6 +113,11 @@ class Qos {
     dds_qset_writer_data_lifecycle(qos_, false);
     return *this;
   }
+  /// One partition (for publishers and subscribers).
+  Qos& Partition(const char* name) {
+    dds_qset_partition1(qos_, name);
+    return *this;
+  }
 
   const dds_qos_t* get() const { return qos_; }
 
