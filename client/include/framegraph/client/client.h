@@ -43,7 +43,8 @@ struct ClientOptions {
   std::chrono::milliseconds default_timeout{2000};
   /// How long a synchronous caller spins on its reply before it sleeps in the kernel. A wake-up
   /// costs ~12 µs on the target VM, about one whole DDS round trip, so spinning pays for short
-  /// replies. 0 disables spinning.
+  /// replies. 0 disables spinning. The client spins only while its recent round trips (an
+  /// average) fit in this budget, so it stops spinning by itself when the server is loaded.
   std::chrono::microseconds spin{100};
 };
 
