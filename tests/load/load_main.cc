@@ -42,6 +42,9 @@
 
 #include "framegraph/client/client.h"
 #include "framegraph/core/requests.h"
+#include "framegraph/transport/entity.h"
+#include "framegraph/transport/topics.h"
+#include "framegraph/transport/wire_mapping.h"
 #include "trajectory.h"
 
 extern char** environ;
@@ -73,6 +76,7 @@ struct Options {
   int depth = 4;
   double publish_hz = 100;
   int publish_batch = 100;
+  int publisher_history = 0;  // 0: KEEP_ALL
   bool publisher = true;
   double duration_s = 5;
   std::int64_t requests = 0;
@@ -386,6 +390,7 @@ struct Child {
   int ready_fd = -1;  // we read 'R' when its clients have found the server
   int go_fd = -1;     // we write "start_ns end_ns max_requests\n"
   std::string result_path;
+  bool ready_seen = false;
 };
 
 std::string SelfDir() {
@@ -497,7 +502,22 @@ double SelfCpu(int who) {
 // ---- publisher --------------------------------------------------------------------------------
 class Publisher {
  public:
-  Publisher(const Options& o, Client& client) : o_(o), broadcaster_(client, "framegraph-load") {}
+  /// Writes framegraph/tf through its own writer on `client`'s participant: RELIABLE and, by
+  /// default, KEEP_ALL, so that a server that falls behind flow-controls the publisher instead
+  /// of the writer history silently overwriting unacknowledged samples (with tf2_ros's
+  /// KEEP_LAST 100, --publisher-history 100, that is what a slow reader sees as loss).
+  Publisher(const Options& o, Client& client) : o_(o) {
+    topic_ = transport::CreateTopic(client.participant(), &framegraph_wire_TransformBatch_desc, transport::kTfTopic);
+    transport::Qos qos;
+    qos.Reliable(DDS_SECS(10)).Volatile();
+    if (o.publisher_history > 0) {
+      qos.KeepLast(o.publisher_history);
+    } else {
+      qos.KeepAll();
+    }
+    writer_ = transport::Entity(dds_create_writer(client.participant(), topic_.get(), qos.get(), nullptr),
+                                "dds_create_writer(tf)");
+  }
   ~Publisher() { Stop(); }
 
   void Start() {
@@ -507,7 +527,12 @@ class Publisher {
     stop_.store(true);
     if (thread_.joinable()) thread_.join();
   }
-  bool Matched() const { return broadcaster_.Matched(); }
+  bool Matched() const {
+    dds_publication_matched_status_t st{};
+    return dds_get_publication_matched_status(writer_.get(), &st) >= 0 && st.current_count > 0;
+  }
+  /// Seconds from the first to the last write.
+  double active_s() const { return static_cast<double>(last_ns_.load() - first_ns_.load()) * 1e-9; }
   std::uint64_t sent() const { return sent_.load(); }
   std::uint64_t samples() const { return samples_.load(); }
   std::uint64_t ticks() const { return ticks_.load(); }
@@ -533,13 +558,16 @@ class Publisher {
         chunk.push_back(MakeSet(Trajectory::Name(traj.Parent(i)), Trajectory::Name(i), core::FromNanoseconds(stamp),
                                 traj.Link(i, stamp), false));
         if (static_cast<int>(chunk.size()) == o_.publish_batch || i + 1 == o_.frames) {
-          try {
-            broadcaster_.SendTransforms(chunk);
+          const transport::WireTransformBatch wire("framegraph-load", chunk);
+          if (dds_write(writer_.get(), &wire.get()) >= 0) {
             sent_.fetch_add(chunk.size(), std::memory_order_relaxed);
             samples_.fetch_add(1, std::memory_order_relaxed);
-          } catch (const std::exception&) {
+          } else {
             send_errors_.fetch_add(chunk.size(), std::memory_order_relaxed);
           }
+          const std::int64_t now_ns = SteadyNs();
+          if (first_ns_.load(std::memory_order_relaxed) == 0) first_ns_.store(now_ns);
+          last_ns_.store(now_ns, std::memory_order_relaxed);
           chunk.clear();
         }
       }
@@ -548,7 +576,9 @@ class Publisher {
   }
 
   const Options& o_;
-  Broadcaster broadcaster_;
+  transport::Entity topic_;
+  transport::Entity writer_;
+  std::atomic<std::int64_t> first_ns_{0}, last_ns_{0};
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> sent_{0}, samples_{0}, ticks_{0}, late_ticks_{0}, send_errors_{0};
   std::thread thread_;
@@ -560,7 +590,7 @@ int WorkerMain(const Options& o) {
   for (int i = 0; i < o.worker_count; ++i) clients.push_back(std::make_unique<Client>(MakeClientOptions(o)));
   std::uint64_t connect_failures = 0;
   for (auto& c : clients) {
-    if (!c->WaitForServer(20s)) ++connect_failures;
+    if (!c->WaitForServer(60s)) ++connect_failures;
   }
   if (write(1, "R", 1) != 1) return 1;
   char line[128] = {};
@@ -628,7 +658,11 @@ int Main(Options o) {
   }
 
   // Control client: server stats before/after; it also owns the publisher's participant.
-  Client control(MakeClientOptions(o));
+  auto control_owner = std::make_unique<Client>(MakeClientOptions(o));
+  Client& control = *control_owner;
+  // A consumer-style run (one thread client, no publisher) uses its client as the control client
+  // too, so that its CPU is that of one participant, as a real consumer's would be.
+  const bool reuse_control = !o.publisher && o.client_mode == "threads" && o.clients > 0;
   if (!control.WaitForServer(30s)) {
     std::fprintf(stderr, "framegraph-load: no server on domain %d\n", o.domain);
     KillAllTracked();
@@ -675,6 +709,14 @@ int Main(Options o) {
         args.push_back("--cyclone-config");
         args.push_back(o.cyclone_config);
       }
+      // At most 8 children discovering at once: 64 participants joining together on 2 cores
+      // flood discovery (SPDP/SEDP are all-to-all) and miss WaitForServer's deadline.
+      if (children.size() >= 8) {
+        Child& older = children[children.size() - 8];
+        char r = 0;
+        if (read(older.ready_fd, &r, 1) != 1) ++connect_failures;
+        older.ready_seen = true;
+      }
       c.pid = Spawn(args, go[0], ready[1]);
       close(go[0]);
       close(ready[1]);
@@ -686,10 +728,13 @@ int Main(Options o) {
     }
     for (auto& c : children) {
       char r = 0;
-      if (read(c.ready_fd, &r, 1) != 1) ++connect_failures;
+      if (!c.ready_seen && read(c.ready_fd, &r, 1) != 1) ++connect_failures;
     }
   } else if (o.clients > 0) {
-    for (int i = 0; i < o.clients; ++i) thread_clients.push_back(std::make_unique<Client>(MakeClientOptions(o)));
+    if (reuse_control) thread_clients.push_back(std::move(control_owner));
+    for (int i = static_cast<int>(thread_clients.size()); i < o.clients; ++i) {
+      thread_clients.push_back(std::make_unique<Client>(MakeClientOptions(o)));
+    }
     for (auto& c : thread_clients) {
       if (!c->WaitForServer(20s)) ++connect_failures;
     }
@@ -806,7 +851,7 @@ int Main(Options o) {
         ", \"duration_s\": %.3f, \"throughput_rps\": %.1f, \"ops_per_s\": %.1f, "
         "\"latency_us\": {\"p50\": %.2f, \"p90\": %.2f, \"p99\": %.2f, \"p999\": %.2f, \"max\": %.2f, \"mean\": %.2f}, "
         "\"publisher\": {\"transforms_sent\": %" PRIu64 ", \"samples\": %" PRIu64 ", \"late_ticks\": %" PRIu64
-        ", \"send_errors\": %" PRIu64 "}, "
+        ", \"send_errors\": %" PRIu64 ", \"active_s\": %.3f, \"transforms_per_s\": %.0f}, "
         "\"server\": {\"healthy\": %s, \"cpu_s\": %.3f, \"cpu_s_during_run\": %.3f, \"peak_rss_kb\": %ld, "
         "\"transforms_received\": %" PRIu64 ", \"dropped_samples\": %" PRIu64 ", \"lost_samples\": %lld, "
         "\"errors\": %" PRIu64 "}, "
@@ -815,7 +860,9 @@ int Main(Options o) {
         total.requests, total.ops, total.ok, total.wrong, total.errors, total.timeouts, total.foreign, total.late,
         total.connect_failures, window_s, rps, ops_s, p.p50, p.p90, p.p99, p.p999, p.max, p.mean, sent,
         publisher ? publisher->samples() : 0, publisher ? publisher->late_ticks() : 0,
-        publisher ? publisher->send_errors() : 0, healthy ? "true" : "false", server_stats.cpu_s, server_cpu_run,
+        publisher ? publisher->send_errors() : 0, publisher ? publisher->active_s() : 0.0,
+        publisher && publisher->active_s() > 0 ? static_cast<double>(sent) / publisher->active_s() : 0.0,
+        healthy ? "true" : "false", server_stats.cpu_s, server_cpu_run,
         server_stats.peak_rss_kb, received, dropped, static_cast<long long>(lost), server_errors, self_cpu_s,
         children_cpu_s, SelfCpu(RUSAGE_SELF));
     for (std::size_t i = 0; i < failures.size(); ++i) {
@@ -871,6 +918,7 @@ int main(int argc, char** argv) {
   app.add_option("--depth", o.depth, "links per chain under world")->check(CLI::Range(1, 64));
   app.add_option("--publish-hz", o.publish_hz, "publisher rate")->check(CLI::Range(0.1, 10000.0));
   app.add_option("--publish-batch", o.publish_batch, "transforms per DDS sample")->check(CLI::Range(1, 65536));
+  app.add_option("--publisher-history", o.publisher_history, "publisher writer KEEP_LAST depth (0: KEEP_ALL)");
   app.add_flag("!--no-publisher", o.publisher, "do not publish (another process does; --frames still describes it)");
   app.add_option("--duration", o.duration_s, "seconds of load")->check(CLI::Range(0.1, 3600.0));
   app.add_option("--requests", o.requests, "total requests instead of a duration (split across clients)");

@@ -137,8 +137,11 @@ cons_tf2 = lines("consumers_tf2")
 cons_fg = lines("consumers_framegraph")
 pub_tf2 = load("consumers_tf2_publisher")
 pub_fg = load("consumers_framegraph_publisher")
+# Whole process (start-up and discovery included) and the measured window only.
 tf2_cpu = sum(c.get("process_cpu_s", 0) for c in cons_tf2) if cons_tf2 else None
 fg_cpu = sum(c["load_cpu_s"]["process_total"] for c in cons_fg) if cons_fg else None
+tf2_cpu_run = sum(c.get("cpu_s", 0) for c in cons_tf2) if cons_tf2 else None
+fg_cpu_run = sum(c["load_cpu_s"]["self"] for c in cons_fg) if cons_fg else None
 fg_server_cpu = pub_fg["server"]["cpu_s_during_run"] if pub_fg else None
 
 ingest = load("ingest_16")
@@ -174,7 +177,7 @@ if s64 and s16:
     target("64 / 16 clients throughput (lookup)", f"{r:.2f}x", ">= 0.8x", r >= 0.8, f"{rps(s64):,.0f} vs {rps(s16):,.0f} req/s")
 if ingest:
     srv = ingest["server"]
-    rate = ingest["publisher"]["transforms_sent"] / max(ingest["duration_s"], 1e-9)
+    rate = ingest["publisher"].get("transforms_per_s") or ingest["publisher"]["transforms_sent"] / max(ingest["duration_s"], 1e-9)
     ok = srv["lost_samples"] == 0 and srv["dropped_samples"] == 0 and rate >= 95000 and ingest["wrong"] == 0
     target("ingest 100k transforms/s, 16 clients querying, zero loss", f"{rate:,.0f}/s, lost {srv['lost_samples']}, dropped {srv['dropped_samples']}",
            "100k/s, 0 lost", ok, f"sent {ingest['publisher']['transforms_sent']:,}, received {srv['transforms_received']:,}")
@@ -186,7 +189,10 @@ if mem["framegraph"] and mem["tf2"]:
     target("memory per frame (10 s at 100 Hz), framegraph / tf2", f"{a/b2:.2f}x", "<= 1x", a <= b2, f"{a:,.0f} vs {b2:,.0f} bytes")
 if tf2_cpu and fg_cpu:
     r = tf2_cpu / fg_cpu
-    target("16 consumers' CPU, tf2 model / framegraph model", f"{r:.1f}x", ">= 5x", r >= 5, f"{tf2_cpu:.2f} vs {fg_cpu:.2f} CPU s")
+    target("16 consumers' CPU, tf2 model / framegraph model (whole processes)", f"{r:.1f}x", ">= 5x", r >= 5, f"{tf2_cpu:.2f} vs {fg_cpu:.2f} CPU s")
+if tf2_cpu_run and fg_cpu_run:
+    r = tf2_cpu_run / fg_cpu_run
+    target("16 consumers' CPU, tf2 / framegraph (steady state, start-up excluded)", f"{r:.1f}x", ">= 5x", r >= 5, f"{tf2_cpu_run:.2f} vs {fg_cpu_run:.2f} CPU s")
 
 
 # ---- write --------------------------------------------------------------------------------
@@ -258,15 +264,15 @@ w("tf2's model: 16 `framegraph-tf2-listener` processes, each subscribed to all o
   "into its own ROS 1 `tf2::BufferCore`, plus a local lookup at 10 Hz. framegraph's model: 16 `framegraph-load` "
   "processes each doing one checked lookup at 10 Hz against the service. CPU is each consumer process's whole "
   "life (getrusage at exit, including DDS start-up and discovery).\n")
-w("| model | consumers | total consumer CPU s | per consumer CPU s | transforms received per consumer | requests ok / wrong |")
-w("|---|---|---|---|---|---|")
+w("| model | consumers | total CPU s, whole processes | total CPU s, measured window | per consumer (window) | transforms received per consumer | requests ok / wrong |")
+w("|---|---|---|---|---|---|---|")
 if cons_tf2:
     recv = statistics.mean(c["transforms"] for c in cons_tf2)
-    w(f"| tf2 (own buffer each) | {len(cons_tf2)} | **{tf2_cpu:.2f}** | {tf2_cpu/len(cons_tf2):.3f} | {recv:,.0f} | n/a |")
+    w(f"| tf2 (own buffer each) | {len(cons_tf2)} | **{tf2_cpu:.2f}** | {tf2_cpu_run:.2f} | {tf2_cpu_run/len(cons_tf2):.3f} | {recv:,.0f} | n/a |")
 if cons_fg:
     okk = sum(c["ok"] for c in cons_fg)
     wr = sum(c["wrong"] for c in cons_fg)
-    w(f"| framegraph (query the service) | {len(cons_fg)} | **{fg_cpu:.2f}** | {fg_cpu/len(cons_fg):.3f} | 0 | {okk:,} / {wr} |")
+    w(f"| framegraph (query the service) | {len(cons_fg)} | **{fg_cpu:.2f}** | {fg_cpu_run:.2f} | {fg_cpu_run/len(cons_fg):.3f} | 0 | {okk:,} / {wr} |")
 w("")
 if pub_tf2 and pub_fg:
     w(f"Published during the tf2 run: {pub_tf2['publisher']['transforms_sent']:,} transforms; during the framegraph run: "
@@ -278,7 +284,7 @@ if ingest:
     s = ingest["server"]
     w("| sent | received by the server | dropped | lost | publisher late ticks | client requests ok / wrong / errors / timeouts | lookup p50 / p99 us | server CPU s | server peak RSS MB |")
     w("|---|---|---|---|---|---|---|---|---|")
-    w(f"| {ingest['publisher']['transforms_sent']:,} in {ingest['publisher']['samples']:,} samples | {s['transforms_received']:,} | {s['dropped_samples']} | "
+    w(f"| {ingest['publisher']['transforms_sent']:,} in {ingest['publisher']['samples']:,} samples ({ingest['publisher'].get('transforms_per_s', 0):,.0f}/s over {ingest['publisher'].get('active_s', 0):.1f} s) | {s['transforms_received']:,} | {s['dropped_samples']} | "
       f"{s['lost_samples']} | {ingest['publisher']['late_ticks']} | {ingest['ok']:,} / {ingest['wrong']} / {ingest['errors']} / {ingest['timeouts']} | "
       f"{ingest['latency_us']['p50']:.1f} / {ingest['latency_us']['p99']:.1f} | {s['cpu_s_during_run']:.2f} | {s['peak_rss_kb']/1024:.1f} |")
     w("")
