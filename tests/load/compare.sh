@@ -72,8 +72,10 @@ consumers() {  # consumers MODEL: 16 consumer processes for $CD s, their JSON li
   local model=$1 pids=() i
   local T0=$(( ($(date +%s) + 3) * 1000000000 ))
   local CD=$((D * 2))
+  # tf2_ros's broadcaster QoS (RELIABLE, KEEP_LAST 100): a KEEP_ALL writer would let 16 slow
+  # tf2 listeners throttle the publisher far below 100k transforms/s.
   "$BIN/framegraph-load" --server spawn --domain 135 --clients 0 --frames 1000 --publish-hz 100 \
-    --t0-ns "$T0" --warmup 0.5 --duration $((CD + 6)) --json >"$RAW/consumers_${model}_publisher.json" \
+    --publisher-history 100 --t0-ns "$T0" --warmup 0.5 --duration $((CD + 6)) --json >"$RAW/consumers_${model}_publisher.json" \
     2>"$RAW/consumers_${model}_publisher.err" &
   local PUB=$!
   sleep 4
@@ -92,7 +94,7 @@ consumers() {  # consumers MODEL: 16 consumer processes for $CD s, their JSON li
   wait "${pids[@]}"
   wait $PUB
 }
-echo "consumers_tf2: framegraph-load --server spawn --domain 135 --clients 0 --frames 1000 --publish-hz 100 --t0-ns T0 --duration $((D * 2 + 6)) & 16 x framegraph-tf2-listener --domain 135 --buffer tf2 --frames 1000 --lookup-hz 10 --duration $((D * 2))" >>"$LOG"
+echo "consumers_tf2: framegraph-load --server spawn --domain 135 --clients 0 --frames 1000 --publish-hz 100 --publisher-history 100 --t0-ns T0 --duration $((D * 2 + 6)) & 16 x framegraph-tf2-listener --domain 135 --buffer tf2 --frames 1000 --lookup-hz 10 --duration $((D * 2))" >>"$LOG"
 note consumers_tf2
 consumers tf2
 echo "consumers_framegraph: (same publisher) & 16 x framegraph-load --server connect --domain 135 --clients 1 --client-mode threads --no-publisher --frames 1000 --publish-hz 100 --t0-ns T0 --mix lookup --rate 10 --duration $((D * 2))" >>"$LOG"

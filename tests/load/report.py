@@ -260,6 +260,7 @@ if bench:
             w(f"| {k} | {a['real_time']:.0f} | {b2['real_time']:.0f} | {b2['real_time']/a['real_time']:.2f}x |")
     w("")
 w("## Per-client cost: 16 consumers while 1000 frames are published at 100 Hz (100k transforms/s)\n")
+w("The publisher uses tf2_ros's broadcaster QoS (RELIABLE, KEEP_LAST 100). ")
 w("tf2's model: 16 `framegraph-tf2-listener` processes, each subscribed to all of `framegraph/tf` and inserting "
   "into its own ROS 1 `tf2::BufferCore`, plus a local lookup at 10 Hz. framegraph's model: 16 `framegraph-load` "
   "processes each doing one checked lookup at 10 Hz against the service. CPU is each consumer process's whole "
