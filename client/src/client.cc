@@ -99,6 +99,8 @@ class Client::Impl {
   std::future<std::vector<ServiceResult>> CallAsync(std::vector<ServiceOp> ops, Duration timeout);
 
   ClientOptions options_;
+  /// Set by any reply; cleared by a timeout. Until set, calls first probe with pings.
+  std::atomic<bool> confirmed_{false};
   transport::Participant participant_;
   std::atomic<std::uint64_t> late_{0};
 
@@ -120,6 +122,14 @@ class Client::Impl {
             core::Error* error);
   std::vector<ServiceResult> Fail(const core::Error& e, std::size_t n) const;
   void Reap();
+  /// Sends `ops` and waits for the reply until `deadline` (spin, then futex).
+  std::vector<ServiceResult> SendAndWait(const std::vector<ServiceOp>& ops, Clock::time_point start,
+                                         Clock::time_point deadline);
+  /// A server reader that has not yet matched this client's request writer drops its first
+  /// requests, which the writer's next heartbeat (~100 ms) recovers. Side-effect-free pings with
+  /// 10 ms timeouts find the moment the path works, so a fresh client's first real call does not
+  /// pay that heartbeat.
+  void Probe(Clock::time_point deadline);
 
   std::atomic<std::uint64_t> next_seq_{1};
   std::mutex mutex_;
@@ -172,9 +182,13 @@ void Client::Impl::OnReply(const framegraph_wire_Reply& reply) {
   std::shared_ptr<Pending> p;
   {
     std::lock_guard lock(mutex_);
+    confirmed_.store(true, std::memory_order_release);
     auto it = pending_.find(reply.seq);
     if (it == pending_.end()) {
-      late_.fetch_add(1, std::memory_order_relaxed);
+      // A probe ping's answer after its 10 ms is expected; anything else is a late reply.
+      const bool pong = reply.results._length == 1 &&
+                        reply.results._buffer[0].kind == static_cast<std::uint32_t>(transport::ResultKind::kPong);
+      if (!pong) late_.fetch_add(1, std::memory_order_relaxed);
       return;
     }
     p = std::move(it->second);
@@ -225,9 +239,27 @@ bool Client::Impl::Send(const std::shared_ptr<Pending>& p, const std::vector<Ser
   return true;
 }
 
+void Client::Impl::Probe(Clock::time_point deadline) {
+  std::vector<ServiceOp> ping;
+  ping.emplace_back(transport::PingOp{});
+  while (!confirmed_.load(std::memory_order_acquire) && Clock::now() < deadline) {
+    const auto now = Clock::now();
+    auto r = SendAndWait(ping, now, std::min(deadline, now + std::chrono::milliseconds(10)));
+    if (r.size() == 1 && !core::IsError(r[0].reply)) return;
+    if (!channel_->Connected()) return;  // SendAndWait already waited for matching until deadline
+  }
+}
+
 std::vector<ServiceResult> Client::Impl::Call(std::vector<ServiceOp> ops, Duration timeout) {
   const Clock::time_point start = Clock::now();
   const Clock::time_point deadline = start + std::chrono::duration_cast<Clock::duration>(timeout);
+  if (!confirmed_.load(std::memory_order_acquire)) Probe(deadline);
+  std::vector<ServiceResult> results = SendAndWait(ops, start, deadline);
+  return results;
+}
+
+std::vector<ServiceResult> Client::Impl::SendAndWait(const std::vector<ServiceOp>& ops, Clock::time_point start,
+                                                     Clock::time_point deadline) {
   auto p = std::make_shared<Pending>();
   core::Error error;
   if (!Send(p, ops, deadline, &error)) return Fail(error, ops.size());
@@ -254,6 +286,7 @@ std::vector<ServiceResult> Client::Impl::Call(std::vector<ServiceOp> ops, Durati
       removed = pending_.erase(p->seq) != 0;
     }
     if (removed) {
+      confirmed_.store(false, std::memory_order_release);
       return Fail(TimeoutError("no reply from framegraphd within " + Seconds(deadline - start) + " s (request " +
                                std::to_string(p->seq) + " on domain " + std::to_string(options_.domain_id) +
                                "; the server may be down or restarting)"),
@@ -271,9 +304,10 @@ std::future<std::vector<ServiceResult>> Client::Impl::CallAsync(std::vector<Serv
   p->async = true;
   auto future = p->promise.get_future();
   // Matching may take a while after start: do not block the caller for it.
-  if (!channel_->Connected()) {
+  if (!channel_->Connected() || !confirmed_.load(std::memory_order_acquire)) {
     auto ops_ptr = std::make_shared<std::vector<ServiceOp>>(std::move(ops));
     std::thread([this, p, ops_ptr, deadline] {
+      Probe(deadline);
       core::Error error;
       if (!Send(p, *ops_ptr, deadline, &error)) p->promise.set_value(Fail(error, ops_ptr->size()));
     }).detach();
