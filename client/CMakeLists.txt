@@ -11,12 +11,6 @@ framegraph_set_warnings(framegraph_json)
 # <name>_command.{h,cc} in cli/ (globbed), so new subcommands add files, not conflicts.
 # `batch --local` and `convert` use the core and the codec only; the DDS client library
 # (framegraph::client) joins here with the service.
-# TEMPORARY (branch batch, until rotation.cc and frame_graph.cc are merged): the CLI cannot link
-# without them, so it is only built once they exist. Removed by the merge commit.
-if(NOT (EXISTS ${PROJECT_SOURCE_DIR}/core/src/rotation.cc AND EXISTS ${PROJECT_SOURCE_DIR}/core/src/frame_graph.cc))
-  message(STATUS "framegraph CLI skipped: core/src/rotation.cc or frame_graph.cc not merged yet")
-  return()
-endif()
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_executable(framegraph ${cli_sources})
 target_link_libraries(framegraph PRIVATE framegraph::core framegraph::json CLI11::CLI11)
