@@ -26,3 +26,13 @@ endif()
 if(FRAMEGRAPH_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# CLI-level tests: run the built `framegraph` binary on scripted input (tests/data/) and check
+# replies, stdout/stderr and exit codes.
+add_executable(framegraph_cli_test cli/cli_test.cc)
+target_link_libraries(framegraph_cli_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gmock GTest::gtest_main)
+target_compile_definitions(framegraph_cli_test PRIVATE FRAMEGRAPH_CLI="$<TARGET_FILE:framegraph>"
+                                                       FRAMEGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_dependencies(framegraph_cli_test framegraph)
+framegraph_set_warnings(framegraph_cli_test)
+gtest_discover_tests(framegraph_cli_test PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)

@@ -1,9 +1,11 @@
 #include "framegraph/client/json_codec.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <exception>
 #include <set>
+#include <system_error>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -76,9 +78,10 @@ core::TimePoint AsTime(const Json& value, const std::string& field) {
   const double seconds = AsNumber(value, field);
   if (std::abs(seconds) > kMaxSeconds) {
     char buffer[64];
-    std::snprintf(buffer, sizeof buffer, "%.17g", seconds);
-    Fail(ErrorCode::kInvalidArgument, "field " + Quoted(field) + " is out of range: " + buffer +
-                                          " s (times are seconds since 1970 and must not exceed 9.2e9)");
+    const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, seconds);  // shortest exact form
+    const std::string text = ec == std::errc() ? std::string(buffer, end) : std::string("?");
+    Fail(ErrorCode::kInvalidArgument, "field " + Quoted(field) + " is out of range: " + text +
+                                          " s (times are seconds since 1970, at most 9.2e9 in magnitude)");
   }
   return core::FromSeconds(seconds);
 }
@@ -115,7 +118,7 @@ class ObjectReader {
   }
   const Json& Require(std::string_view key) {
     const Json* value = Find(key);
-    if (value == nullptr) Fail(ErrorCode::kParse, what_ + " needs field " + Quoted(Field(key)));
+    if (value == nullptr) Fail(ErrorCode::kParse, "missing field " + Quoted(Field(key)) + Where());
     return *value;
   }
 
@@ -148,11 +151,14 @@ class ObjectReader {
   /// Rejects every field that was not read: a misspelt optional field must not pass silently.
   void Finish() const {
     for (const auto& [key, value] : object_.items()) {
-      if (used_.count(key) == 0) Fail(ErrorCode::kParse, "unknown field " + Quoted(Field(key)) + " in " + what_);
+      if (used_.count(key) == 0) Fail(ErrorCode::kParse, "unknown field " + Quoted(Field(key)) + Where());
     }
   }
 
  private:
+  // " in lookup request" for top-level fields; nested field paths ("translation.z") say enough.
+  std::string Where() const { return path_.empty() ? " in " + what_ : ""; }
+
   const Json& object_;
   std::string path_;
   std::string what_;
@@ -203,7 +209,8 @@ core::TransformQuery ParseQuery(ObjectReader& r) {
   q.time = r.OptionalTime("target_time");
   travel.source_time = r.OptionalTime("source_time");
   if (!r.Has("fixed")) {
-    Fail(ErrorCode::kParse, "a time-travel query (with \"target_time\" or \"source_time\") needs field \"fixed\"");
+    Fail(ErrorCode::kParse,
+         "missing field \"fixed\": a time-travel query (with \"target_time\" or \"source_time\") needs it");
   }
   travel.fixed = r.RequiredString("fixed");
   q.time_travel = std::move(travel);

@@ -97,7 +97,7 @@ TEST(JsonCodecParseTest, TimeTravelTimesDefaultToLatest) {
 
 TEST(JsonCodecParseTest, TimeTravelRules) {
   EXPECT_THAT(ParseFails(R"({"op":"lookup","target":"a","source":"b","source_time":3})", ErrorCode::kParse),
-              HasSubstr("needs field \"fixed\""));
+              HasSubstr("missing field \"fixed\""));
   EXPECT_THAT(ParseFails(R"({"op":"lookup","target":"a","source":"b","time":1,"fixed":"w"})", ErrorCode::kParse),
               HasSubstr("\"time\" cannot be combined"));
   EXPECT_THAT(ParseFails(R"({"op":"lookup","target":"a","source":"b","fixed":7})", ErrorCode::kParse),
@@ -134,13 +134,13 @@ TEST(JsonCodecParseTest, TransformPose) {
 
 TEST(JsonCodecParseTest, TransformPointNeedsItsInput) {
   EXPECT_THAT(ParseFails(R"({"op":"transform_point","target":"w","source":"b"})", ErrorCode::kParse),
-              HasSubstr("needs field \"point\""));
+              HasSubstr("missing field \"point\""));
   EXPECT_THAT(ParseFails(R"({"op":"transform_point","target":"w","source":"b","point":{"x":1,"y":2}})",
                          ErrorCode::kParse),
-              HasSubstr("needs field \"point.z\""));
+              HasSubstr("missing field \"point.z\""));
   EXPECT_THAT(ParseFails(R"({"op":"transform_pose","target":"w","source":"b","pose":{"position":{"x":1,"y":2,"z":3}}})",
                          ErrorCode::kParse),
-              HasSubstr("needs field \"pose.orientation\""));
+              HasSubstr("missing field \"pose.orientation\""));
   EXPECT_THAT(ParseFails(R"({"op":"transform_point","target":"w","source":"b","point":{"x":1,"y":2,"z":3},)"
                          R"("pose":{}})",
                          ErrorCode::kParse),
@@ -214,9 +214,9 @@ TEST(JsonCodecParseTest, ConvertToEveryName) {
 }
 
 TEST(JsonCodecParseTest, ConvertGrammarErrors) {
-  EXPECT_THAT(ParseFails(R"({"op":"convert","to":"matrix"})", ErrorCode::kParse), HasSubstr("needs field \"from\""));
+  EXPECT_THAT(ParseFails(R"({"op":"convert","to":"matrix"})", ErrorCode::kParse), HasSubstr("missing field \"from\""));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"rotation_vector":[0,0,0]}})", ErrorCode::kParse),
-              HasSubstr("needs field \"to\""));
+              HasSubstr("missing field \"to\""));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"rotation_vector":[0,0,0]},"to":"quat"})", ErrorCode::kParse),
               HasSubstr("field \"to\" must be one of"));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"quat":{"w":1}},"to":"matrix"})", ErrorCode::kParse),
@@ -237,7 +237,7 @@ TEST(JsonCodecParseTest, ConvertGrammarErrors) {
                          ErrorCode::kParse),
               HasSubstr("\"from.matrix[1][2]\" must be a number, got string"));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"euler":{"angles":[1,2,3]}},"to":"rpy"})", ErrorCode::kParse),
-              HasSubstr("needs field \"from.euler.sequence\""));
+              HasSubstr("missing field \"from.euler.sequence\""));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"euler":{"sequence":"ZYX","angles":[1,2]}},"to":"rpy"})",
                          ErrorCode::kParse),
               HasSubstr("\"from.euler.angles\" must hold exactly 3 numbers, got 2"));
@@ -248,11 +248,11 @@ TEST(JsonCodecParseTest, ConvertGrammarErrors) {
                          ErrorCode::kParse),
               HasSubstr("\"from.rpy.degrees\" must be a boolean"));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"axis_angle":{"axis":[0,0,1]}},"to":"rpy"})", ErrorCode::kParse),
-              HasSubstr("needs field \"from.axis_angle.angle\""));
+              HasSubstr("missing field \"from.axis_angle.angle\""));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"rotation_vector":{"x":0}},"to":"rpy"})", ErrorCode::kParse),
               HasSubstr("\"from.rotation_vector\" must be an array of 3 numbers, got object"));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"quaternion":{"w":1,"x":0,"y":0}},"to":"rpy"})", ErrorCode::kParse),
-              HasSubstr("needs field \"from.quaternion.z\""));
+              HasSubstr("missing field \"from.quaternion.z\""));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"rotation_vector":[0,0,0]},"to":"euler","sequence":5})",
                          ErrorCode::kParse),
               HasSubstr("field \"sequence\" must be a string, got number"));
@@ -325,8 +325,8 @@ TEST(JsonCodecParseTest, NotAnObject) {
 }
 
 TEST(JsonCodecParseTest, OpErrors) {
-  EXPECT_THAT(ParseFails("{}", ErrorCode::kParse), HasSubstr("needs field \"op\""));
-  EXPECT_THAT(ParseFails(R"({"target":"a"})", ErrorCode::kParse), HasSubstr("needs field \"op\""));
+  EXPECT_THAT(ParseFails("{}", ErrorCode::kParse), HasSubstr("missing field \"op\""));
+  EXPECT_THAT(ParseFails(R"({"target":"a"})", ErrorCode::kParse), HasSubstr("missing field \"op\""));
   EXPECT_THAT(ParseFails(R"({"op":3})", ErrorCode::kParse), HasSubstr("field \"op\" must be a string, got number"));
   EXPECT_THAT(ParseFails(R"({"op":"lookpu","target":"a"})", ErrorCode::kParse), HasSubstr("unknown op \"lookpu\""));
   EXPECT_THAT(ParseFails(R"({"op":"LOOKUP","target":"a","source":"b"})", ErrorCode::kParse),
@@ -335,13 +335,13 @@ TEST(JsonCodecParseTest, OpErrors) {
 
 TEST(JsonCodecParseTest, MissingFieldsAreNamed) {
   EXPECT_THAT(ParseFails(R"({"op":"set","child":"b"})", ErrorCode::kParse),
-              HasSubstr("set request needs field \"parent\""));
-  EXPECT_THAT(ParseFails(R"({"op":"set","parent":"a"})", ErrorCode::kParse), HasSubstr("needs field \"child\""));
-  EXPECT_THAT(ParseFails(R"({"op":"lookup","source":"b"})", ErrorCode::kParse), HasSubstr("needs field \"target\""));
+              HasSubstr("missing field \"parent\" in set request"));
+  EXPECT_THAT(ParseFails(R"({"op":"set","parent":"a"})", ErrorCode::kParse), HasSubstr("missing field \"child\""));
+  EXPECT_THAT(ParseFails(R"({"op":"lookup","source":"b"})", ErrorCode::kParse), HasSubstr("missing field \"target\""));
   EXPECT_THAT(ParseFails(R"({"op":"can_transform","target":"b"})", ErrorCode::kParse),
-              HasSubstr("needs field \"source\""));
+              HasSubstr("missing field \"source\""));
   EXPECT_THAT(ParseFails(R"({"op":"set","parent":"a","child":"b","rotation":{"w":1,"x":0,"y":0}})", ErrorCode::kParse),
-              HasSubstr("needs field \"rotation.z\""));
+              HasSubstr("missing field \"rotation.z\""));
 }
 
 TEST(JsonCodecParseTest, WrongTypesAreNamed) {
