@@ -1,7 +1,9 @@
 // CLI-level tests: run the built `framegraph` binary as a user would and check its output and exit
 // codes. The batch scenario's expected replies (tests/data/batch/*.expected.jsonl) were written by
 // hand from shared/design/TF2_REFERENCE.md, not captured from the program.
+#include <poll.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -125,6 +127,57 @@ TEST(CliBatchTest, RepliesAreCompactSingleLines) {
     // Compact: the line is exactly its own compact re-serialisation (no spaces, shortest doubles).
     EXPECT_EQ(Json::parse(line).dump(), line);
   }
+}
+
+// Reads one line from `fd`, waiting at most `timeout_ms` for each chunk. "" on timeout or EOF.
+std::string ReadLineWithin(int fd, int timeout_ms) {
+  std::string line;
+  char c = 0;
+  while (true) {
+    pollfd p{fd, POLLIN, 0};
+    if (poll(&p, 1, timeout_ms) <= 0) return "";
+    if (read(fd, &c, 1) != 1) return "";
+    if (c == '\n') return line;
+    line.push_back(c);
+  }
+}
+
+TEST(CliBatchTest, EachReplyIsFlushedBeforeTheNextRequestArrives) {
+  // Drive batch through pipes like an interactive client: send one request, and expect its reply
+  // while stdin is still open.
+  int to_child[2];
+  int from_child[2];
+  ASSERT_EQ(pipe(to_child), 0);
+  ASSERT_EQ(pipe(from_child), 0);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    dup2(to_child[0], 0);
+    dup2(from_child[1], 1);
+    close(to_child[1]);
+    close(from_child[0]);
+    execl(FRAMEGRAPH_CLI, FRAMEGRAPH_CLI, "batch", "--local", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(to_child[0]);
+  close(from_child[1]);
+  const auto send = [&](const std::string& line) {
+    const std::string data = line + "\n";
+    return write(to_child[1], data.data(), data.size()) == static_cast<ssize_t>(data.size());
+  };
+  ASSERT_TRUE(send(R"({"op":"set","parent":"a","child":"b","stamp":1,"id":1})"));
+  EXPECT_EQ(ReadLineWithin(from_child[0], 5000), R"({"ok":true,"id":1})");
+  ASSERT_TRUE(send("not json"));
+  EXPECT_THAT(ReadLineWithin(from_child[0], 5000), StartsWith(R"({"ok":false,"error":{"code":"PARSE")"));
+  ASSERT_TRUE(send(R"({"op":"can_transform","target":"a","source":"b","time":1,"id":3})"));
+  EXPECT_EQ(ReadLineWithin(from_child[0], 5000), R"({"ok":true,"id":3,"possible":true})");
+  close(to_child[1]);
+  EXPECT_EQ(ReadLineWithin(from_child[0], 5000), "");  // EOF: nothing more
+  close(from_child[0]);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
 }
 
 TEST(CliBatchTest, EmptyInputGivesNoOutput) {
