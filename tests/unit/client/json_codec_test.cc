@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <string>
 
 #include <gmock/gmock.h>
@@ -555,6 +556,51 @@ TEST(JsonCodecFormatTest, ParseErrorsFormatAsOneLine) {
   const std::string line = FormatReply(p.request.error(), p.id);
   EXPECT_THAT(line, HasSubstr(R"({"ok":false,"error":{"code":"PARSE","message":"not valid JSON: )"));
   EXPECT_EQ(line.find('\n'), std::string::npos);
+}
+
+
+// ------------------------------------------------------------------------------- robustness
+
+// Every prefix of a valid request, and seeded random mutations of it, must give exactly one
+// well-formed, single-line reply: a request or an error, never a crash or an exception.
+TEST(JsonCodecRobustnessTest, TruncatedAndMutatedLinesAlwaysGiveOneReplyLine) {
+  const std::vector<std::string> valid = {
+      R"({"op":"set","parent":"world","child":"base","stamp":1.5,"static":false,"translation":{"x":0,"y":0,"z":0},"rotation":{"w":1,"x":0,"y":0,"z":0},"id":7})",
+      R"({"op":"lookup","target":"a","target_time":5,"source":"a","source_time":3,"fixed":"world"})",
+      R"({"op":"transform_pose","target":"w","source":"b","pose":{"position":{"x":1,"y":2,"z":3},"orientation":{"w":1,"x":0,"y":0,"z":0}}})",
+      R"({"op":"convert","from":{"matrix":[[1,0,0],[0,0,-1],[0,1,0]]},"to":"euler","sequence":"ZYX","degrees":true})",
+  };
+  std::mt19937 rng(12345);
+  const std::string alphabet = "{}[]\":,.-+eE0123456789 abcxyz\\\x01\xff";
+  std::size_t lines = 0;
+  const auto check = [&](const std::string& line) {
+    const ParsedLine parsed = ParseLine(line);
+    const std::string reply =
+        parsed.request.ok() ? FormatReply(core::SetReply{}, parsed.id) : FormatReply(parsed.request.error(), parsed.id);
+    ASSERT_EQ(reply.find('\n'), std::string::npos) << line;
+    ASSERT_EQ(reply.rfind("{\"ok\":", 0), 0u) << line;
+    ++lines;
+  };
+  for (const std::string& v : valid) {
+    ASSERT_TRUE(ParseRequestLine(v).ok()) << v;
+    for (std::size_t n = 0; n < v.size(); ++n) check(v.substr(0, n));
+    for (int i = 0; i < 500; ++i) {
+      std::string m = v;
+      const int edits = 1 + static_cast<int>(rng() % 3);
+      for (int e = 0; e < edits; ++e) {
+        const std::size_t pos = rng() % m.size();
+        const char c = alphabet[rng() % alphabet.size()];
+        switch (rng() % 3) {
+          case 0: m[pos] = c; break;
+          case 1: m.insert(pos, 1, c); break;
+          default: m.erase(pos, 1); break;
+        }
+        if (m.empty()) m = "x";
+      }
+      check(m);
+    }
+  }
+  EXPECT_GT(lines, 2000u);
 }
 
 }  // namespace
