@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <regex>
@@ -46,9 +47,12 @@ std::vector<std::string> Lines(const std::string& text) {
 
 // Runs `framegraph ARGS` through /bin/sh, optionally with stdin from a file.
 RunResult RunCli(const std::string& args, const std::string& stdin_path = "/dev/null") {
-  const std::string dir = ::testing::TempDir();
-  const std::string out = dir + "/framegraph_cli_test.out";
-  const std::string err = dir + "/framegraph_cli_test.err";
+  // ctest runs tests in parallel processes: name the capture files by process and call.
+  static int calls = 0;
+  const std::string base = ::testing::TempDir() + "/framegraph_cli_test." + std::to_string(getpid()) + "." +
+                           std::to_string(++calls);
+  const std::string out = base + ".out";
+  const std::string err = base + ".err";
   const std::string command = std::string("'") + FRAMEGRAPH_CLI + "' " + args + " <'" + stdin_path + "' >'" + out +
                               "' 2>'" + err + "'";
   const int status = std::system(command.c_str());
@@ -56,6 +60,8 @@ RunResult RunCli(const std::string& args, const std::string& stdin_path = "/dev/
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = ReadFile(out);
   r.err = ReadFile(err);
+  std::remove(out.c_str());
+  std::remove(err.c_str());
   return r;
 }
 
@@ -201,7 +207,7 @@ TEST(CliBatchTest, CacheTimeMustBePositive) {
 
 TEST(CliBatchTest, CacheTimeIsHonoured) {
   // With 1 s of history, a stamp 2 s older than the newest is TF_OLD_DATA.
-  const std::string path = ::testing::TempDir() + "/cache_time.jsonl";
+  const std::string path = ::testing::TempDir() + "/framegraph_cache_time." + std::to_string(getpid()) + ".jsonl";
   std::ofstream(path) << R"({"op":"set","parent":"a","child":"b","stamp":10})" "\n"
                       << R"({"op":"set","parent":"a","child":"b","stamp":8})" "\n";
   const std::vector<std::string> short_cache = Lines(RunCli("batch --local --cache-time 1", path).out);
