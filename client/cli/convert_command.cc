@@ -18,23 +18,24 @@ constexpr std::string_view kUsageKinds =
 // How numbers are printed: 12 significant digits by default, for reading (rounding noise such as
 // 0.30000000000000004 or 2.2e-16 shows as 0.3 and 0); --exact prints the shortest text that reads
 // back as the same double, for pasting elsewhere.
-bool g_exact = false;  // set once by ConvertCommand::Run before printing; the CLI is single-threaded
+struct NumberFormat {
+  bool exact = false;
 
-std::string Num(double v) {
-  if (!g_exact && std::abs(v) < 1e-13) v = 0;
-  if (v == 0) v = 0;  // no "-0"
-  char buffer[64];
-  const auto [end, ec] = g_exact ? std::to_chars(buffer, buffer + sizeof buffer, v)
+  std::string operator()(double v) const {
+    if (!exact && std::abs(v) < 1e-13) v = 0;
+    if (v == 0) v = 0;  // no "-0"
+    char buffer[64];
+    const auto [end, ec] = exact ? std::to_chars(buffer, buffer + sizeof buffer, v)
                                  : std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::general, 12);
-  if (ec != std::errc()) return "?";
-  return std::string(buffer, end);
-}
-
-std::string List(std::initializer_list<double> values) {
-  std::string out = "[";
-  for (double v : values) out += (out.size() > 1 ? ", " : "") + Num(v);
-  return out + "]";
-}
+    if (ec != std::errc()) return "?";
+    return std::string(buffer, end);
+  }
+  std::string List(std::initializer_list<double> values) const {
+    std::string out = "[";
+    for (double v : values) out += (out.size() > 1 ? ", " : "") + (*this)(v);
+    return out + "]";
+  }
+};
 
 core::Result<double> ParseNumber(const std::string& text, std::string_view what) {
   double value = 0;
@@ -62,7 +63,8 @@ core::Error WrongCount(std::string_view kind, std::size_t want, std::size_t got,
 // The printed name of an angle unit.
 std::string_view Unit(bool degrees) { return degrees ? "deg" : "rad"; }
 
-void Print(const core::RotationRep& rep, bool gimbal_lock, std::ostream& out) {
+void Print(const core::RotationRep& rep, bool gimbal_lock, const NumberFormat& num, std::ostream& out) {
+  const auto list = [&num](std::initializer_list<double> values) { return num.List(values); };
   const std::string lock = !gimbal_lock                                        ? ""
                            : std::holds_alternative<core::RpyRep>(rep) ? "   (gimbal lock: roll is set to 0)"
                                                                        : "   (gimbal lock: the third angle is set to 0)";
@@ -70,34 +72,34 @@ void Print(const core::RotationRep& rep, bool gimbal_lock, std::ostream& out) {
       [&](const auto& r) {
         using T = std::decay_t<decltype(r)>;
         if constexpr (std::is_same_v<T, core::QuaternionRep>) {
-          out << "quaternion (w, x, y, z): " << List({r.q.w, r.q.x, r.q.y, r.q.z}) << "\n";
+          out << "quaternion (w, x, y, z): " << list({r.q.w, r.q.x, r.q.y, r.q.z}) << "\n";
         } else if constexpr (std::is_same_v<T, core::MatrixRep>) {
           // Columns padded to a common width so the matrix reads as one.
           std::size_t width = 0;
           for (const auto& row : r.rows) {
-            for (double v : row) width = std::max(width, Num(v).size());
+            for (double v : row) width = std::max(width, num(v).size());
           }
           out << "matrix (rows):\n";
           for (const auto& row : r.rows) {
             out << "  [";
             for (std::size_t j = 0; j < 3; ++j) {
-              const std::string text = Num(row[j]);
+              const std::string text = num(row[j]);
               out << (j ? ", " : "") << std::string(width - text.size(), ' ') << text;
             }
             out << "]\n";
           }
         } else if constexpr (std::is_same_v<T, core::EulerRep>) {
           out << "euler " << r.sequence << " (" << Unit(r.degrees)
-              << "): " << List({r.angles[0], r.angles[1], r.angles[2]}) << lock << "\n";
+              << "): " << list({r.angles[0], r.angles[1], r.angles[2]}) << lock << "\n";
         } else if constexpr (std::is_same_v<T, core::RpyRep>) {
-          out << "rpy (" << Unit(r.degrees) << "): roll " << Num(r.roll) << ", pitch " << Num(r.pitch) << ", yaw "
-              << Num(r.yaw) << lock << "\n";
+          out << "rpy (" << Unit(r.degrees) << "): roll " << num(r.roll) << ", pitch " << num(r.pitch) << ", yaw "
+              << num(r.yaw) << lock << "\n";
         } else if constexpr (std::is_same_v<T, core::AxisAngleRep>) {
-          out << "axis_angle: axis " << List({r.axis.x(), r.axis.y(), r.axis.z()}) << ", angle " << Num(r.angle) << " "
+          out << "axis_angle: axis " << list({r.axis.x(), r.axis.y(), r.axis.z()}) << ", angle " << num(r.angle) << " "
               << Unit(r.degrees) << "\n";
         } else {
           const Eigen::Vector3d& v = r.rotation_vector;
-          out << "rotation_vector (rad): " << List({v.x(), v.y(), v.z()}) << "\n";
+          out << "rotation_vector (rad): " << list({v.x(), v.y(), v.z()}) << "\n";
         }
       },
       rep);
@@ -150,7 +152,6 @@ core::Result<core::RotationRep> ParseConvertInput(const std::vector<std::string>
 }
 
 core::Status RunConvert(const ConvertOptions& options, std::ostream& out) {
-  g_exact = options.exact;
   core::Result<core::RotationRep> input = ParseConvertInput(options.from, options.in_degrees);
   if (!input) return std::move(input).error();
 
@@ -173,7 +174,7 @@ core::Status RunConvert(const ConvertOptions& options, std::ostream& out) {
     bool gimbal_lock = false;
     core::Result<core::RotationRep> rep = core::FromRotation(*R, kind, options.sequence, options.out_degrees, &gimbal_lock);
     if (!rep) return std::move(rep).error();
-    Print(*rep, gimbal_lock, text);
+    Print(*rep, gimbal_lock, NumberFormat{options.exact}, text);
   }
   out << text.str() << std::flush;
   return core::Ok{};
