@@ -45,3 +45,21 @@ if(transport_test_sources)
   framegraph_set_warnings(framegraph_transport_test)
   gtest_discover_tests(framegraph_transport_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
+
+# Integration tests: real framegraphd processes on loopback, one domain id per test (41-59).
+file(GLOB integration_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cc)
+if(integration_test_sources)
+  add_executable(framegraph_integration_test ${integration_test_sources})
+  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client GTest::gtest GTest::gtest_main)
+  target_compile_definitions(framegraph_integration_test PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>")
+  add_dependencies(framegraph_integration_test framegraphd)
+  framegraph_set_warnings(framegraph_integration_test)
+  gtest_discover_tests(framegraph_integration_test PROPERTIES LABELS integration TIMEOUT 60 DISCOVERY_TIMEOUT 60)
+endif()
+
+# framegraph-service-bench: client round trip against framegraphd (compare with ddsperf ping/pong).
+add_executable(framegraph-service-bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/service_latency.cc)
+target_link_libraries(framegraph-service-bench PRIVATE framegraph::client)
+target_compile_definitions(framegraph-service-bench PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>")
+add_dependencies(framegraph-service-bench framegraphd)
+framegraph_set_warnings(framegraph-service-bench)
