@@ -318,7 +318,10 @@ Result<Rotation> Rotation::FromAxisAngle(const Eigen::Vector3d& axis, double ang
     return InvalidArgument("non-finite value in axis-angle: axis " + VectorText(axis) + ", angle " +
                            FormatNumber(angle_rad));
   }
-  const double norm = axis.stableNorm();
+  // std::hypot, not Eigen's stableNorm: stableNorm's rounding depends on the vector's address
+  // alignment (it splits at the first aligned coefficient), so the same axis gave different last
+  // bits in framegraphd and in `batch --local`. hypot is overflow-safe and deterministic.
+  const double norm = std::hypot(axis.x(), axis.y(), axis.z());
   if (norm < kMinAxisNorm) {
     return InvalidArgument("rotation axis length " + FormatNumber(norm) + " is below " + FormatNumber(kMinAxisNorm) +
                            "; cannot normalise " + VectorText(axis));
@@ -332,7 +335,7 @@ Result<Rotation> Rotation::FromRotationVector(const Eigen::Vector3d& rotation_ve
   if (!rotation_vector.allFinite()) {
     return InvalidArgument("non-finite value in rotation vector " + VectorText(rotation_vector));
   }
-  const double theta = rotation_vector.stableNorm();
+  const double theta = std::hypot(rotation_vector.x(), rotation_vector.y(), rotation_vector.z());  // see FromAxisAngle
   // q = (cos(θ/2), sin(θ/2)/θ · v). sin(θ/2)/θ is evaluated by its Taylor series near 0, so
   // the zero vector and tiny vectors need no division.
   double sinc_half;  // sin(θ/2)/θ
