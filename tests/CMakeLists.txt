@@ -35,3 +35,6 @@ if(transport_test_sources)
   framegraph_set_warnings(framegraph_transport_test)
   gtest_discover_tests(framegraph_transport_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
+
+# Integration tests of the framegraph CLI against real framegraphd processes (label integration).
+add_subdirectory(integration/cli)

@@ -6,6 +6,7 @@
 
 #include "framegraph/client/json_codec.h"
 #include "framegraph/core/frame_graph.h"
+#include "remote_batch.h"
 
 namespace framegraph::cli {
 
@@ -29,6 +30,7 @@ CLI::App* BatchCommand::Register(CLI::App& parent) {
   app->add_option("--cache-time", cache_time_s_, "With --local: seconds of dynamic history kept per frame")
       ->capture_default_str()
       ->check(CLI::Range(1e-9, 9.2e9));
+  flags_.Add(app, "Without --local: seconds to wait for the service, and for each reply");
   app->footer(
       "Example:\n"
       "  echo '{\"op\":\"convert\",\"from\":{\"rpy\":{\"roll\":0,\"pitch\":0,\"yaw\":90,\"degrees\":true}},"
@@ -40,8 +42,8 @@ CLI::App* BatchCommand::Register(CLI::App& parent) {
 
 int BatchCommand::Run() {
   if (!local_) {
-    std::cerr << "framegraph batch: the service client is not built yet; use --local\n";
-    return 2;
+    std::ios::sync_with_stdio(false);
+    return RunRemoteBatch(flags_, std::cin, std::cout);
   }
   core::FrameGraphOptions options;
   options.cache_time = core::Duration(static_cast<std::int64_t>(std::llround(cache_time_s_ * 1e9)));

@@ -6,6 +6,7 @@
 
 #include "command.h"
 #include "framegraph/core/requests.h"
+#include "service_flags.h"
 
 namespace framegraph::cli {
 
@@ -27,6 +28,7 @@ class BatchCommand final : public Command {
  private:
   bool local_ = false;
   double cache_time_s_ = 10.0;
+  ServiceFlags flags_{.domain = 0, .cyclone_config = {}, .timeout_s = 5.0};  // without --local
 };
 
 }  // namespace framegraph::cli

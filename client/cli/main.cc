@@ -9,6 +9,12 @@
 
 #include "batch_command.h"
 #include "convert_command.h"
+#include "demo_command.h"
+#include "frames_command.h"
+#include "lookup_command.h"
+#include "monitor_command.h"
+#include "publish_command.h"
+#include "stats_command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"framegraph: the command-line tool of the framegraph pose-transform service", "framegraph"};
@@ -17,6 +23,13 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<framegraph::cli::Command>> commands;
   commands.push_back(std::make_unique<framegraph::cli::BatchCommand>());
   commands.push_back(std::make_unique<framegraph::cli::ConvertCommand>());
+  commands.push_back(std::make_unique<framegraph::cli::LookupCommand>());
+  commands.push_back(std::make_unique<framegraph::cli::FramesCommand>());
+  commands.push_back(std::make_unique<framegraph::cli::PublishCommand>());
+  commands.push_back(std::make_unique<framegraph::cli::MonitorCommand>());
+  commands.push_back(std::make_unique<framegraph::cli::StatsCommand>());
+  commands.push_back(std::make_unique<framegraph::cli::HealthCommand>());
+  commands.push_back(std::make_unique<framegraph::cli::DemoCommand>());
   std::vector<CLI::App*> subcommands;
   for (const auto& command : commands) subcommands.push_back(command->Register(app));
 

@@ -79,6 +79,12 @@ def query_time(kind):
 
 
 def convert():
+    if rng.random() < 0.08:
+        # Gimbal lock on the output side: pitch ±90° read back as RPY or as ZYX Euler angles.
+        emit({"op": "convert", "from": {"rpy": {"roll": r6(rng.uniform(-90, 90)), "pitch": rng.choice([90, -90]),
+                                                "yaw": r6(rng.uniform(-90, 90)), "degrees": True}},
+              "to": rng.choice(["rpy", "euler"]), **({"sequence": "ZYX"} if rng.random() < 0.5 else {})})
+        return
     frm_kind = rng.choice(["quaternion", "matrix", "euler", "rpy", "axis_angle", "rotation_vector"])
     degrees = rng.random() < 0.5
     unit = 180 / math.pi if degrees else 1.0

@@ -3,7 +3,7 @@
 # own DDS domain, FRAMEGRAPH_TEST_DOMAIN (100-129), and stops every process it started.
 set -euo pipefail
 unset CYCLONEDDS_URI
-: "${FRAMEGRAPH_BIN:?set FRAMEGRAPH_BIN to the build's bin directory}"
+: "${FRAMEGRAPH_BIN:?set FRAMEGRAPH_BIN to the bin directory of the build}"
 : "${FRAMEGRAPH_TEST_DOMAIN:?set FRAMEGRAPH_TEST_DOMAIN}"
 FG="$FRAMEGRAPH_BIN/framegraph"
 FGD="$FRAMEGRAPH_BIN/framegraphd"
@@ -25,10 +25,21 @@ pass() { echo "ok: $*"; }
 # Starts framegraphd on the test's domain (ROS 2 interop off: nothing else on this domain anyway),
 # bounded by `timeout` as a safety net, and waits until it answers.
 start_server() {
-  timeout 120 "$FGD" --domain "$D" --no-ros2 --log-level warn "$@" >"$WORK/server.log" 2>&1 &
+  timeout 120 "$FGD" --domain "$D" --no-ros2 --log-level "${FRAMEGRAPH_TEST_LOG_LEVEL:-warn}" "$@" >"$WORK/server.log" 2>&1 &
   SERVER_PID=$!
   PIDS+=("$SERVER_PID")
-  "$FG" health --domain "$D" --timeout 10 >/dev/null || { cat "$WORK/server.log" >&2; fail "framegraphd did not come up"; }
+  wait_healthy || { cat "$WORK/server.log" >&2; fail "framegraphd did not come up"; }
+}
+
+# Up to ~15 s of `health --timeout 1`, each a fresh client. (Fresh clients, not one long wait: a
+# client whose participant existed before framegraphd created its reply writer can miss the
+# server's reply-matched event and have its replies parked; reported to the service owner.)
+wait_healthy() {
+  local i
+  for i in $(seq 15); do
+    "$FG" health --domain "$D" --timeout 1 >/dev/null 2>&1 && return 0
+  done
+  return 1
 }
 
 stop_server() {

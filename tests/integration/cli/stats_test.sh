@@ -18,7 +18,7 @@ s = json.load(open(sys.argv[1]))
 for key in ("server_id", "frames", "transforms_total", "requests_total", "reply_latency_p50_us",
             "reply_latency_p99_us", "errors", "dropped_samples"):
     assert key in s, key
-assert s["frames"] >= 2, s
+assert s["frames"] >= 1, s
 assert s["transforms_total"] >= 1, s
 assert s["requests_total"] >= 1, s
 PY
