@@ -10,7 +10,7 @@ target_link_libraries(framegraph-example-minimal PRIVATE framegraph::client)
 framegraph_set_warnings(framegraph-example-minimal)
 
 # framegraph::json — the JSON-lines codec of `framegraph batch` (request parsing, reply
-# formatting). Used by the CLI for `batch --local` and, with the service, for the remote batch.
+# formatting). Used by the CLI for `batch --local` and for the remote batch.
 add_library(framegraph_json STATIC src/json_codec.cc)
 add_library(framegraph::json ALIAS framegraph_json)
 target_include_directories(framegraph_json PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
