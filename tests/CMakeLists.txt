@@ -63,3 +63,6 @@ target_link_libraries(framegraph-service-bench PRIVATE framegraph::client)
 target_compile_definitions(framegraph-service-bench PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>")
 add_dependencies(framegraph-service-bench framegraphd)
 framegraph_set_warnings(framegraph-service-bench)
+
+# Integration tests of the framegraph CLI against real framegraphd processes (label integration).
+add_subdirectory(integration/cli)
