@@ -192,12 +192,8 @@ TEST(CliBatchTest, EmptyInputGivesNoOutput) {
   EXPECT_EQ(r.out, "");
 }
 
-TEST(CliBatchTest, WithoutLocalSaysTheServiceClientIsMissing) {
-  const RunResult r = RunCli("batch");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.err, "framegraph batch: the service client is not built yet; use --local\n");
-  EXPECT_EQ(r.out, "");
-}
+// batch without --local talks to framegraphd: tests/integration/cli/batch_test.sh covers it
+// (no service: exit 1; with one: the same replies as --local).
 
 TEST(CliBatchTest, CacheTimeMustBePositive) {
   EXPECT_EQ(RunCli("batch --local --cache-time 0").exit_code, 2);
