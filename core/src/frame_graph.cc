@@ -527,6 +527,8 @@ class FrameGraph::Impl {
   /// Decides a request now. Never holds a graph lock.
   Outcome Evaluate(const Request& r) const {
     if (r.target == r.source) return Outcome::kAvailable;
+    // A name Set would reject can never appear.
+    if (!ValidateFrameName(r.target).ok() || !ValidateFrameName(r.source).ok()) return Outcome::kImpossible;
     EpochGuard guard;
     const Frame* tf = table_.Find(r.target);
     const Frame* sf = table_.Find(r.source);

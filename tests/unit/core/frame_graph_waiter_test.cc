@@ -114,6 +114,15 @@ TEST(FrameGraphWaiterTest, TooOldForTheCacheIsImpossible) {
   EXPECT_EQ(rec.outcomes[0], Transformability::kImpossible);
 }
 
+TEST(FrameGraphWaiterTest, InvalidNamesAreImpossibleAtOnce) {
+  FrameGraph g;
+  Recorder rec;
+  EXPECT_EQ(g.AddTransformableRequest("/a", "b", S(1), rec.Callback()), kImpossibleHandle);
+  EXPECT_EQ(g.AddTransformableRequest("a", "", S(1), rec.Callback()), kImpossibleHandle);
+  ASSERT_EQ(rec.outcomes.size(), 2U);
+  EXPECT_EQ(rec.outcomes[1], Transformability::kImpossible);
+}
+
 TEST(FrameGraphWaiterTest, BecomesImpossibleAsDataMovesOn) {
   FrameGraph g;
   ASSERT_TRUE(g.Set("a", "b", S(10), X(1), false).ok());
