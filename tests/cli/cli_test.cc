@@ -133,10 +133,13 @@ TEST(CliBatchTest, EmptyInputGivesNoOutput) {
   EXPECT_EQ(r.out, "");
 }
 
-TEST(CliBatchTest, WithoutLocalSaysTheServiceClientIsMissing) {
-  const RunResult r = RunCli("batch");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.err, "framegraph batch: the service client is not built yet; use --local\n");
+// Without --local, batch talks to framegraphd (covered against a real server by
+// tests/integration/cli/batch_test.sh); with no server on the domain it fails cleanly. Domain 129
+// is in the CLI tests' range (100-129), where nothing else runs a server.
+TEST(CliBatchTest, WithoutLocalNeedsTheService) {
+  const RunResult r = RunCli("batch --domain 129 --timeout 0.3");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err, "framegraph batch: no framegraphd answered on DDS domain 129 within 0.300 s\n");
   EXPECT_EQ(r.out, "");
 }
 
