@@ -47,8 +47,7 @@ trap 'exit 130' INT TERM
 echo "== framegraphd (domain $domain, embedded loopback config)"
 "$bin/framegraphd" --domain "$domain" --log-level warn &
 pids+=($!)
-# Fresh `health` clients until one is answered (a client that joined before the server's reply
-# writer existed can wait in vain; a fresh one is answered at once).
+# Fresh `health` clients until one is answered (robust against discovery races at start-up).
 for attempt in $(seq 20); do
   "$bin/framegraph" health --domain "$domain" --timeout 1 && break
   [[ $attempt -lt 20 ]] || { echo "run.sh: framegraphd did not answer" >&2; exit 1; }

@@ -31,9 +31,10 @@ start_server() {
   wait_healthy || { cat "$WORK/server.log" >&2; fail "framegraphd did not come up"; }
 }
 
-# Up to ~15 s of `health --timeout 1`, each a fresh client. (Fresh clients, not one long wait: a
-# client whose participant existed before framegraphd created its reply writer can miss the
-# server's reply-matched event and have its replies parked; reported to the service owner.)
+# Up to ~15 s of `health --timeout 1`, each a fresh client. (Fresh clients rather than one long
+# wait: before service commit 5a26cd3 re-checked parked replies, a client that joined while
+# framegraphd was creating its reply writer could miss the reply-matched event and wait in vain;
+# fresh clients keep the tests independent of that class of discovery race.)
 wait_healthy() {
   local i
   for i in $(seq 15); do
