@@ -1,9 +1,12 @@
 // CLI-level tests: run the built `framegraph` binary as a user would and check its output and exit
 // codes. The batch scenario's expected replies (tests/data/batch/*.expected.jsonl) were written by
 // hand from shared/design/TF2_REFERENCE.md, not captured from the program.
+#include <poll.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <regex>
@@ -44,9 +47,12 @@ std::vector<std::string> Lines(const std::string& text) {
 
 // Runs `framegraph ARGS` through /bin/sh, optionally with stdin from a file.
 RunResult RunCli(const std::string& args, const std::string& stdin_path = "/dev/null") {
-  const std::string dir = ::testing::TempDir();
-  const std::string out = dir + "/framegraph_cli_test.out";
-  const std::string err = dir + "/framegraph_cli_test.err";
+  // ctest runs tests in parallel processes: name the capture files by process and call.
+  static int calls = 0;
+  const std::string base = ::testing::TempDir() + "/framegraph_cli_test." + std::to_string(getpid()) + "." +
+                           std::to_string(++calls);
+  const std::string out = base + ".out";
+  const std::string err = base + ".err";
   const std::string command = std::string("'") + FRAMEGRAPH_CLI + "' " + args + " <'" + stdin_path + "' >'" + out +
                               "' 2>'" + err + "'";
   const int status = std::system(command.c_str());
@@ -54,6 +60,8 @@ RunResult RunCli(const std::string& args, const std::string& stdin_path = "/dev/
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = ReadFile(out);
   r.err = ReadFile(err);
+  std::remove(out.c_str());
+  std::remove(err.c_str());
   return r;
 }
 
@@ -127,21 +135,65 @@ TEST(CliBatchTest, RepliesAreCompactSingleLines) {
   }
 }
 
+// Reads one line from `fd`, waiting at most `timeout_ms` for each chunk. "" on timeout or EOF.
+std::string ReadLineWithin(int fd, int timeout_ms) {
+  std::string line;
+  char c = 0;
+  while (true) {
+    pollfd p{fd, POLLIN, 0};
+    if (poll(&p, 1, timeout_ms) <= 0) return "";
+    if (read(fd, &c, 1) != 1) return "";
+    if (c == '\n') return line;
+    line.push_back(c);
+  }
+}
+
+TEST(CliBatchTest, EachReplyIsFlushedBeforeTheNextRequestArrives) {
+  // Drive batch through pipes like an interactive client: send one request, and expect its reply
+  // while stdin is still open.
+  int to_child[2];
+  int from_child[2];
+  ASSERT_EQ(pipe(to_child), 0);
+  ASSERT_EQ(pipe(from_child), 0);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    dup2(to_child[0], 0);
+    dup2(from_child[1], 1);
+    close(to_child[1]);
+    close(from_child[0]);
+    execl(FRAMEGRAPH_CLI, FRAMEGRAPH_CLI, "batch", "--local", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(to_child[0]);
+  close(from_child[1]);
+  const auto send = [&](const std::string& line) {
+    const std::string data = line + "\n";
+    return write(to_child[1], data.data(), data.size()) == static_cast<ssize_t>(data.size());
+  };
+  ASSERT_TRUE(send(R"({"op":"set","parent":"a","child":"b","stamp":1,"id":1})"));
+  EXPECT_EQ(ReadLineWithin(from_child[0], 5000), R"({"ok":true,"id":1})");
+  ASSERT_TRUE(send("not json"));
+  EXPECT_THAT(ReadLineWithin(from_child[0], 5000), StartsWith(R"({"ok":false,"error":{"code":"PARSE")"));
+  ASSERT_TRUE(send(R"({"op":"can_transform","target":"a","source":"b","time":1,"id":3})"));
+  EXPECT_EQ(ReadLineWithin(from_child[0], 5000), R"({"ok":true,"id":3,"possible":true})");
+  close(to_child[1]);
+  EXPECT_EQ(ReadLineWithin(from_child[0], 5000), "");  // EOF: nothing more
+  close(from_child[0]);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+}
+
 TEST(CliBatchTest, EmptyInputGivesNoOutput) {
   const RunResult r = RunCli("batch --local");
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_EQ(r.out, "");
 }
 
-// Without --local, batch talks to framegraphd (covered against a real server by
-// tests/integration/cli/batch_test.sh); with no server on the domain it fails cleanly. Domain 129
-// is in the CLI tests' range (100-129), where nothing else runs a server.
-TEST(CliBatchTest, WithoutLocalNeedsTheService) {
-  const RunResult r = RunCli("batch --domain 129 --timeout 0.3");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_EQ(r.err, "framegraph batch: no framegraphd answered on DDS domain 129 within 0.300 s\n");
-  EXPECT_EQ(r.out, "");
-}
+// batch without --local talks to framegraphd: tests/integration/cli/batch_test.sh covers it
+// (no service: exit 1; with one: the same replies as --local).
 
 TEST(CliBatchTest, CacheTimeMustBePositive) {
   EXPECT_EQ(RunCli("batch --local --cache-time 0").exit_code, 2);
@@ -151,7 +203,7 @@ TEST(CliBatchTest, CacheTimeMustBePositive) {
 
 TEST(CliBatchTest, CacheTimeIsHonoured) {
   // With 1 s of history, a stamp 2 s older than the newest is TF_OLD_DATA.
-  const std::string path = ::testing::TempDir() + "/cache_time.jsonl";
+  const std::string path = ::testing::TempDir() + "/framegraph_cache_time." + std::to_string(getpid()) + ".jsonl";
   std::ofstream(path) << R"({"op":"set","parent":"a","child":"b","stamp":10})" "\n"
                       << R"({"op":"set","parent":"a","child":"b","stamp":8})" "\n";
   const std::vector<std::string> short_cache = Lines(RunCli("batch --local --cache-time 1", path).out);
