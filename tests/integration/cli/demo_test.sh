@@ -3,7 +3,7 @@
 source "$(dirname "$0")/lib.sh"
 
 start_server
-background "$FG" demo --domain "$D" --duration 4
+background "$FG" demo --domain "$D" --duration 8
 DEMO_PID=$LAST_PID
 expect_exit 0 "$FG" lookup map camera --domain "$D" --timeout 10
 expect_in "$WORK/out" "pose of camera in map"

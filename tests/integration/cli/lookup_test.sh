@@ -31,7 +31,7 @@ expect_in "$WORK/out" "translation [m]      x 0.000000  y 0.200000  z -0.150000"
 pass "inverse direction"
 
 # --watch on a dynamic transform, bounded by --count.
-background "$FG" publish --parent odom --child base_link --x 1 --rate 50 --duration 6 --domain "$D"
+background "$FG" publish --parent odom --child base_link --x 1 --rate 50 --duration 60 --domain "$D"
 expect_exit 0 "$FG" lookup odom laser --watch --rate 5 --count 3 --domain "$D" --timeout 5
 [[ $(grep -c "^pose of laser in odom" "$WORK/out") -eq 3 ]] || { cat "$WORK/out"; fail "--watch --count 3 printed $(grep -c '^pose of' "$WORK/out") poses"; }
 expect_in "$WORK/out" "translation [m]      x 1.200000"
@@ -41,11 +41,15 @@ pass "--watch --count 3"
 "$FG" lookup odom laser --watch --rate 10 --domain "$D" --timeout 5 >"$WORK/watch" 2>&1 &
 WATCH_PID=$!
 PIDS+=("$WATCH_PID")
-sleep 1.5
+# Wait (bounded) for two prints, so a loaded machine's slow start-up does not fail the test.
+for _ in $(seq 100); do
+  [[ $(grep -c "^pose of" "$WORK/watch" || true) -ge 2 ]] && break
+  sleep 0.1
+done
 kill -INT "$WATCH_PID"
 rc=0; wait "$WATCH_PID" || rc=$?
 [[ $rc -eq 0 ]] || fail "lookup --watch exited $rc on SIGINT"
-[[ $(grep -c "^pose of" "$WORK/watch") -ge 3 ]] || fail "lookup --watch printed too little before SIGINT"
+[[ $(grep -c "^pose of" "$WORK/watch") -ge 2 ]] || fail "lookup --watch printed too little before SIGINT"
 pass "--watch stops cleanly on SIGINT"
 
 # Unknown frame: the wait times out, exit 1 with the error on stderr.

@@ -2,8 +2,8 @@
 # monitor: per-frame rate and delay from the transform topics (no server needed).
 source "$(dirname "$0")/lib.sh"
 
-background "$FG" publish --parent odom --child base_link --rate 50 --duration 8 --domain "$D"
-background "$FG" publish --static --parent base_link --child laser --x 0.1 --duration 8 --domain "$D"
+background "$FG" publish --parent odom --child base_link --rate 50 --duration 30 --domain "$D"
+background "$FG" publish --static --parent base_link --child laser --x 0.1 --duration 30 --domain "$D"
 sleep 0.5
 expect_exit 0 "$FG" monitor --duration 3 --once --domain "$D"
 expect_in "$WORK/out" "RATE [Hz]"
