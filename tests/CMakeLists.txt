@@ -64,9 +64,6 @@ target_compile_definitions(framegraph-service-bench PRIVATE FRAMEGRAPHD_PATH="$<
 add_dependencies(framegraph-service-bench framegraphd)
 framegraph_set_warnings(framegraph-service-bench)
 
-# Integration tests of the framegraph CLI against real framegraphd processes (label integration).
-add_subdirectory(integration/cli)
-
 # Unit tests of the server library (no DDS).
 file(GLOB server_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/server/*_test.cc)
 if(server_test_sources)
@@ -76,3 +73,6 @@ if(server_test_sources)
   framegraph_set_warnings(framegraph_server_test)
   gtest_discover_tests(framegraph_server_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
+
+# Integration tests of the framegraph CLI against real framegraphd processes (label integration).
+add_subdirectory(integration/cli)
