@@ -3,19 +3,26 @@
 # Idempotent and non-interactive: when every package is present it only runs dpkg-query.
 set -euo pipefail
 
-packages=(
+# What building framegraph and running its unit tests needs (the container build stage installs
+# only this: `setup.sh --build-only`).
+build_packages=(
   build-essential cmake pkg-config
   libeigen3-dev
   cyclonedds-dev cyclonedds-tools
   libprotobuf-dev protobuf-compiler
   libspdlog-dev libcli11-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev
+)
+packages=(
+  "${build_packages[@]}"
+  libbenchmark-dev
   libtf2-dev python3-scipy
   graphviz gnuplot-nox
 )
 # Extra sets, named on the command line (e.g. `setup.sh containers`).
 for extra in "$@"; do
   case "$extra" in
+    --build-only) packages=("${build_packages[@]}") ;;
     containers) packages+=(podman runc catatonit uidmap mmdebstrap) ;;
     *) echo "setup.sh: unknown package set '$extra'" >&2; exit 2 ;;
   esac

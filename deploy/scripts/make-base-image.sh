@@ -24,5 +24,7 @@ if [[ ! -s "$tarball" ]]; then
     bookworm "$tarball.partial" - < /etc/apt/sources.list.d/debian.sources
   mv "$tarball.partial" "$tarball"
 fi
-podman import --quiet "$tarball" "$image" >/dev/null
+# An imported tarball has no image config: give it the PATH every Debian image has.
+podman import --quiet --change 'ENV PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin' \
+  "$tarball" "$image" >/dev/null
 echo "make-base-image: imported $image from $tarball"

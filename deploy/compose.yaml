@@ -1,0 +1,55 @@
+# framegraph on one host: framegraphd, the demo publisher (a robot driving a circle,
+# map->odom->base_link->{laser,camera}) and a checker that exits 0 only if the service's answers
+# are right. Every container uses the host network and the loopback Cyclone config, so nothing
+# leaves the host. Needs podman-compose >= 1.0.6 (1.0.3 cannot do network_mode: host).
+#
+#   export CONTAINERS_CONF=$PWD/deploy/podman/containers.conf    # on the machines of this project
+#   podman build -f deploy/Containerfile -t localhost/framegraph .
+#   podman-compose -f deploy/compose.yaml up -d
+#   podman wait framegraph_checker_1          # prints the checker's exit code: 0 = all right
+#   podman logs framegraph_checker_1
+#   podman-compose -f deploy/compose.yaml down
+#
+# Environment (all optional): FRAMEGRAPH_IMAGE (default localhost/framegraph:latest),
+# FRAMEGRAPH_DOMAIN (DDS domain id, default 0), FRAMEGRAPH_LOG_LEVEL (default info).
+# For a real network use the overlay compose.lan.yaml (docs/deploy.md).
+# No healthchecks: Podman 4.3 needs systemd for them; the checker waits with a retry loop.
+name: framegraph
+
+x-framegraph: &framegraph
+  image: ${FRAMEGRAPH_IMAGE:-localhost/framegraph:latest}
+  network_mode: host
+  environment: &environment
+    FRAMEGRAPH_DOMAIN: ${FRAMEGRAPH_DOMAIN:-0}
+    CYCLONEDDS_URI: file:///etc/framegraph/cyclonedds.xml
+  volumes:
+    - ./cyclonedds/loopback.xml:/etc/framegraph/cyclonedds.xml:ro
+
+services:
+  framegraphd:
+    <<: *framegraph
+    build:
+      context: ..
+      dockerfile: deploy/Containerfile
+    environment:
+      <<: *environment
+      FRAMEGRAPH_LOG_LEVEL: ${FRAMEGRAPH_LOG_LEVEL:-info}
+    volumes:
+      - ./cyclonedds/loopback.xml:/etc/framegraph/cyclonedds.xml:ro
+      - ./config/framegraph.json:/etc/framegraph/config.json:ro
+    stop_grace_period: 10s
+
+  demo:
+    <<: *framegraph
+    depends_on: [framegraphd]
+    command: [framegraph, demo, --domain, "${FRAMEGRAPH_DOMAIN:-0}", --rate, "50", --radius, "2.0", --speed, "0.5"]
+
+  checker:
+    <<: *framegraph
+    depends_on: [framegraphd, demo]
+    environment:
+      <<: *environment
+      CHECK_TIMEOUT_S: "60"
+      DEMO_RADIUS_M: "2.0"
+    command: ["framegraph-check"]
+    restart: "no"
