@@ -27,6 +27,16 @@ if(FRAMEGRAPH_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+# CLI-level tests: run the built `framegraph` binary on scripted input (tests/data/) and check
+# replies, stdout/stderr and exit codes.
+add_executable(framegraph_cli_test cli/cli_test.cc)
+target_link_libraries(framegraph_cli_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gmock GTest::gtest_main)
+target_compile_definitions(framegraph_cli_test PRIVATE FRAMEGRAPH_CLI="$<TARGET_FILE:framegraph>"
+                                                       FRAMEGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_dependencies(framegraph_cli_test framegraph)
+framegraph_set_warnings(framegraph_cli_test)
+gtest_discover_tests(framegraph_cli_test PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)
+
 # Unit tests of the transport (DDS on loopback, own domain ids 30-39).
 file(GLOB transport_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/transport/*_test.cc)
 if(transport_test_sources)
@@ -35,3 +45,24 @@ if(transport_test_sources)
   framegraph_set_warnings(framegraph_transport_test)
   gtest_discover_tests(framegraph_transport_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
+
+# Integration tests: real framegraphd processes on loopback, one domain id per test (41-59).
+file(GLOB integration_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cc)
+if(integration_test_sources)
+  add_executable(framegraph_integration_test ${integration_test_sources})
+  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client GTest::gtest GTest::gtest_main)
+  target_compile_definitions(framegraph_integration_test PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>")
+  add_dependencies(framegraph_integration_test framegraphd)
+  framegraph_set_warnings(framegraph_integration_test)
+  gtest_discover_tests(framegraph_integration_test PROPERTIES LABELS integration TIMEOUT 60 DISCOVERY_TIMEOUT 60)
+endif()
+
+# framegraph-service-bench: client round trip against framegraphd (compare with ddsperf ping/pong).
+add_executable(framegraph-service-bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/service_latency.cc)
+target_link_libraries(framegraph-service-bench PRIVATE framegraph::client)
+target_compile_definitions(framegraph-service-bench PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>")
+add_dependencies(framegraph-service-bench framegraphd)
+framegraph_set_warnings(framegraph-service-bench)
+
+# Integration tests of the framegraph CLI against real framegraphd processes (label integration).
+add_subdirectory(integration/cli)
