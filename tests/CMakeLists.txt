@@ -66,3 +66,13 @@ framegraph_set_warnings(framegraph-service-bench)
 
 # Integration tests of the framegraph CLI against real framegraphd processes (label integration).
 add_subdirectory(integration/cli)
+
+# The container deployment test (deploy/, docs/deploy.md): builds the image (whose build stage runs
+# the unit tests), runs the compose stack and the Pod manifest, and queries them with this build's
+# CLI. Minutes, not seconds, and it needs root podman: label `container`, run alone. Exit 77 (skip)
+# only when podman cannot run at all. `ctest -LE container` leaves it out.
+option(FRAMEGRAPH_CONTAINER_TEST "Register the container deployment test (label container)" ON)
+if(FRAMEGRAPH_CONTAINER_TEST)
+  add_test(NAME container_deploy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container/run.sh $<TARGET_FILE:framegraph>)
+  set_tests_properties(container_deploy PROPERTIES LABELS container TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+endif()

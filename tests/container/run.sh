@@ -1,0 +1,169 @@
+#!/usr/bin/env bash
+# The container test (ctest label `container`): proves the deployment in deploy/ works here.
+#   1. installs what is missing (deploy/scripts/setup-containers.sh);
+#   2. makes the base image (mmdebstrap tarball cached in .cache/containers/, git-ignored);
+#   3. builds the image (deploy/Containerfile; its build stage runs the unit tests);
+#   4. runs the compose stack (framegraphd, demo, checker) and checks the checker's exit code,
+#      then stops framegraphd with SIGTERM and checks it exits 0, quickly;
+#   5. runs the Pod manifest deploy/k8s/pod-test.yaml with `podman play kube` and queries it from
+#      the host with the host-built `framegraph lookup`, then tears it down;
+#   6. always removes the containers, pods and images it made (trap).
+# Host networking only (no bridge networks, no firewall changes); every DDS participant is on
+# loopback, in domains 76 (compose) and 77 (pod) that no other test uses.
+#
+# Usage: tests/container/run.sh [path/to/host/framegraph]   (default build/bin/framegraph)
+# Exit: 0 pass, 1 fail, 77 skipped (podman cannot run on this machine: ctest SKIP_RETURN_CODE).
+# Kept between runs, as caches: the base tarball and image localhost/bookworm-base, and podman's
+# build-layer cache (so a second run reuses the dependency installs). Set
+# FRAMEGRAPH_CONTAINER_TEST_PRUNE=1 to also remove the dangling build layers at the end.
+set -euo pipefail
+
+readonly kSkip=77
+repo=$(cd "$(dirname "$0")/../.." && pwd)
+cd "$repo"
+cli=${1:-$repo/build/bin/framegraph}
+export CONTAINERS_CONF=$repo/deploy/podman/containers.conf
+readonly compose_domain=76 pod_domain=77
+readonly tag=localhost/framegraph:ctest-$$
+readonly project=framegraph-ctest-$$
+readonly pod=framegraph-ctest-$$
+work=$(mktemp -d /tmp/framegraph-container-test.XXXXXX)
+start=$SECONDS
+pause_image_existed=1
+
+log() { printf '[container-test %4ds] %s\n' $((SECONDS - start)) "$*"; }
+fail() { log "FAIL: $*"; exit 1; }
+skip() { log "SKIP: $*"; exit "$kSkip"; }
+
+cleanup() {
+  local rc=$?
+  set +e
+  log "cleanup"
+  if command -v podman >/dev/null 2>&1; then
+    if [[ -f $work/pod.yaml ]]; then podman play kube --down "$work/pod.yaml" >/dev/null 2>&1; fi
+    podman pod rm -f "$pod" >/dev/null 2>&1
+    local ids
+    ids=$(podman ps -aq --filter "label=io.podman.compose.project=$project" 2>/dev/null)
+    [[ -n $ids ]] && podman rm -f $ids >/dev/null 2>&1
+    podman image exists "$tag" && podman rmi -f "$tag" >/dev/null 2>&1
+    if ((pause_image_existed == 0)); then
+      podman images -q --filter reference=localhost/podman-pause | xargs -r podman rmi -f >/dev/null 2>&1
+    fi
+    if [[ ${FRAMEGRAPH_CONTAINER_TEST_PRUNE:-0} == 1 ]]; then podman image prune -f >/dev/null 2>&1; fi
+  fi
+  rm -rf "$work"
+  log "done, exit $rc, total $((SECONDS - start)) s"
+  exit "$rc"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+# One container test at a time on a machine: the DDS domains and the layer cache are shared.
+exec 9>/tmp/framegraph-container-test.lock
+flock -w 600 9 || fail "another container test holds /tmp/framegraph-container-test.lock"
+
+[[ -x $cli ]] || fail "host CLI $cli not found (build the project first)"
+
+# 1. What is missing.
+if [[ $(id -u) -eq 0 ]]; then
+  ./deploy/scripts/setup-containers.sh || fail "setup-containers.sh failed"
+elif ! command -v podman >/dev/null 2>&1; then
+  skip "podman is not installed and this user cannot install it"
+fi
+for tool in podman podman-compose mmdebstrap; do
+  command -v "$tool" >/dev/null 2>&1 || fail "$tool missing after setup"
+done
+podman info >/dev/null 2>&1 || skip "podman cannot run here: $(podman info 2>&1 | tail -1)"
+podman image exists localhost/podman-pause:"$(podman version --format '{{.Client.Version}}')"-0 || pause_image_existed=0
+log "1. tools present"
+
+# 2. Base image.
+./deploy/scripts/make-base-image.sh || fail "make-base-image.sh failed"
+log "2. base image localhost/bookworm-base present"
+
+# 3. The image (its build stage compiles framegraph and runs ctest -L unit).
+t=$SECONDS
+podman build --layers -f deploy/Containerfile -t "$tag" --build-arg JOBS=2 . >"$work/build.log" 2>&1 || {
+  tail -60 "$work/build.log"
+  fail "podman build failed"
+}
+size=$(podman image inspect --format '{{.Size}}' "$tag")
+log "3. built $tag in $((SECONDS - t)) s, $((size / 1000000)) MB"
+grep -E '^[0-9]+% tests passed|tests failed' "$work/build.log" | sed 's/^/    unit tests in the image: /' || true
+
+# 4. The compose stack: the checker's exit code is the verdict.
+t=$SECONDS
+compose=(podman-compose -p "$project" -f deploy/compose.yaml)
+FRAMEGRAPH_IMAGE=$tag FRAMEGRAPH_DOMAIN=$compose_domain "${compose[@]}" up -d --no-build >"$work/compose.log" 2>&1 || {
+  cat "$work/compose.log"
+  fail "podman-compose up failed"
+}
+checker=${project}_checker_1
+server=${project}_framegraphd_1
+rc=$(timeout 120 podman wait "$checker") || rc=timeout
+podman logs "$checker" 2>&1 | sed 's/^/    checker: /'
+if [[ $rc != 0 ]]; then
+  podman logs "$server" 2>&1 | tail -30 | sed 's/^/    framegraphd: /'
+  podman logs "${project}_demo_1" 2>&1 | tail -10 | sed 's/^/    demo: /'
+  fail "compose checker exit code $rc"
+fi
+log "4. compose stack: checker exit 0 in $((SECONDS - t)) s"
+
+# SIGTERM: podman stop sends the image's STOPSIGNAL (SIGTERM) to catatonit, which forwards it;
+# framegraphd must exit 0 well before the 10 s kill timeout.
+t_ns=$(date +%s%N)
+podman stop -t 10 "$server" >/dev/null
+stop_ms=$((($(date +%s%N) - t_ns) / 1000000))
+exit_code=$(podman inspect --format '{{.State.ExitCode}}' "$server")
+podman logs "$server" 2>&1 | tail -3 | sed 's/^/    framegraphd: /'
+[[ $exit_code == 0 ]] || fail "framegraphd exit code $exit_code after SIGTERM"
+((stop_ms < 5000)) || fail "framegraphd took $stop_ms ms to stop on SIGTERM"
+podman logs "$server" 2>&1 | grep -q 'shutting down' || fail "framegraphd did not log its shutdown"
+log "4. SIGTERM: framegraphd exited 0 in $stop_ms ms"
+FRAMEGRAPH_IMAGE=$tag FRAMEGRAPH_DOMAIN=$compose_domain "${compose[@]}" down -t 5 >>"$work/compose.log" 2>&1 ||
+  fail "podman-compose down failed"
+
+# 5. The Pod manifest with podman play kube, queried from the host.
+t=$SECONDS
+sed -e "s|image: localhost/framegraph:latest|image: $tag|" -e "s|name: framegraph-test$|name: $pod|" \
+  deploy/k8s/pod-test.yaml >"$work/pod.yaml"
+grep -q "value: \"$pod_domain\"" "$work/pod.yaml" || fail "pod-test.yaml is not on domain $pod_domain"
+podman play kube "$work/pod.yaml" >"$work/play.log" 2>&1 || {
+  cat "$work/play.log"
+  fail "podman play kube failed"
+}
+# The host side uses the host build's embedded loopback default, like the pod's ConfigMap.
+unset CYCLONEDDS_URI
+deadline=$((SECONDS + 60))
+until "$cli" health --domain "$pod_domain" --timeout 2 >/dev/null 2>&1; do
+  ((SECONDS < deadline)) || {
+    podman pod logs "$pod" 2>&1 | tail -30
+    fail "framegraphd in the pod did not answer on domain $pod_domain"
+  }
+  sleep 1
+done
+"$cli" lookup --domain "$pod_domain" --timeout 10 map dock >"$work/dock.txt" 2>&1 || {
+  cat "$work/dock.txt"
+  fail "framegraph lookup map dock against the pod failed"
+}
+sed 's/^/    lookup map dock: /' "$work/dock.txt"
+grep -Eq 'translation \[m\] +x 3\.000000  y -1\.500000  z 0\.000000' "$work/dock.txt" &&
+  grep -Eq 'quaternion \(w x y z\) 0\.707107 0\.000000 0\.000000 0\.707107' "$work/dock.txt" ||
+  fail "lookup map dock: want translation (3, -1.5, 0), quaternion (0.707107, 0, 0, 0.707107) from the ConfigMap"
+"$cli" lookup --domain "$pod_domain" --timeout 10 base_link laser >"$work/laser.txt" 2>&1 || {
+  cat "$work/laser.txt"
+  podman pod logs "$pod" 2>&1 | tail -20
+  fail "framegraph lookup base_link laser (the pod's demo) failed"
+}
+sed 's/^/    lookup base_link laser: /' "$work/laser.txt"
+grep -Eq 'translation \[m\] +x 0\.200000  y 0\.000000  z 0\.150000' "$work/laser.txt" &&
+  grep -Eq 'quaternion \(w x y z\) 1\.000000 0\.000000 0\.000000 0\.000000' "$work/laser.txt" ||
+  fail "lookup base_link laser: want translation (0.2, 0, 0.15), identity rotation (the demo's laser mount)"
+"$cli" lookup --domain "$pod_domain" --timeout 10 map laser >/dev/null 2>&1 || fail "lookup map laser failed"
+log "5. pod: host lookups right in $((SECONDS - t)) s"
+podman pod stop -t 10 "$pod" >/dev/null
+server_exit=$(podman inspect --format '{{.State.ExitCode}}' "$pod-framegraphd")
+[[ $server_exit == 0 ]] || fail "framegraphd in the pod exited $server_exit on stop"
+podman play kube --down "$work/pod.yaml" >/dev/null 2>&1 || fail "podman play kube --down failed"
+log "5. pod stopped (framegraphd exit 0) and removed"
+log "PASS"
