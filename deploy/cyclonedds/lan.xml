@@ -5,8 +5,11 @@
 
      Pick the interface explicitly: by default Cyclone takes the first up, multicast-capable,
      non-loopback interface, which on a multi-homed host may be the wrong one. Set
-       FRAMEGRAPH_DDS_INTERFACE=eth0   (a name, or an address such as 192.168.10.5)
+       FRAMEGRAPH_DDS_INTERFACE=eth0   (an interface name; to select by address instead, write
+                                        address="192.168.10.5" in place of name="...")
      in the environment of every participant; Cyclone expands ${...} in its configuration.
+     (Checked here inside a private network namespace with a veth pair: framegraphd on one end,
+     `framegraph health` on the other, discovery by multicast.)
 
      Discovery uses SPDP multicast on 239.255.0.1 (Cyclone's default) on that interface. Where
      multicast is blocked (many Wi-Fi networks, most Kubernetes pod networks, cloud VPCs), set

@@ -83,7 +83,7 @@ log "2. base image localhost/bookworm-base present"
 
 # 3. The image (its build stage compiles framegraph and runs ctest -L unit).
 t=$SECONDS
-podman build --layers -f deploy/Containerfile -t "$tag" --build-arg JOBS=2 . >"$work/build.log" 2>&1 || {
+podman build --layers --jobs 2 -f deploy/Containerfile -t "$tag" --build-arg JOBS=2 . >"$work/build.log" 2>&1 || {
   tail -60 "$work/build.log"
   fail "podman build failed"
 }
