@@ -1,9 +1,9 @@
 # A Pod that `podman play kube` runs on this machine, as the container test does
 # (tests/container/run.sh): framegraphd with its config from a ConfigMap and the demo publisher
-# beside it, on the host network with the loopback Cyclone config, DDS domain 77 (the test's own).
+# beside it, on the host network with the loopback Cyclone config, DDS domain 161 (the test's own).
 #   export CONTAINERS_CONF=$PWD/deploy/podman/containers.conf
 #   podman play kube deploy/k8s/pod-test.yaml
-#   build/bin/framegraph lookup --domain 77 map dock
+#   build/bin/framegraph lookup --domain 161 map dock
 #   podman play kube --down deploy/k8s/pod-test.yaml
 # The image must exist locally (imagePullPolicy: Never; no registry is reachable here).
 apiVersion: v1
@@ -50,7 +50,7 @@ spec:
       image: localhost/framegraph:latest
       imagePullPolicy: Never
       env:
-        - {name: FRAMEGRAPH_DOMAIN, value: "77"}
+        - {name: FRAMEGRAPH_DOMAIN, value: "161"}
         - {name: CYCLONEDDS_URI, value: file:///etc/framegraph/dds/cyclonedds.xml}
         - {name: FRAMEGRAPH_CONFIG, value: /etc/framegraph/dds/config.json}
       resources:
@@ -61,7 +61,7 @@ spec:
     - name: demo
       image: localhost/framegraph:latest
       imagePullPolicy: Never
-      args: [framegraph, demo, --domain, "77", --cyclone-config, /etc/framegraph/dds/cyclonedds.xml]
+      args: [framegraph, demo, --domain, "161", --cyclone-config, /etc/framegraph/dds/cyclonedds.xml]
       resources:
         requests: {cpu: 50m, memory: 16Mi}
         limits: {cpu: 500m, memory: 128Mi}

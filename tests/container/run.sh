@@ -9,7 +9,7 @@
 #      the host with the host-built `framegraph lookup`, then tears it down;
 #   6. always removes the containers, pods and images it made (trap).
 # Host networking only (no bridge networks, no firewall changes); every DDS participant is on
-# loopback, in domains 76 (compose) and 77 (pod) that no other test uses.
+# loopback, in domains 160 (compose) and 161 (pod), which no other test uses (unit 30-39, server 40-99, CLI 100-129, load 130-139).
 #
 # Usage: tests/container/run.sh [path/to/host/framegraph]   (default build/bin/framegraph)
 # Exit: 0 pass, 1 fail, 77 skipped (podman cannot run on this machine: ctest SKIP_RETURN_CODE).
@@ -23,7 +23,7 @@ repo=$(cd "$(dirname "$0")/../.." && pwd)
 cd "$repo"
 cli=${1:-$repo/build/bin/framegraph}
 export CONTAINERS_CONF=$repo/deploy/podman/containers.conf
-readonly compose_domain=76 pod_domain=77
+readonly compose_domain=160 pod_domain=161
 readonly tag=localhost/framegraph:ctest-$$
 readonly project=framegraph-ctest-$$
 readonly pod=framegraph-ctest-$$
