@@ -115,10 +115,11 @@ t_ns=$(date +%s%N)
 podman stop -t 10 "$server" >/dev/null
 stop_ms=$((($(date +%s%N) - t_ns) / 1000000))
 exit_code=$(podman inspect --format '{{.State.ExitCode}}' "$server")
-podman logs "$server" 2>&1 | tail -3 | sed 's/^/    framegraphd: /'
+podman logs "$server" >"$work/server.log" 2>&1
+tail -3 "$work/server.log" | sed 's/^/    framegraphd: /'
 [[ $exit_code == 0 ]] || fail "framegraphd exit code $exit_code after SIGTERM"
 ((stop_ms < 5000)) || fail "framegraphd took $stop_ms ms to stop on SIGTERM"
-podman logs "$server" 2>&1 | grep -q 'shutting down' || fail "framegraphd did not log its shutdown"
+grep -q 'signal 15: shutting down' "$work/server.log" || fail "framegraphd did not log its SIGTERM shutdown"
 log "4. SIGTERM: framegraphd exited 0 in $stop_ms ms"
 FRAMEGRAPH_IMAGE=$tag FRAMEGRAPH_DOMAIN=$compose_domain "${compose[@]}" down -t 5 >>"$work/compose.log" 2>&1 ||
   fail "podman-compose down failed"
