@@ -1,5 +1,5 @@
 # framegraphd's configuration (proto/framegraph/config.proto as JSON) and its Cyclone DDS XML.
-# The Deployment mounts both at /etc/framegraph/. Edit, `kubectl apply -f`, then restart the
+# The Deployment mounts both in /etc/framegraph/conf/. Edit, `kubectl apply -f`, then restart the
 # Deployment (framegraphd reads them at start).
 apiVersion: v1
 kind: ConfigMap

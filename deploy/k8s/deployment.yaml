@@ -35,8 +35,8 @@ spec:
           imagePullPolicy: IfNotPresent
           env:
             - {name: FRAMEGRAPH_DOMAIN, value: "0"}
-            - {name: FRAMEGRAPH_CONFIG, value: /etc/framegraph/config.json}
-            - {name: CYCLONEDDS_URI, value: file:///etc/framegraph/cyclonedds.xml}
+            - {name: FRAMEGRAPH_CONFIG, value: /etc/framegraph/conf/config.json}
+            - {name: CYCLONEDDS_URI, value: file:///etc/framegraph/conf/cyclonedds.xml}
             - {name: FRAMEGRAPH_DDS_INTERFACE, value: eth0}   # the node's LAN interface
           resources:
             # One request-handling thread, a listener thread and Cyclone's threads; the graph
@@ -63,9 +63,10 @@ spec:
             allowPrivilegeEscalation: false
             readOnlyRootFilesystem: true
             capabilities: {drop: [ALL]}
+          # The whole ConfigMap as a directory (no subPath: podman play kube mounts subPath
+          # ConfigMap files empty, and subPath mounts never see ConfigMap updates).
           volumeMounts:
-            - {name: config, mountPath: /etc/framegraph/config.json, subPath: config.json, readOnly: true}
-            - {name: config, mountPath: /etc/framegraph/cyclonedds.xml, subPath: cyclonedds.xml, readOnly: true}
+            - {name: config, mountPath: /etc/framegraph/conf, readOnly: true}
             - {name: tmp, mountPath: /tmp}
       volumes:
         - name: config
