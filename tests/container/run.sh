@@ -7,9 +7,10 @@
 #      then stops framegraphd with SIGTERM and checks it exits 0, quickly;
 #   5. runs the Pod manifest deploy/k8s/pod-test.yaml with `podman play kube` and queries it from
 #      the host with the host-built `framegraph lookup`, then tears it down;
+#      and runs the Kubernetes Deployment (deploy/k8s/) the same way, on loopback;
 #   6. always removes the containers, pods and images it made (trap).
 # Host networking only (no bridge networks, no firewall changes); every DDS participant is on
-# loopback, in domains 160 (compose) and 161 (pod), which no other test uses (unit 30-39, server 40-99, CLI 100-129, load 130-139).
+# loopback, in domains 160 (compose), 161 (pod) and 162 (Deployment), which no other test uses (unit 30-39, server 40-99, CLI 100-129, load 130-139).
 #
 # Usage: tests/container/run.sh [path/to/host/framegraph]   (default build/bin/framegraph)
 # Exit: 0 pass, 1 fail, 77 skipped (podman cannot run on this machine: ctest SKIP_RETURN_CODE).
@@ -23,7 +24,7 @@ repo=$(cd "$(dirname "$0")/../.." && pwd)
 cd "$repo"
 cli=${1:-$repo/build/bin/framegraph}
 export CONTAINERS_CONF=$repo/deploy/podman/containers.conf
-readonly compose_domain=160 pod_domain=161
+readonly compose_domain=160 pod_domain=161 deployment_domain=162
 readonly tag=localhost/framegraph:ctest-$$
 readonly project=framegraph-ctest-$$
 readonly pod=framegraph-ctest-$$
@@ -41,6 +42,7 @@ cleanup() {
   log "cleanup"
   if command -v podman >/dev/null 2>&1; then
     if [[ -f $work/pod.yaml ]]; then podman play kube --down "$work/pod.yaml" >/dev/null 2>&1; fi
+    if [[ -f $work/deployment.yaml ]]; then podman play kube --down "$work/deployment.yaml" >/dev/null 2>&1; fi
     podman pod rm -f "$pod" >/dev/null 2>&1
     local ids
     ids=$(podman ps -aq --filter "label=io.podman.compose.project=$project" 2>/dev/null)
@@ -167,4 +169,47 @@ server_exit=$(podman inspect --format '{{.State.ExitCode}}' "$pod-framegraphd")
 [[ $server_exit == 0 ]] || fail "framegraphd in the pod exited $server_exit on stop"
 podman play kube --down "$work/pod.yaml" >/dev/null 2>&1 || fail "podman play kube --down failed"
 log "5. pod stopped (framegraphd exit 0) and removed"
+
+# 5b. The Kubernetes Deployment itself (deploy/k8s/configmap.yaml + deployment.yaml) with podman play
+# kube: the same manifests with three test-only changes, so nothing leaves loopback: the ConfigMap's
+# Cyclone XML is pod-test.yaml's loopback one, the domain is the test's own and the image is the
+# test's. Its probes' command (framegraph health) is run by hand, since Podman 4.3 cannot schedule
+# healthchecks without systemd.
+t=$SECONDS
+/usr/bin/python3 - "$work/deployment.yaml" "$tag" "$deployment_domain" <<'PY' || fail "cannot derive the test Deployment"
+import sys, yaml
+out, image, domain = sys.argv[1:]
+cm = yaml.safe_load(open("deploy/k8s/configmap.yaml"))
+loopback = next(yaml.safe_load_all(open("deploy/k8s/pod-test.yaml")))["data"]["cyclonedds.xml"]
+cm["data"]["cyclonedds.xml"] = loopback
+dep = yaml.safe_load(open("deploy/k8s/deployment.yaml"))
+(container,) = dep["spec"]["template"]["spec"]["containers"]
+container["image"] = image
+for env in container["env"]:
+    if env["name"] == "FRAMEGRAPH_DOMAIN":
+        env["value"] = domain
+yaml.safe_dump_all([cm, dep], open(out, "w"))
+PY
+podman play kube "$work/deployment.yaml" >"$work/play-deployment.log" 2>&1 || {
+  cat "$work/play-deployment.log"
+  fail "podman play kube deployment.yaml failed"
+}
+deadline=$((SECONDS + 60))
+until "$cli" health --domain "$deployment_domain" --timeout 2 >/dev/null 2>&1; do
+  ((SECONDS < deadline)) || {
+    podman logs framegraphd-pod-0-framegraphd 2>&1 | tail -20
+    fail "the Deployment's framegraphd did not answer on domain $deployment_domain"
+  }
+  sleep 1
+done
+"$cli" lookup --domain "$deployment_domain" --timeout 10 map dock >"$work/dep-dock.txt" 2>&1 &&
+  grep -Eq 'translation \[m\] +x 3\.000000  y -1\.500000  z 0\.000000' "$work/dep-dock.txt" ||
+  fail "the Deployment's framegraphd does not serve its ConfigMap's static map->dock"
+podman exec framegraphd-pod-0-framegraphd sh -c 'framegraph health --domain "$FRAMEGRAPH_DOMAIN" --timeout 2' ||
+  fail "the Deployment's probe command fails inside its container"
+podman pod stop -t 10 framegraphd-pod-0 >/dev/null
+server_exit=$(podman inspect --format '{{.State.ExitCode}}' framegraphd-pod-0-framegraphd)
+[[ $server_exit == 0 ]] || fail "the Deployment's framegraphd exited $server_exit on stop"
+podman play kube --down "$work/deployment.yaml" >/dev/null 2>&1 || fail "podman play kube --down deployment failed"
+log "5b. Deployment (read-only root, non-root, ConfigMap): probe command healthy, lookup right, stop exit 0 in $((SECONDS - t)) s"
 log "PASS"
