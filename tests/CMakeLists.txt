@@ -27,6 +27,16 @@ if(FRAMEGRAPH_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+# CLI-level tests: run the built `framegraph` binary on scripted input (tests/data/) and check
+# replies, stdout/stderr and exit codes.
+add_executable(framegraph_cli_test cli/cli_test.cc)
+target_link_libraries(framegraph_cli_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gmock GTest::gtest_main)
+target_compile_definitions(framegraph_cli_test PRIVATE FRAMEGRAPH_CLI="$<TARGET_FILE:framegraph>"
+                                                       FRAMEGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_dependencies(framegraph_cli_test framegraph)
+framegraph_set_warnings(framegraph_cli_test)
+gtest_discover_tests(framegraph_cli_test PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)
+
 # Unit tests of the transport (DDS on loopback, own domain ids 30-39).
 file(GLOB transport_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/transport/*_test.cc)
 if(transport_test_sources)
@@ -62,6 +72,19 @@ if(server_test_sources)
   target_compile_definitions(framegraph_server_test PRIVATE FRAMEGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   framegraph_set_warnings(framegraph_server_test)
   gtest_discover_tests(framegraph_server_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endif()
+
+# Integration tests of the framegraph CLI against real framegraphd processes (label integration).
+add_subdirectory(integration/cli)
+
+# The container deployment test (deploy/, docs/deploy.md): builds the image (whose build stage runs
+# the unit tests), runs the compose stack and the Pod manifest, and queries them with this build's
+# CLI. Minutes, not seconds, and it needs root podman: label `container`, run alone. Exit 77 (skip)
+# only when podman cannot run at all. `ctest -LE container` leaves it out.
+option(FRAMEGRAPH_CONTAINER_TEST "Register the container deployment test (label container)" ON)
+if(FRAMEGRAPH_CONTAINER_TEST)
+  add_test(NAME container_deploy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container/run.sh $<TARGET_FILE:framegraph>)
+  set_tests_properties(container_deploy PROPERTIES LABELS container TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endif()
 
 # Load generator, consumer-cost and scale probes, and the ctest load test (label load, domains 130-139).

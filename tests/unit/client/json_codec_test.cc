@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <string>
 
 #include <gmock/gmock.h>
@@ -97,7 +98,7 @@ TEST(JsonCodecParseTest, TimeTravelTimesDefaultToLatest) {
 
 TEST(JsonCodecParseTest, TimeTravelRules) {
   EXPECT_THAT(ParseFails(R"({"op":"lookup","target":"a","source":"b","source_time":3})", ErrorCode::kParse),
-              HasSubstr("needs field \"fixed\""));
+              HasSubstr("missing field \"fixed\""));
   EXPECT_THAT(ParseFails(R"({"op":"lookup","target":"a","source":"b","time":1,"fixed":"w"})", ErrorCode::kParse),
               HasSubstr("\"time\" cannot be combined"));
   EXPECT_THAT(ParseFails(R"({"op":"lookup","target":"a","source":"b","fixed":7})", ErrorCode::kParse),
@@ -134,13 +135,13 @@ TEST(JsonCodecParseTest, TransformPose) {
 
 TEST(JsonCodecParseTest, TransformPointNeedsItsInput) {
   EXPECT_THAT(ParseFails(R"({"op":"transform_point","target":"w","source":"b"})", ErrorCode::kParse),
-              HasSubstr("needs field \"point\""));
+              HasSubstr("missing field \"point\""));
   EXPECT_THAT(ParseFails(R"({"op":"transform_point","target":"w","source":"b","point":{"x":1,"y":2}})",
                          ErrorCode::kParse),
-              HasSubstr("needs field \"point.z\""));
+              HasSubstr("missing field \"point.z\""));
   EXPECT_THAT(ParseFails(R"({"op":"transform_pose","target":"w","source":"b","pose":{"position":{"x":1,"y":2,"z":3}}})",
                          ErrorCode::kParse),
-              HasSubstr("needs field \"pose.orientation\""));
+              HasSubstr("missing field \"pose.orientation\""));
   EXPECT_THAT(ParseFails(R"({"op":"transform_point","target":"w","source":"b","point":{"x":1,"y":2,"z":3},)"
                          R"("pose":{}})",
                          ErrorCode::kParse),
@@ -214,9 +215,9 @@ TEST(JsonCodecParseTest, ConvertToEveryName) {
 }
 
 TEST(JsonCodecParseTest, ConvertGrammarErrors) {
-  EXPECT_THAT(ParseFails(R"({"op":"convert","to":"matrix"})", ErrorCode::kParse), HasSubstr("needs field \"from\""));
+  EXPECT_THAT(ParseFails(R"({"op":"convert","to":"matrix"})", ErrorCode::kParse), HasSubstr("missing field \"from\""));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"rotation_vector":[0,0,0]}})", ErrorCode::kParse),
-              HasSubstr("needs field \"to\""));
+              HasSubstr("missing field \"to\""));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"rotation_vector":[0,0,0]},"to":"quat"})", ErrorCode::kParse),
               HasSubstr("field \"to\" must be one of"));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"quat":{"w":1}},"to":"matrix"})", ErrorCode::kParse),
@@ -237,7 +238,7 @@ TEST(JsonCodecParseTest, ConvertGrammarErrors) {
                          ErrorCode::kParse),
               HasSubstr("\"from.matrix[1][2]\" must be a number, got string"));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"euler":{"angles":[1,2,3]}},"to":"rpy"})", ErrorCode::kParse),
-              HasSubstr("needs field \"from.euler.sequence\""));
+              HasSubstr("missing field \"from.euler.sequence\""));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"euler":{"sequence":"ZYX","angles":[1,2]}},"to":"rpy"})",
                          ErrorCode::kParse),
               HasSubstr("\"from.euler.angles\" must hold exactly 3 numbers, got 2"));
@@ -248,11 +249,11 @@ TEST(JsonCodecParseTest, ConvertGrammarErrors) {
                          ErrorCode::kParse),
               HasSubstr("\"from.rpy.degrees\" must be a boolean"));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"axis_angle":{"axis":[0,0,1]}},"to":"rpy"})", ErrorCode::kParse),
-              HasSubstr("needs field \"from.axis_angle.angle\""));
+              HasSubstr("missing field \"from.axis_angle.angle\""));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"rotation_vector":{"x":0}},"to":"rpy"})", ErrorCode::kParse),
               HasSubstr("\"from.rotation_vector\" must be an array of 3 numbers, got object"));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"quaternion":{"w":1,"x":0,"y":0}},"to":"rpy"})", ErrorCode::kParse),
-              HasSubstr("needs field \"from.quaternion.z\""));
+              HasSubstr("missing field \"from.quaternion.z\""));
   EXPECT_THAT(ParseFails(R"({"op":"convert","from":{"rotation_vector":[0,0,0]},"to":"euler","sequence":5})",
                          ErrorCode::kParse),
               HasSubstr("field \"sequence\" must be a string, got number"));
@@ -325,8 +326,8 @@ TEST(JsonCodecParseTest, NotAnObject) {
 }
 
 TEST(JsonCodecParseTest, OpErrors) {
-  EXPECT_THAT(ParseFails("{}", ErrorCode::kParse), HasSubstr("needs field \"op\""));
-  EXPECT_THAT(ParseFails(R"({"target":"a"})", ErrorCode::kParse), HasSubstr("needs field \"op\""));
+  EXPECT_THAT(ParseFails("{}", ErrorCode::kParse), HasSubstr("missing field \"op\""));
+  EXPECT_THAT(ParseFails(R"({"target":"a"})", ErrorCode::kParse), HasSubstr("missing field \"op\""));
   EXPECT_THAT(ParseFails(R"({"op":3})", ErrorCode::kParse), HasSubstr("field \"op\" must be a string, got number"));
   EXPECT_THAT(ParseFails(R"({"op":"lookpu","target":"a"})", ErrorCode::kParse), HasSubstr("unknown op \"lookpu\""));
   EXPECT_THAT(ParseFails(R"({"op":"LOOKUP","target":"a","source":"b"})", ErrorCode::kParse),
@@ -335,13 +336,13 @@ TEST(JsonCodecParseTest, OpErrors) {
 
 TEST(JsonCodecParseTest, MissingFieldsAreNamed) {
   EXPECT_THAT(ParseFails(R"({"op":"set","child":"b"})", ErrorCode::kParse),
-              HasSubstr("set request needs field \"parent\""));
-  EXPECT_THAT(ParseFails(R"({"op":"set","parent":"a"})", ErrorCode::kParse), HasSubstr("needs field \"child\""));
-  EXPECT_THAT(ParseFails(R"({"op":"lookup","source":"b"})", ErrorCode::kParse), HasSubstr("needs field \"target\""));
+              HasSubstr("missing field \"parent\" in set request"));
+  EXPECT_THAT(ParseFails(R"({"op":"set","parent":"a"})", ErrorCode::kParse), HasSubstr("missing field \"child\""));
+  EXPECT_THAT(ParseFails(R"({"op":"lookup","source":"b"})", ErrorCode::kParse), HasSubstr("missing field \"target\""));
   EXPECT_THAT(ParseFails(R"({"op":"can_transform","target":"b"})", ErrorCode::kParse),
-              HasSubstr("needs field \"source\""));
+              HasSubstr("missing field \"source\""));
   EXPECT_THAT(ParseFails(R"({"op":"set","parent":"a","child":"b","rotation":{"w":1,"x":0,"y":0}})", ErrorCode::kParse),
-              HasSubstr("needs field \"rotation.z\""));
+              HasSubstr("missing field \"rotation.z\""));
 }
 
 TEST(JsonCodecParseTest, WrongTypesAreNamed) {
@@ -555,6 +556,51 @@ TEST(JsonCodecFormatTest, ParseErrorsFormatAsOneLine) {
   const std::string line = FormatReply(p.request.error(), p.id);
   EXPECT_THAT(line, HasSubstr(R"({"ok":false,"error":{"code":"PARSE","message":"not valid JSON: )"));
   EXPECT_EQ(line.find('\n'), std::string::npos);
+}
+
+
+// ------------------------------------------------------------------------------- robustness
+
+// Every prefix of a valid request, and seeded random mutations of it, must give exactly one
+// well-formed, single-line reply: a request or an error, never a crash or an exception.
+TEST(JsonCodecRobustnessTest, TruncatedAndMutatedLinesAlwaysGiveOneReplyLine) {
+  const std::vector<std::string> valid = {
+      R"({"op":"set","parent":"world","child":"base","stamp":1.5,"static":false,"translation":{"x":0,"y":0,"z":0},"rotation":{"w":1,"x":0,"y":0,"z":0},"id":7})",
+      R"({"op":"lookup","target":"a","target_time":5,"source":"a","source_time":3,"fixed":"world"})",
+      R"({"op":"transform_pose","target":"w","source":"b","pose":{"position":{"x":1,"y":2,"z":3},"orientation":{"w":1,"x":0,"y":0,"z":0}}})",
+      R"({"op":"convert","from":{"matrix":[[1,0,0],[0,0,-1],[0,1,0]]},"to":"euler","sequence":"ZYX","degrees":true})",
+  };
+  std::mt19937 rng(12345);
+  const std::string alphabet = "{}[]\":,.-+eE0123456789 abcxyz\\\x01\xff";
+  std::size_t lines = 0;
+  const auto check = [&](const std::string& line) {
+    const ParsedLine parsed = ParseLine(line);
+    const std::string reply =
+        parsed.request.ok() ? FormatReply(core::SetReply{}, parsed.id) : FormatReply(parsed.request.error(), parsed.id);
+    ASSERT_EQ(reply.find('\n'), std::string::npos) << line;
+    ASSERT_EQ(reply.rfind("{\"ok\":", 0), 0u) << line;
+    ++lines;
+  };
+  for (const std::string& v : valid) {
+    ASSERT_TRUE(ParseRequestLine(v).ok()) << v;
+    for (std::size_t n = 0; n < v.size(); ++n) check(v.substr(0, n));
+    for (int i = 0; i < 500; ++i) {
+      std::string m = v;
+      const int edits = 1 + static_cast<int>(rng() % 3);
+      for (int e = 0; e < edits; ++e) {
+        const std::size_t pos = rng() % m.size();
+        const char c = alphabet[rng() % alphabet.size()];
+        switch (rng() % 3) {
+          case 0: m[pos] = c; break;
+          case 1: m.insert(pos, 1, c); break;
+          default: m.erase(pos, 1); break;
+        }
+        if (m.empty()) m = "x";
+      }
+      check(m);
+    }
+  }
+  EXPECT_GT(lines, 2000u);
 }
 
 }  // namespace
