@@ -77,6 +77,17 @@ endif()
 # Integration tests of the framegraph CLI against real framegraphd processes (label integration).
 add_subdirectory(integration/cli)
 
+# framegraph_unit_tests builds every unit-test program of this directory (framegraph_<lib>_test,
+# except the CLI and integration ones): the container image builds only this and the binaries.
+get_property(framegraph_test_dir_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
+set(framegraph_unit_test_targets ${framegraph_test_dir_targets})
+list(FILTER framegraph_unit_test_targets INCLUDE REGEX "^framegraph_.*_test$")
+list(FILTER framegraph_unit_test_targets EXCLUDE REGEX "^framegraph_(cli|integration)_test$")
+add_custom_target(framegraph_unit_tests)
+if(framegraph_unit_test_targets)
+  add_dependencies(framegraph_unit_tests ${framegraph_unit_test_targets})
+endif()
+
 # The container deployment test (deploy/, docs/deploy.md): builds the image (whose build stage runs
 # the unit tests), runs the compose stack and the Pod manifest, and queries them with this build's
 # CLI. Minutes, not seconds, and it needs root podman: label `container`, run alone. Exit 77 (skip)
