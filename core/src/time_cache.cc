@@ -239,19 +239,24 @@ void Frame::UpdateSegment_w(SampleBuffer& b, std::uint32_t head, std::uint32_t i
   slot.v[10].store(seg.sign, std::memory_order_relaxed);
 }
 
+SampleBuffer* Frame::ReplaceWithSingleSample_w(const Sample& s, CacheKind kind, std::uint32_t capacity) {
+  auto* nb = new SampleBuffer(capacity);
+  nb->at(0, 0).Store(s);
+  nb->count.store(1, std::memory_order_relaxed);
+  SampleBuffer* old = buffer_.load(std::memory_order_relaxed);
+  BeginWrite();
+  buffer_.store(nb, std::memory_order_release);
+  kind_.store(kind, std::memory_order_relaxed);
+  EndWrite();
+  return old;
+}
+
 bool Frame::InsertDynamic_w(const Sample& s, std::int64_t cache_time_ns, SampleBuffer** retired) {
   *retired = nullptr;
   SampleBuffer* buf = buffer_.load(std::memory_order_relaxed);
   if (kind_.load(std::memory_order_relaxed) != CacheKind::kDynamic || buf == nullptr) {
     // New frame, or a static -> dynamic switch: the history is replaced (ROS 2 #151).
-    auto* nb = new SampleBuffer(16);
-    nb->at(0, 0).Store(s);
-    nb->count.store(1, std::memory_order_relaxed);
-    BeginWrite();
-    buffer_.store(nb, std::memory_order_release);
-    kind_.store(CacheKind::kDynamic, std::memory_order_relaxed);
-    EndWrite();
-    *retired = buf;
+    *retired = ReplaceWithSingleSample_w(s, CacheKind::kDynamic, 16);
     return true;
   }
   std::uint32_t head = buf->head.load(std::memory_order_relaxed);
@@ -314,14 +319,7 @@ void Frame::SetStatic_w(const Sample& s, SampleBuffer** retired) {
   *retired = nullptr;
   SampleBuffer* buf = buffer_.load(std::memory_order_relaxed);
   if (kind_.load(std::memory_order_relaxed) != CacheKind::kStatic || buf == nullptr) {
-    auto* nb = new SampleBuffer(1);
-    nb->at(0, 0).Store(s);
-    nb->count.store(1, std::memory_order_relaxed);
-    BeginWrite();
-    buffer_.store(nb, std::memory_order_release);
-    kind_.store(CacheKind::kStatic, std::memory_order_relaxed);
-    EndWrite();
-    *retired = buf;
+    *retired = ReplaceWithSingleSample_w(s, CacheKind::kStatic, 1);
     return;
   }
   BeginWrite();

@@ -150,6 +150,10 @@ class Frame {
     ReleaseFence();
   }
   void EndWrite() { seq_.store(seq_.load(std::memory_order_relaxed) + 1, std::memory_order_release); }
+  /// Publishes a fresh buffer of `capacity` holding only `s` as a `kind` cache (a new frame, or a
+  /// static/dynamic switch, which replaces the history as ROS 2 does). Returns the old buffer,
+  /// which the caller retires.
+  SampleBuffer* ReplaceWithSingleSample_w(const Sample& s, CacheKind kind, std::uint32_t capacity);
   void UpdateSegment_w(SampleBuffer& b, std::uint32_t head, std::uint32_t i, std::uint32_t count);
 
   const FrameId id_;
