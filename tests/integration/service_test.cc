@@ -397,13 +397,10 @@ std::vector<transport::ServiceResult> RawCall(int domain, const std::vector<fram
   return f.get();
 }
 
+// A raw op of `kind` with no arguments set (what the union carries for kinds it has no member for).
 framegraph_wire_Op RawOp(std::uint32_t kind) {
-  static char empty[] = "";
   framegraph_wire_Op op{};
-  op.kind = kind;
-  op.target = op.source = op.fixed_frame = op.parent = op.child = op.authority = empty;
-  op.euler_sequence = op.stream_name = op.from.euler.euler_sequence = empty;
-  op.X_parent_child.rotation.w = op.pose.rotation.w = 1;
+  op._d = kind;
   return op;
 }
 

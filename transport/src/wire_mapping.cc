@@ -7,7 +7,6 @@ namespace framegraph::transport {
 namespace {
 
 constexpr std::int64_t kNsPerSec = 1'000'000'000;
-char kEmpty[] = "";
 
 // Borrow a C++ string for a wire char* field (dds_write only reads it).
 char* Borrow(const std::string& s) { return const_cast<char*>(s.c_str()); }
@@ -52,23 +51,25 @@ core::RigidTransform TransformFromWire(const framegraph_wire_Transform3& X) {
 
 core::RotationRep RepFromWire(const framegraph_wire_RotationRep& r, bool* ok) {
   *ok = true;
-  switch (r.kind) {
+  switch (r._d) {
     case 0:
-      return core::QuaternionRep{Quat(r.quaternion)};
+      return core::QuaternionRep{Quat(r._u.quaternion)};
     case 1: {
-      const auto& m = r.matrix;
+      const auto& m = r._u.matrix;
       core::MatrixRep rep;
       rep.rows = {{{m.r00, m.r01, m.r02}, {m.r10, m.r11, m.r12}, {m.r20, m.r21, m.r22}}};
       return rep;
     }
-    case 2:
-      return core::EulerRep{Own(r.euler.euler_sequence), {r.euler.a1, r.euler.a2, r.euler.a3}, r.euler.degrees};
+    case 2: {
+      const auto& e = r._u.euler;
+      return core::EulerRep{Own(e.euler_sequence), {e.a1, e.a2, e.a3}, e.degrees};
+    }
     case 3:
-      return core::RpyRep{r.rpy.roll, r.rpy.pitch, r.rpy.yaw, r.rpy.degrees};
+      return core::RpyRep{r._u.rpy.roll, r._u.rpy.pitch, r._u.rpy.yaw, r._u.rpy.degrees};
     case 4:
-      return core::AxisAngleRep{Vec(r.axis_angle.axis), r.axis_angle.angle, r.axis_angle.degrees};
+      return core::AxisAngleRep{Vec(r._u.axis_angle.axis), r._u.axis_angle.angle, r._u.axis_angle.degrees};
     case 5:
-      return core::RotationVectorRep{Vec(r.rotation_vector)};
+      return core::RotationVectorRep{Vec(r._u.rotation_vector)};
     default:
       *ok = false;
       return core::QuaternionRep{};
@@ -77,24 +78,23 @@ core::RotationRep RepFromWire(const framegraph_wire_RotationRep& r, bool* ok) {
 
 framegraph_wire_RotationRep RepToWire(const core::RotationRep& rep) {
   framegraph_wire_RotationRep r{};
-  r.kind = static_cast<std::uint32_t>(rep.index());
-  r.euler.euler_sequence = kEmpty;
+  r._d = static_cast<std::uint32_t>(rep.index());
   std::visit(
       [&r](const auto& v) {
         using T = std::decay_t<decltype(v)>;
         if constexpr (std::is_same_v<T, core::QuaternionRep>) {
-          r.quaternion = Quat(v.q);
+          r._u.quaternion = Quat(v.q);
         } else if constexpr (std::is_same_v<T, core::MatrixRep>) {
           const auto& m = v.rows;
-          r.matrix = {m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2]};
+          r._u.matrix = {m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2]};
         } else if constexpr (std::is_same_v<T, core::EulerRep>) {
-          r.euler = {Borrow(v.sequence), v.angles[0], v.angles[1], v.angles[2], v.degrees};
+          r._u.euler = {Borrow(v.sequence), v.angles[0], v.angles[1], v.angles[2], v.degrees};
         } else if constexpr (std::is_same_v<T, core::RpyRep>) {
-          r.rpy = {v.roll, v.pitch, v.yaw, v.degrees};
+          r._u.rpy = {v.roll, v.pitch, v.yaw, v.degrees};
         } else if constexpr (std::is_same_v<T, core::AxisAngleRep>) {
-          r.axis_angle = {Vec(v.axis), v.angle, v.degrees};
+          r._u.axis_angle = {Vec(v.axis), v.angle, v.degrees};
         } else {
-          r.rotation_vector = Vec(v.rotation_vector);
+          r._u.rotation_vector = Vec(v.rotation_vector);
         }
       },
       rep);
@@ -104,44 +104,24 @@ framegraph_wire_RotationRep RepToWire(const core::RotationRep& rep) {
 core::TimePoint T(const framegraph_wire_TimeValue& t) { return TimeFrom(t); }
 framegraph_wire_TimeValue T(core::TimePoint t) { return TimeTo<framegraph_wire_TimeValue>(t); }
 
-core::TransformQuery QueryFromWire(const framegraph_wire_Op& op) {
+core::TransformQuery QueryFromWire(const framegraph_wire_QueryArgs& args) {
   core::TransformQuery q;
-  q.target = Own(op.target);
-  q.source = Own(op.source);
-  q.time = T(op.time);
-  if (op.time_travel) q.time_travel = core::TimeTravel{T(op.source_time), Own(op.fixed_frame)};
+  q.target = Own(args.target);
+  q.source = Own(args.source);
+  q.time = T(args.time);
+  if (args.time_travel._length > 0) {
+    const auto& travel = args.time_travel._buffer[0];
+    q.time_travel = core::TimeTravel{T(travel.source_time), Own(travel.fixed_frame)};
+  }
   return q;
 }
 
-void QueryToWire(const core::TransformQuery& q, framegraph_wire_Op& op) {
-  op.target = Borrow(q.target);
-  op.source = Borrow(q.source);
-  op.time = T(q.time);
-  if (q.time_travel) {
-    op.time_travel = true;
-    op.source_time = T(q.time_travel->source_time);
-    op.fixed_frame = Borrow(q.time_travel->fixed);
-  }
-}
-
-framegraph_wire_Op EmptyOp() {
-  framegraph_wire_Op op{};
-  op.target = op.source = op.fixed_frame = op.parent = op.child = op.authority = kEmpty;
-  op.euler_sequence = op.stream_name = op.from.euler.euler_sequence = kEmpty;
-  op.X_parent_child.rotation.w = 1;
-  op.pose.rotation.w = 1;
-  return op;
-}
-
-framegraph_wire_OpResult EmptyResult() {
-  framegraph_wire_OpResult r{};
-  r.error.message = kEmpty;
-  r.text = kEmpty;
-  r.result.euler.euler_sequence = kEmpty;
-  r.stats.server_id = kEmpty;
-  r.transform.rotation.w = 1;
-  r.pose.rotation.w = 1;
-  return r;
+// A sequence<T> field pointing at one borrowed element, or empty.
+template <typename Sequence, typename Element>
+void BorrowOne(Sequence& seq, Element* element) {
+  seq._length = seq._maximum = element == nullptr ? 0 : 1;
+  seq._buffer = element;
+  seq._release = false;
 }
 
 core::Error ErrorFromWire(const framegraph_wire_ErrorInfo& e) {
@@ -196,63 +176,69 @@ core::SetRequest FromRos(const geometry_msgs_msg_dds__TransformStamped_& t, bool
 bool IsBatchable(const ServiceOp& op) { return std::holds_alternative<core::Request>(op); }
 
 core::Result<ServiceOp> FromWire(const framegraph_wire_Op& op) {
-  switch (static_cast<OpKind>(op.kind)) {
+  const auto& u = op._u;
+  switch (static_cast<OpKind>(op._d)) {
     case OpKind::kSet: {
       core::SetRequest s;
-      s.parent = Own(op.parent);
-      s.child = Own(op.child);
-      s.stamp = FromWire(op.stamp);
-      s.is_static = op.is_static;
-      s.p_PoCo_P = Vec(op.X_parent_child.translation);
-      s.q_PC = Quat(op.X_parent_child.rotation);
-      s.authority = Own(op.authority);
+      s.parent = Own(u.set.parent);
+      s.child = Own(u.set.child);
+      s.stamp = FromWire(u.set.stamp);
+      s.is_static = u.set.is_static;
+      s.p_PoCo_P = Vec(u.set.X_parent_child.translation);
+      s.q_PC = Quat(u.set.X_parent_child.rotation);
+      s.authority = Own(u.set.authority);
       return ServiceOp(core::Request(std::move(s)));
     }
     case OpKind::kLookup:
-      return ServiceOp(core::Request(core::LookupRequest{QueryFromWire(op)}));
+      return ServiceOp(core::Request(core::LookupRequest{QueryFromWire(u.lookup)}));
     case OpKind::kCanTransform:
-      return ServiceOp(core::Request(core::CanTransformRequest{QueryFromWire(op)}));
+      return ServiceOp(core::Request(core::CanTransformRequest{QueryFromWire(u.can_transform)}));
     case OpKind::kTransformPoint:
-      return ServiceOp(core::Request(core::TransformPointRequest{QueryFromWire(op), Vec(op.point)}));
-    case OpKind::kTransformPose:
+      return ServiceOp(core::Request(
+          core::TransformPointRequest{QueryFromWire(u.transform_point.query), Vec(u.transform_point.point)}));
+    case OpKind::kTransformPose: {
+      const auto& pose = u.transform_pose.pose;
       return ServiceOp(core::Request(core::TransformPointRequest{
-          QueryFromWire(op), core::PoseInput{Vec(op.pose.translation), Quat(op.pose.rotation)}}));
+          QueryFromWire(u.transform_pose.query), core::PoseInput{Vec(pose.translation), Quat(pose.rotation)}}));
+    }
     case OpKind::kFrames:
       return ServiceOp(core::Request(core::FramesRequest{}));
     case OpKind::kConvert: {
+      const auto& args = u.convert;
       bool ok = false;
       core::ConvertRequest c;
-      c.from = RepFromWire(op.from, &ok);
-      if (!ok) return core::InvalidArgument("convert: unknown 'from' representation kind " + std::to_string(op.from.kind));
-      if (op.to_kind > 5) return core::InvalidArgument("convert: unknown 'to' kind " + std::to_string(op.to_kind));
-      c.to = static_cast<core::RotationKind>(op.to_kind);
-      c.sequence = Own(op.euler_sequence);
-      c.degrees = op.degrees;
+      c.from = RepFromWire(args.from, &ok);
+      if (!ok) return core::InvalidArgument("convert: unknown 'from' representation kind " + std::to_string(args.from._d));
+      if (args.to_kind > 5) return core::InvalidArgument("convert: unknown 'to' kind " + std::to_string(args.to_kind));
+      c.to = static_cast<core::RotationKind>(args.to_kind);
+      c.sequence = Own(args.euler_sequence);
+      c.degrees = args.degrees;
       return ServiceOp(core::Request(std::move(c)));
     }
     case OpKind::kWaitForTransform: {
       WaitOp w;
-      w.query = QueryFromWire(op);
+      w.query = QueryFromWire(u.wait_for_transform.query);
       if (w.query.time_travel) return core::InvalidArgument("wait_for_transform: time travel is not supported");
-      w.timeout = std::chrono::milliseconds(op.timeout_ms);
+      w.timeout = std::chrono::milliseconds(u.wait_for_transform.timeout_ms);
       return ServiceOp(std::move(w));
     }
     case OpKind::kGraph:
       return ServiceOp(GraphOp{});
     case OpKind::kCreateStream: {
-      if (!std::isfinite(op.rate_hz) || op.rate_hz < 0 || op.rate_hz > 1000) {
-        return core::InvalidArgument("create_stream: rate_hz must be in [0, 1000], got " + std::to_string(op.rate_hz));
+      const auto& args = u.create_stream;
+      if (!std::isfinite(args.rate_hz) || args.rate_hz < 0 || args.rate_hz > 1000) {
+        return core::InvalidArgument("create_stream: rate_hz must be in [0, 1000], got " + std::to_string(args.rate_hz));
       }
-      return ServiceOp(CreateStreamOp{Own(op.stream_name), Own(op.target), Own(op.source), op.rate_hz});
+      return ServiceOp(CreateStreamOp{Own(args.stream_name), Own(args.target), Own(args.source), args.rate_hz});
     }
     case OpKind::kDeleteStream:
-      return ServiceOp(DeleteStreamOp{Own(op.stream_name)});
+      return ServiceOp(DeleteStreamOp{Own(u.delete_stream.stream_name)});
     case OpKind::kStats:
       return ServiceOp(StatsOp{});
     case OpKind::kPing:
       return ServiceOp(PingOp{});
   }
-  return core::InvalidArgument("unknown op kind " + std::to_string(op.kind));
+  return core::InvalidArgument("unknown op kind " + std::to_string(op._d));
 }
 
 StatsSnapshot FromWire(const framegraph_wire_Stats& s) {
@@ -293,163 +279,182 @@ framegraph_wire_Stats ToWire(const StatsSnapshot& o) {
   return s;
 }
 
+namespace {
+
+core::LookupReply LookupFromWire(const framegraph_wire_LookupResult& l) {
+  return core::LookupReply{core::StampedTransform{FromWire(l.stamp), TransformFromWire(l.transform)}};
+}
+
+core::FramesReply FramesFromWire(const framegraph_wire_FramesResult& r) {
+  core::FramesReply f;
+  f.frames.reserve(r.frames._length);
+  for (std::uint32_t i = 0; i < r.frames._length; ++i) {
+    const auto& e = r.frames._buffer[i];
+    core::FrameInfo info;
+    info.name = Own(e.name);
+    info.parent = Own(e.parent);
+    info.is_static = e.is_static;
+    info.latest_stamp = FromWire(e.latest_stamp);
+    info.oldest_stamp = FromWire(e.oldest_stamp);
+    info.sample_count = e.sample_count;
+    info.authority = Own(e.authority);
+    f.frames.push_back(std::move(info));
+  }
+  return f;
+}
+
+core::Error UnknownResult(std::uint32_t kind, std::uint32_t shape) {
+  return core::Error{core::ErrorCode::kParse,
+                     "unknown result shape " + std::to_string(shape) + " for result kind " + std::to_string(kind),
+                     core::ExtrapolationKind::kNone};
+}
+
+}  // namespace
+
 ServiceResult FromWire(const framegraph_wire_OpResult& r) {
   ServiceResult out;
-  if (r.kind == 0 || r.error.code != 0) {
-    // can_transform's "not possible" is a success carrying its reason in `error`.
-    if (r.kind == 3) {
-      out.reply = core::CanTransformReply{ErrorFromWire(r.error)};
-      return out;
-    }
-    out.kind = r.kind <= 6 ? ResultKind::kCore : static_cast<ResultKind>(r.kind);
-    out.reply = ErrorFromWire(r.error);
+  if (r.kind != 0 && (r.kind < static_cast<std::uint32_t>(ResultKind::kWait) ||
+                      r.kind > static_cast<std::uint32_t>(ResultKind::kPong))) {
+    out.reply = core::Error{core::ErrorCode::kParse, "unknown result kind " + std::to_string(r.kind),
+                            core::ExtrapolationKind::kNone};
     return out;
   }
-  switch (r.kind) {
-    case 1:
+  out.kind = static_cast<ResultKind>(r.kind);
+  const auto& u = r.body._u;
+  switch (static_cast<ResultShape>(r.body._d)) {
+    case ResultShape::kError:
+      out.reply = ErrorFromWire(u.error);
+      return out;
+    case ResultShape::kDone:
       out.reply = core::SetReply{};
-      break;
-    case 2:
-      out.reply = core::LookupReply{core::StampedTransform{FromWire(r.stamp), TransformFromWire(r.transform)}};
-      break;
-    case 3:
-      out.reply = core::CanTransformReply{};
-      break;
-    case 4: {
-      core::TransformPointReply t;
-      t.stamp = FromWire(r.stamp);
-      if (r.has_pose) {
-        const core::RigidTransform X = TransformFromWire(r.pose);
-        t.output = core::PoseOutput{X.translation(), X.rotation()};
-      } else {
-        t.output = Vec(r.point);
-      }
-      out.reply = std::move(t);
-      break;
+      return out;
+    case ResultShape::kLookup:
+      out.reply = LookupFromWire(u.lookup);
+      return out;
+    case ResultShape::kCanTransform: {
+      core::CanTransformReply c;
+      if (u.can_transform.reason._length > 0) c.reason = ErrorFromWire(u.can_transform.reason._buffer[0]);
+      out.reply = std::move(c);
+      return out;
     }
-    case 5: {
-      core::FramesReply f;
-      f.frames.reserve(r.frames._length);
-      for (std::uint32_t i = 0; i < r.frames._length; ++i) {
-        const auto& e = r.frames._buffer[i];
-        core::FrameInfo info;
-        info.name = Own(e.name);
-        info.parent = Own(e.parent);
-        info.is_static = e.is_static;
-        info.latest_stamp = FromWire(e.latest_stamp);
-        info.oldest_stamp = FromWire(e.oldest_stamp);
-        info.sample_count = e.sample_count;
-        info.authority = Own(e.authority);
-        f.frames.push_back(std::move(info));
-      }
-      out.reply = std::move(f);
-      break;
+    case ResultShape::kPoint:
+      out.reply = core::TransformPointReply{FromWire(u.point.stamp), Vec(u.point.point)};
+      return out;
+    case ResultShape::kPose: {
+      const core::RigidTransform X = TransformFromWire(u.pose.pose);
+      out.reply = core::TransformPointReply{FromWire(u.pose.stamp), core::PoseOutput{X.translation(), X.rotation()}};
+      return out;
     }
-    case 6: {
+    case ResultShape::kFrames:
+      out.reply = FramesFromWire(u.frames);
+      return out;
+    case ResultShape::kConvert: {
       bool ok = false;
-      out.reply = core::ConvertReply{RepFromWire(r.result, &ok), r.gimbal_lock};
-      if (!ok) out.reply = core::InvalidArgument("convert reply: unknown representation kind");
-      break;
+      out.reply = core::ConvertReply{RepFromWire(u.convert.result, &ok), u.convert.gimbal_lock};
+      if (!ok) out.reply = core::Error{core::ErrorCode::kParse, "convert reply: unknown representation kind",
+                                       core::ExtrapolationKind::kNone};
+      return out;
     }
-    case 7:
-      out.kind = ResultKind::kWait;
-      out.reply = core::LookupReply{core::StampedTransform{FromWire(r.stamp), TransformFromWire(r.transform)}};
-      break;
-    case 8:
-      out.kind = ResultKind::kGraph;
+    case ResultShape::kGraph:
       out.reply = core::SetReply{};
-      out.text = Own(r.text);
-      break;
-    case 10:
-      out.kind = ResultKind::kStats;
+      out.text = Own(u.graph.text);
+      return out;
+    case ResultShape::kStats:
       out.reply = core::SetReply{};
-      out.stats = FromWire(r.stats);
-      break;
-    case 9:
-    case 11:
-      out.kind = static_cast<ResultKind>(r.kind);
-      out.reply = core::SetReply{};
-      break;
-    default:
-      out.reply = core::Error{core::ErrorCode::kParse, "unknown result kind " + std::to_string(r.kind),
-                              core::ExtrapolationKind::kNone};
+      out.stats = FromWire(u.stats);
+      return out;
   }
+  out.reply = UnknownResult(r.kind, r.body._d);
   return out;
 }
 
 // ---------------------------------------------------------------------------------------------
 WireRequest::WireRequest(const Guid128& client, std::uint64_t seq, std::span<const ServiceOp> ops) {
   ops_.reserve(ops.size());
+  // Reserved up front: ops_ point into these, so they must never reallocate.
+  time_travel_.reserve(ops.size());
   for (const ServiceOp& sop : ops) {
-    framegraph_wire_Op op = EmptyOp();
+    framegraph_wire_Op& op = ops_.emplace_back();
+    op = framegraph_wire_Op{};
+    auto& u = op._u;
+    const auto query = [this](const core::TransformQuery& q, framegraph_wire_QueryArgs& args) {
+      args.target = Borrow(q.target);
+      args.source = Borrow(q.source);
+      args.time = T(q.time);
+      framegraph_wire_TimeTravelArgs* travel = nullptr;
+      if (q.time_travel) {
+        travel = &time_travel_.emplace_back();
+        travel->source_time = T(q.time_travel->source_time);
+        travel->fixed_frame = Borrow(q.time_travel->fixed);
+      }
+      BorrowOne(args.time_travel, travel);
+    };
+    const auto kind = [&op](OpKind k) { op._d = static_cast<std::uint32_t>(k); };
     std::visit(
-        [&op](const auto& v) {
+        [&](const auto& v) {
           using T = std::decay_t<decltype(v)>;
           if constexpr (std::is_same_v<T, core::Request>) {
             std::visit(
-                [&op](const auto& r) {
+                [&](const auto& r) {
                   using R = std::decay_t<decltype(r)>;
                   if constexpr (std::is_same_v<R, core::SetRequest>) {
-                    op.kind = static_cast<std::uint32_t>(OpKind::kSet);
-                    op.parent = Borrow(r.parent);
-                    op.child = Borrow(r.child);
-                    op.stamp = ToWire(r.stamp);
-                    op.is_static = r.is_static;
-                    op.X_parent_child.translation = Vec(r.p_PoCo_P);
-                    op.X_parent_child.rotation = Quat(r.q_PC);
-                    op.authority = Borrow(r.authority);
+                    kind(OpKind::kSet);
+                    u.set.parent = Borrow(r.parent);
+                    u.set.child = Borrow(r.child);
+                    u.set.stamp = ToWire(r.stamp);
+                    u.set.is_static = r.is_static;
+                    u.set.X_parent_child.translation = Vec(r.p_PoCo_P);
+                    u.set.X_parent_child.rotation = Quat(r.q_PC);
+                    u.set.authority = Borrow(r.authority);
                   } else if constexpr (std::is_same_v<R, core::LookupRequest>) {
-                    op.kind = static_cast<std::uint32_t>(OpKind::kLookup);
-                    QueryToWire(r.query, op);
+                    kind(OpKind::kLookup);
+                    query(r.query, u.lookup);
                   } else if constexpr (std::is_same_v<R, core::CanTransformRequest>) {
-                    op.kind = static_cast<std::uint32_t>(OpKind::kCanTransform);
-                    QueryToWire(r.query, op);
+                    kind(OpKind::kCanTransform);
+                    query(r.query, u.can_transform);
                   } else if constexpr (std::is_same_v<R, core::TransformPointRequest>) {
-                    QueryToWire(r.query, op);
                     if (const auto* p = std::get_if<Eigen::Vector3d>(&r.input)) {
-                      op.kind = static_cast<std::uint32_t>(OpKind::kTransformPoint);
-                      op.point = Vec(*p);
+                      kind(OpKind::kTransformPoint);
+                      query(r.query, u.transform_point.query);
+                      u.transform_point.point = Vec(*p);
                     } else {
                       const auto& pose = std::get<core::PoseInput>(r.input);
-                      op.kind = static_cast<std::uint32_t>(OpKind::kTransformPose);
-                      op.pose.translation = Vec(pose.position);
-                      op.pose.rotation = Quat(pose.orientation);
+                      kind(OpKind::kTransformPose);
+                      query(r.query, u.transform_pose.query);
+                      u.transform_pose.pose.translation = Vec(pose.position);
+                      u.transform_pose.pose.rotation = Quat(pose.orientation);
                     }
                   } else if constexpr (std::is_same_v<R, core::FramesRequest>) {
-                    op.kind = static_cast<std::uint32_t>(OpKind::kFrames);
+                    kind(OpKind::kFrames);
                   } else if constexpr (std::is_same_v<R, core::ConvertRequest>) {
-                    op.kind = static_cast<std::uint32_t>(OpKind::kConvert);
-                    op.from = RepToWire(r.from);
-                    op.to_kind = static_cast<std::uint32_t>(r.to);
-                    op.euler_sequence = Borrow(r.sequence);
-                    op.degrees = r.degrees;
+                    kind(OpKind::kConvert);
+                    u.convert.from = RepToWire(r.from);
+                    u.convert.to_kind = static_cast<std::uint32_t>(r.to);
+                    u.convert.euler_sequence = Borrow(r.sequence);
+                    u.convert.degrees = r.degrees;
                   }
                 },
                 v);
           } else if constexpr (std::is_same_v<T, WaitOp>) {
-            op.kind = static_cast<std::uint32_t>(OpKind::kWaitForTransform);
-            QueryToWire(v.query, op);
+            kind(OpKind::kWaitForTransform);
+            query(v.query, u.wait_for_transform.query);
             const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(v.timeout).count();
-            op.timeout_ms = static_cast<std::uint32_t>(std::clamp<long long>(ms, 0, 0xFFFFFFFFll));
+            u.wait_for_transform.timeout_ms = static_cast<std::uint32_t>(std::clamp<long long>(ms, 0, 0xFFFFFFFFll));
           } else if constexpr (std::is_same_v<T, GraphOp>) {
-            op.kind = static_cast<std::uint32_t>(OpKind::kGraph);
+            kind(OpKind::kGraph);
           } else if constexpr (std::is_same_v<T, CreateStreamOp>) {
-            op.kind = static_cast<std::uint32_t>(OpKind::kCreateStream);
-            op.stream_name = Borrow(v.name);
-            op.target = Borrow(v.target);
-            op.source = Borrow(v.source);
-            op.rate_hz = v.rate_hz;
+            kind(OpKind::kCreateStream);
+            u.create_stream = {Borrow(v.name), Borrow(v.target), Borrow(v.source), v.rate_hz};
           } else if constexpr (std::is_same_v<T, DeleteStreamOp>) {
-            op.kind = static_cast<std::uint32_t>(OpKind::kDeleteStream);
-            op.stream_name = Borrow(v.name);
+            kind(OpKind::kDeleteStream);
+            u.delete_stream.stream_name = Borrow(v.name);
           } else if constexpr (std::is_same_v<T, StatsOp>) {
-            op.kind = static_cast<std::uint32_t>(OpKind::kStats);
+            kind(OpKind::kStats);
           } else {
-            op.kind = static_cast<std::uint32_t>(OpKind::kPing);
+            kind(OpKind::kPing);
           }
         },
         sop);
-    ops_.push_back(op);
   }
   request_.header = {client.hi, client.lo, seq};
   request_.ops._length = request_.ops._maximum = static_cast<std::uint32_t>(ops_.size());
@@ -459,47 +464,40 @@ WireRequest::WireRequest(const Guid128& client, std::uint64_t seq, std::span<con
 
 WireReply::WireReply(const Guid128& client, std::uint64_t seq, std::span<const ServiceResult> results) {
   results_.reserve(results.size());
+  // Reserved up front: results_ point into these, so they must never reallocate.
+  reasons_.reserve(results.size());
   for (const ServiceResult& res : results) {
-    framegraph_wire_OpResult r = EmptyResult();
-    const std::size_t index = res.reply.index();
-    if (const auto* e = std::get_if<core::Error>(&res.reply)) {
-      r.kind = res.kind == ResultKind::kCore ? 0 : static_cast<std::uint32_t>(res.kind);
-      r.error = ErrorToWire(*e);
-      results_.push_back(r);
-      continue;
-    }
-    if (res.kind != ResultKind::kCore) {
-      r.kind = static_cast<std::uint32_t>(res.kind);
-      if (const auto* l = std::get_if<core::LookupReply>(&res.reply)) {
-        r.stamp = ToWire(l->transform.stamp);
-        r.transform = Xform(l->transform.X_target_source);
-      }
-      r.text = Borrow(res.text);
-      if (res.kind == ResultKind::kStats) r.stats = ToWire(res.stats);
-      results_.push_back(r);
-      continue;
-    }
-    r.kind = static_cast<std::uint32_t>(index);
+    framegraph_wire_OpResult& r = results_.emplace_back();
+    r = framegraph_wire_OpResult{};
+    r.kind = static_cast<std::uint32_t>(res.kind);
+    auto& body = r.body;
+    const auto shape = [&body](ResultShape s) { body._d = static_cast<std::uint32_t>(s); };
+    shape(ResultShape::kDone);
     std::visit(
-        [&r, this](const auto& v) {
+        [&](const auto& v) {
           using T = std::decay_t<decltype(v)>;
-          if constexpr (std::is_same_v<T, core::LookupReply>) {
-            r.stamp = ToWire(v.transform.stamp);
-            r.transform = Xform(v.transform.X_target_source);
+          if constexpr (std::is_same_v<T, core::Error>) {
+            shape(ResultShape::kError);
+            body._u.error = ErrorToWire(v);
+          } else if constexpr (std::is_same_v<T, core::LookupReply>) {
+            shape(ResultShape::kLookup);
+            body._u.lookup = {ToWire(v.transform.stamp), Xform(v.transform.X_target_source)};
           } else if constexpr (std::is_same_v<T, core::CanTransformReply>) {
-            r.possible = v.possible();
-            if (v.reason) r.error = ErrorToWire(*v.reason);
+            shape(ResultShape::kCanTransform);
+            framegraph_wire_ErrorInfo* reason = nullptr;
+            if (v.reason) reason = &reasons_.emplace_back(ErrorToWire(*v.reason));
+            BorrowOne(body._u.can_transform.reason, reason);
           } else if constexpr (std::is_same_v<T, core::TransformPointReply>) {
-            r.stamp = ToWire(v.stamp);
             if (const auto* p = std::get_if<Eigen::Vector3d>(&v.output)) {
-              r.point = Vec(*p);
+              shape(ResultShape::kPoint);
+              body._u.point = {ToWire(v.stamp), Vec(*p)};
             } else {
               const auto& pose = std::get<core::PoseOutput>(v.output);
-              r.has_pose = true;
-              r.pose.translation = Vec(pose.position);
-              r.pose.rotation = Quat(pose.orientation);
+              shape(ResultShape::kPose);
+              body._u.pose = {ToWire(v.stamp), {Vec(pose.position), Quat(pose.orientation)}};
             }
           } else if constexpr (std::is_same_v<T, core::FramesReply>) {
+            shape(ResultShape::kFrames);
             auto& entries = frames_.emplace_back();
             entries.reserve(v.frames.size());
             for (const core::FrameInfo& f : v.frames) {
@@ -507,16 +505,26 @@ WireReply::WireReply(const Guid128& client, std::uint64_t seq, std::span<const S
                                  ToWire(f.oldest_stamp), static_cast<std::uint32_t>(f.sample_count),
                                  Borrow(f.authority)});
             }
-            r.frames._length = r.frames._maximum = static_cast<std::uint32_t>(entries.size());
-            r.frames._buffer = entries.data();
-            r.frames._release = false;
+            auto& seq_field = body._u.frames.frames;
+            seq_field._length = seq_field._maximum = static_cast<std::uint32_t>(entries.size());
+            seq_field._buffer = entries.data();
+            seq_field._release = false;
           } else if constexpr (std::is_same_v<T, core::ConvertReply>) {
-            r.result = RepToWire(v.result);
-            r.gimbal_lock = v.gimbal_lock;
+            shape(ResultShape::kConvert);
+            body._u.convert = {RepToWire(v.result), v.gimbal_lock};
           }
         },
         res.reply);
-    results_.push_back(r);
+    // Service results that carry their payload beside a SetReply.
+    if (body._d == static_cast<std::uint32_t>(ResultShape::kDone)) {
+      if (res.kind == ResultKind::kGraph) {
+        shape(ResultShape::kGraph);
+        body._u.graph.text = Borrow(res.text);
+      } else if (res.kind == ResultKind::kStats) {
+        shape(ResultShape::kStats);
+        body._u.stats = ToWire(res.stats);
+      }
+    }
   }
   reply_.client_hi = client.hi;
   reply_.client_lo = client.lo;

@@ -99,8 +99,9 @@ struct StatsSnapshot {
   std::uint64_t parked_requests = 0;
 };
 
+/// Which op a result answers (OpResult.kind on the wire).
 enum class ResultKind : std::uint32_t {
-  kCore = 0,  ///< wire kinds 0-6: `reply` holds it
+  kCore = 0,  ///< a core::Request: `reply` holds its answer
   kWait = 7,  ///< `reply` holds a LookupReply or an Error
   kGraph = 8,
   kStream = 9,
@@ -110,6 +111,20 @@ enum class ResultKind : std::uint32_t {
 
 /// One op's outcome. For kCore and kWait, `reply` is the answer (or its Error); for the other
 /// kinds `reply` is SetReply on success or the Error.
+/// The wire result's payload shape (the ResultBody union's discriminator).
+enum class ResultShape : std::uint32_t {
+  kError = 0,
+  kDone = 1,  ///< no payload: set, stream created/deleted, pong
+  kLookup = 2,
+  kCanTransform = 3,
+  kPoint = 4,
+  kPose = 5,
+  kFrames = 6,
+  kConvert = 7,
+  kGraph = 8,
+  kStats = 9,
+};
+
 struct ServiceResult {
   ResultKind kind = ResultKind::kCore;
   core::Reply reply;
@@ -134,6 +149,7 @@ class WireRequest {
 
  private:
   std::vector<framegraph_wire_Op> ops_;
+  std::vector<framegraph_wire_TimeTravelArgs> time_travel_;  // the ops' optional time travel
   framegraph_wire_Request request_{};
 };
 
@@ -147,6 +163,7 @@ class WireReply {
 
  private:
   std::vector<framegraph_wire_OpResult> results_;
+  std::vector<framegraph_wire_ErrorInfo> reasons_;  // can_transform's optional reason
   std::vector<std::vector<framegraph_wire_FrameEntry>> frames_;
   framegraph_wire_Reply reply_{};
 };
