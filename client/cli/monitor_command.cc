@@ -10,7 +10,9 @@
 
 #include "framegraph.h"
 #include "framegraph/transport/entity.h"
+#include "framegraph/transport/take.h"
 #include "framegraph/transport/topics.h"
+#include "framegraph/transport/wire_mapping.h"
 
 namespace framegraph::cli {
 namespace {
@@ -27,42 +29,27 @@ struct FrameStats {
   double delay_max_s = 0;
 };
 
-core::TimePoint StampOf(const framegraph_wire_TimeValue& t) {
-  return core::FromNanoseconds(static_cast<std::int64_t>(t.sec) * 1'000'000'000 + static_cast<std::int64_t>(t.nanosec));
-}
-
 void Drain(dds_entity_t reader, bool is_static, std::map<std::string, FrameStats>& stats) {
-  constexpr int kMax = 64;
-  void* samples[kMax] = {};
-  dds_sample_info_t infos[kMax];
-  for (;;) {
-    const dds_return_t n = dds_take(reader, samples, infos, kMax, kMax);
-    if (n <= 0) return;
+  transport::TakeEach<framegraph_wire_TransformBatch, 64>(reader, [&](const framegraph_wire_TransformBatch& batch) {
     const core::TimePoint now = Now();
     const auto rx = std::chrono::steady_clock::now();
-    for (int i = 0; i < n; ++i) {
-      if (!infos[i].valid_data) continue;
-      const auto* batch = static_cast<const framegraph_wire_TransformBatch*>(samples[i]);
-      for (std::uint32_t k = 0; k < batch->transforms._length; ++k) {
-        const framegraph_wire_StampedTransform& t = batch->transforms._buffer[k];
-        FrameStats& s = stats[t.child_frame != nullptr ? t.child_frame : ""];
-        s.parent = t.parent_frame != nullptr ? t.parent_frame : "";
-        s.authority = batch->authority != nullptr ? batch->authority : "";
-        s.is_static = is_static;
-        if (s.messages == 0) s.first_rx = rx;
-        s.last_rx = rx;
-        ++s.messages;
-        // A static transform's stamp is when it was set, so its "delay" is its age: not shown.
-        if (!is_static) {
-          const double delay_s = core::ToSeconds(now - StampOf(t.stamp));
-          s.delay_sum_s += delay_s;
-          s.delay_max_s = s.messages == 1 ? delay_s : std::max(s.delay_max_s, delay_s);
-        }
+    for (std::uint32_t k = 0; k < batch.transforms._length; ++k) {
+      const framegraph_wire_StampedTransform& t = batch.transforms._buffer[k];
+      FrameStats& s = stats[t.child_frame != nullptr ? t.child_frame : ""];
+      s.parent = t.parent_frame != nullptr ? t.parent_frame : "";
+      s.authority = batch.authority != nullptr ? batch.authority : "";
+      s.is_static = is_static;
+      if (s.messages == 0) s.first_rx = rx;
+      s.last_rx = rx;
+      ++s.messages;
+      // A static transform's stamp is when it was set, so its "delay" is its age: not shown.
+      if (!is_static) {
+        const double delay_s = core::ToSeconds(now - transport::FromWire(t.stamp));
+        s.delay_sum_s += delay_s;
+        s.delay_max_s = s.messages == 1 ? delay_s : std::max(s.delay_max_s, delay_s);
       }
     }
-    dds_return_loan(reader, samples, n);
-    if (n < kMax) return;
-  }
+  });
 }
 
 void Print(const std::map<std::string, FrameStats>& stats, double elapsed_s) {

@@ -13,6 +13,7 @@
 #include "framegraph.h"
 #include "framegraph/transport/channel.h"
 #include "framegraph/transport/entity.h"
+#include "framegraph/transport/take.h"
 #include "framegraph/transport/topics.h"
 
 namespace framegraph {
@@ -581,30 +582,20 @@ class PoseSubscriptionImpl final : public PoseSubscription {
   static void OnData(dds_entity_t reader, void* arg) {
     auto* self = static_cast<PoseSubscriptionImpl*>(arg);
     try {
-      void* samples[8] = {};
-      dds_sample_info_t infos[8];
-      for (;;) {
-        const dds_return_t n = dds_take(reader, samples, infos, 8, 8);
-        if (n <= 0) break;
-        for (int i = 0; i < n; ++i) {
-          if (!infos[i].valid_data) continue;
-          const auto& s = *static_cast<const framegraph_wire_PoseSample*>(samples[i]);
-          PoseUpdate u;
-          u.stream = s.stream_name;
-          u.target = s.target;
-          u.source = s.source;
-          u.stamp = transport::FromWire(s.stamp);
-          const auto& X = s.X_target_source;
-          u.X_target_source = core::RigidTransform(
-              core::Rotation::MakeUnchecked(Eigen::Quaterniond(X.rotation.w, X.rotation.x, X.rotation.y, X.rotation.z)),
-              Eigen::Vector3d(X.translation.x, X.translation.y, X.translation.z));
-          u.seq = s.seq;
-          self->received_.fetch_add(1);
-          self->callback_(u);
-        }
-        dds_return_loan(reader, samples, n);
-        if (n < 8) break;
-      }
+      transport::TakeEach<framegraph_wire_PoseSample, 8>(reader, [self](const framegraph_wire_PoseSample& s) {
+        PoseUpdate u;
+        u.stream = s.stream_name;
+        u.target = s.target;
+        u.source = s.source;
+        u.stamp = transport::FromWire(s.stamp);
+        const auto& X = s.X_target_source;
+        u.X_target_source = core::RigidTransform(
+            core::Rotation::MakeUnchecked(Eigen::Quaterniond(X.rotation.w, X.rotation.x, X.rotation.y, X.rotation.z)),
+            Eigen::Vector3d(X.translation.x, X.translation.y, X.translation.z));
+        u.seq = s.seq;
+        self->received_.fetch_add(1);
+        self->callback_(u);
+      });
     } catch (const std::exception& e) {
       transport::Logger()->error("pose callback failed: {}", e.what());
     } catch (...) {

@@ -21,6 +21,7 @@
 #include "framegraph/transport/channel.h"
 #include "framegraph/transport/domain.h"
 #include "framegraph/transport/entity.h"
+#include "framegraph/transport/take.h"
 #include "framegraph/transport/topics.h"
 #include "framegraph/transport/wire_mapping.h"
 
@@ -37,7 +38,6 @@ using transport::ServiceResult;
 /// Bound on queued batches waiting for a worker; beyond it a batch is refused (INVALID_ARGUMENT
 /// "server busy") rather than growing memory without limit.
 constexpr std::size_t kMaxQueuedBatches = 10000;
-constexpr int kTakeBatch = 16;
 
 ServiceResult ErrorResult(core::Error e, ResultKind kind = ResultKind::kCore) {
   ServiceResult r;
@@ -691,38 +691,35 @@ void Server::Impl::OnIngestData(dds_entity_t reader, void* arg) {
   auto* r = static_cast<IngestReader*>(arg);
   Impl* self = r->impl;
   try {
-    void* samples[kTakeBatch] = {};
-    dds_sample_info_t infos[kTakeBatch];
-    for (;;) {
-      const dds_return_t n = dds_take(reader, samples, infos, kTakeBatch, kTakeBatch);
-      if (n <= 0) break;
-      for (int i = 0; i < n; ++i) {
-        if (!infos[i].valid_data) continue;
-        if (r->ros) {
-          const auto& m = *static_cast<const tf2_msgs_msg_dds__TFMessage_*>(samples[i]);
-          if (m.transforms._length > transport::kMaxTransformsPerSample) {
-            self->counters_.dropped_samples.fetch_add(m.transforms._length, std::memory_order_relaxed);
-            continue;
-          }
-          for (std::uint32_t k = 0; k < m.transforms._length; ++k) {
-            self->Ingest(transport::FromRos(m.transforms._buffer[k], r->is_static, r->topic_name));
-          }
-        } else {
-          const auto& b = *static_cast<const framegraph_wire_TransformBatch*>(samples[i]);
+    const auto after_batch = [self] { self->AfterSet(); };
+    if (r->ros) {
+      transport::TakeEach<tf2_msgs_msg_dds__TFMessage_>(
+          reader,
+          [self, r](const tf2_msgs_msg_dds__TFMessage_& m) {
+            if (m.transforms._length > transport::kMaxTransformsPerSample) {
+              self->counters_.dropped_samples.fetch_add(m.transforms._length, std::memory_order_relaxed);
+              return;
+            }
+            for (std::uint32_t k = 0; k < m.transforms._length; ++k) {
+              self->Ingest(transport::FromRos(m.transforms._buffer[k], r->is_static, r->topic_name));
+            }
+          },
+          after_batch);
+      return;
+    }
+    transport::TakeEach<framegraph_wire_TransformBatch>(
+        reader,
+        [self, r](const framegraph_wire_TransformBatch& b) {
           if (b.transforms._length > transport::kMaxTransformsPerSample) {
             self->counters_.dropped_samples.fetch_add(b.transforms._length, std::memory_order_relaxed);
-            continue;
+            return;
           }
           const std::string_view authority = b.authority != nullptr ? std::string_view(b.authority) : std::string_view();
           for (std::uint32_t k = 0; k < b.transforms._length; ++k) {
             self->Ingest(transport::FromWire(b.transforms._buffer[k], r->is_static, authority));
           }
-        }
-      }
-      dds_return_loan(reader, samples, n);
-      self->AfterSet();
-      if (n < kTakeBatch) break;
-    }
+        },
+        after_batch);
   } catch (const std::exception& e) {
     self->log_->error("ingest listener on {}: {}", r->topic_name, e.what());
   } catch (...) {

@@ -22,6 +22,7 @@
 #include "framegraph/core/frame_graph.h"
 #include "framegraph/transport/domain.h"
 #include "framegraph/transport/entity.h"
+#include "framegraph/transport/take.h"
 #include "framegraph/transport/topics.h"
 #if FRAMEGRAPH_LOAD_WITH_TF2
 #include "tf2_baseline.h"
@@ -96,23 +97,13 @@ struct State {
 void OnData(dds_entity_t reader, void* arg) {
   auto* st = static_cast<State*>(arg);
   try {
-    void* samples[16] = {};
-    dds_sample_info_t infos[16];
-    for (;;) {
-      const dds_return_t n = dds_take(reader, samples, infos, 16, 16);
-      if (n <= 0) break;
-      for (int i = 0; i < n; ++i) {
-        if (!infos[i].valid_data) continue;
-        const auto& b = *static_cast<const framegraph_wire_TransformBatch*>(samples[i]);
-        st->samples.fetch_add(1, std::memory_order_relaxed);
-        st->transforms.fetch_add(b.transforms._length, std::memory_order_relaxed);
-        std::uint64_t ok = 0;
-        for (std::uint32_t k = 0; k < b.transforms._length; ++k) ok += st->buffer->Insert(b.transforms._buffer[k]) ? 1u : 0u;
-        st->inserted.fetch_add(ok, std::memory_order_relaxed);
-      }
-      dds_return_loan(reader, samples, n);
-      if (n < 16) break;
-    }
+    transport::TakeEach<framegraph_wire_TransformBatch>(reader, [st](const framegraph_wire_TransformBatch& b) {
+      st->samples.fetch_add(1, std::memory_order_relaxed);
+      st->transforms.fetch_add(b.transforms._length, std::memory_order_relaxed);
+      std::uint64_t ok = 0;
+      for (std::uint32_t k = 0; k < b.transforms._length; ++k) ok += st->buffer->Insert(b.transforms._buffer[k]) ? 1u : 0u;
+      st->inserted.fetch_add(ok, std::memory_order_relaxed);
+    });
   } catch (const std::exception& e) {
     std::fprintf(stderr, "framegraph-tf2-listener: %s\n", e.what());
   }

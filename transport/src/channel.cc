@@ -4,12 +4,10 @@
 #include <cstdio>
 #include <thread>
 
+#include "framegraph/transport/take.h"
 #include "framegraph/transport/topics.h"
 
 namespace framegraph::transport {
-namespace {
-constexpr int kTakeBatch = 16;
-}  // namespace
 
 // ---------------------------------------------------------------------------------------------
 ServerChannel::ServerChannel(dds_entity_t participant, RequestHandler handler, Dispatch dispatch)
@@ -66,25 +64,15 @@ void ServerChannel::OnRequestData(dds_entity_t reader, void* arg) {
 }
 
 void ServerChannel::TakeAndHandle(dds_entity_t reader) {
-  ServerChannel* self = this;
   try {
-    void* samples[kTakeBatch] = {};
-    dds_sample_info_t infos[kTakeBatch];
-    for (;;) {
-      const dds_return_t n = dds_take(reader, samples, infos, kTakeBatch, kTakeBatch);
-      if (n <= 0) break;
-      for (int i = 0; i < n; ++i) {
-        if (!infos[i].valid_data) continue;
-        try {
-          self->handler_(*static_cast<const framegraph_wire_Request*>(samples[i]));
-        } catch (const std::exception& e) {
-          self->dropped_.fetch_add(1, std::memory_order_relaxed);
-          Logger()->error("request handler failed: {}", e.what());
-        }
+    TakeEach<framegraph_wire_Request>(reader, [this](const framegraph_wire_Request& request) {
+      try {
+        handler_(request);
+      } catch (const std::exception& e) {
+        dropped_.fetch_add(1, std::memory_order_relaxed);
+        Logger()->error("request handler failed: {}", e.what());
       }
-      dds_return_loan(reader, samples, n);
-      if (n < kTakeBatch) break;
-    }
+    });
   } catch (const std::exception& e) {
     Logger()->error("request listener: {}", e.what());
   } catch (...) {
@@ -299,28 +287,18 @@ bool ClientChannel::Filter(const void* sample, void* arg) {
 void ClientChannel::OnReplyData(dds_entity_t reader, void* arg) {
   auto* self = static_cast<ClientChannel*>(arg);
   try {
-    void* samples[kTakeBatch] = {};
-    dds_sample_info_t infos[kTakeBatch];
-    for (;;) {
-      const dds_return_t n = dds_take(reader, samples, infos, kTakeBatch, kTakeBatch);
-      if (n <= 0) break;
-      for (int i = 0; i < n; ++i) {
-        if (!infos[i].valid_data) continue;
-        const auto& reply = *static_cast<const framegraph_wire_Reply*>(samples[i]);
-        if (reply.client_hi != self->id_.hi || reply.client_lo != self->id_.lo) {
-          self->foreign_.fetch_add(1, std::memory_order_relaxed);
-          continue;
-        }
-        self->replies_.fetch_add(1, std::memory_order_relaxed);
-        try {
-          self->on_reply_(reply);
-        } catch (const std::exception& e) {
-          Logger()->error("reply handler failed: {}", e.what());
-        }
+    TakeEach<framegraph_wire_Reply>(reader, [self](const framegraph_wire_Reply& reply) {
+      if (reply.client_hi != self->id_.hi || reply.client_lo != self->id_.lo) {
+        self->foreign_.fetch_add(1, std::memory_order_relaxed);
+        return;
       }
-      dds_return_loan(reader, samples, n);
-      if (n < kTakeBatch) break;
-    }
+      self->replies_.fetch_add(1, std::memory_order_relaxed);
+      try {
+        self->on_reply_(reply);
+      } catch (const std::exception& e) {
+        Logger()->error("reply handler failed: {}", e.what());
+      }
+    });
   } catch (...) {
     Logger()->error("reply listener: unexpected exception");
   }

@@ -1,0 +1,50 @@
+#pragma once
+
+// The one dds_take loop: every reader in framegraph drains its samples through TakeEach.
+
+#include <cstddef>
+#include <cstdint>
+
+#include <dds/dds.h>
+
+namespace framegraph::transport {
+
+struct NoBatchHook {
+  void operator()() const {}
+};
+
+/// Takes every sample available on `reader` in loaned batches of `Batch`, calling
+/// `on_sample(const Sample&)` for each one that carries data (disposals and unregistrations carry
+/// none). After each batch, once its loan is back with Cyclone, calls `on_batch()`. Returns the
+/// number of samples handed to on_sample. If on_sample throws, the loan is still returned and the
+/// exception propagates; callbacks that must go on after a bad sample catch inside on_sample.
+template <typename Sample, std::uint32_t Batch = 16, typename OnSample, typename OnBatch = NoBatchHook>
+std::size_t TakeEach(dds_entity_t reader, OnSample&& on_sample, OnBatch&& on_batch = {}) {
+  static_assert(Batch > 0);
+  std::size_t handled = 0;
+  void* samples[Batch] = {};
+  dds_sample_info_t infos[Batch];
+  for (;;) {
+    const dds_return_t n = dds_take(reader, samples, infos, Batch, Batch);
+    if (n <= 0) break;
+    struct LoanGuard {
+      dds_entity_t reader;
+      void** samples;
+      dds_return_t n;
+      ~LoanGuard() { dds_return_loan(reader, samples, n); }
+    };
+    {
+      const LoanGuard guard{reader, samples, n};
+      for (dds_return_t i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
+        on_sample(*static_cast<const Sample*>(samples[i]));
+        ++handled;
+      }
+    }
+    on_batch();
+    if (static_cast<std::uint32_t>(n) < Batch) break;
+  }
+  return handled;
+}
+
+}  // namespace framegraph::transport
