@@ -27,7 +27,3 @@ add_executable(framegraph ${cli_sources})
 target_link_libraries(framegraph PRIVATE framegraph::client framegraph::core framegraph::json CLI11::CLI11
                                          nlohmann_json::nlohmann_json)
 framegraph_set_warnings(framegraph)
-
-add_executable(framegraph-demo-publisher examples/demo_publisher.cc)
-target_link_libraries(framegraph-demo-publisher PRIVATE framegraph::client)
-framegraph_set_warnings(framegraph-demo-publisher)

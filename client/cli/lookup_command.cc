@@ -27,7 +27,13 @@ void PrintPose(const std::string& target, const std::string& source, const core:
   constexpr double kDeg = 180.0 / std::numbers::pi;
   out << "pose of " << source << " in " << target << " (maps points in " << source << " to " << target
       << ": p_" << target << " = X * p_" << source << ")\n";
-  out << "  at time " << StampText(X.stamp) << "  (age " << Fixed(core::ToSeconds(now - X.stamp), 3) << " s)\n";
+  // A chain of static transforms only has no stamp (tf2 returns time 0): it holds at all times, so
+  // an "age" would be the time since 1970.
+  if (X.stamp == core::kTimeZero) {
+    out << "  at time 0  (static transforms only: valid at all times)\n";
+  } else {
+    out << "  at time " << StampText(X.stamp) << "  (age " << Fixed(core::ToSeconds(now - X.stamp), 3) << " s)\n";
+  }
   out << "  translation [m]      x " << Fixed(p.x(), 6) << "  y " << Fixed(p.y(), 6) << "  z " << Fixed(p.z(), 6)
       << '\n';
   out << "  quaternion (w x y z) " << Fixed(q.w(), 6) << ' ' << Fixed(q.x(), 6) << ' ' << Fixed(q.y(), 6) << ' '

@@ -142,6 +142,13 @@ class Client::Impl {
   std::condition_variable reaper_cv_;
   bool stopping_ = false;
 
+  // Async calls made before the server path is confirmed start on threads of their own
+  // (CallAsync); closing_ makes them give up, and the destructor waits until starters_ is 0.
+  std::atomic<bool> closing_{false};
+  std::mutex starters_mutex_;
+  std::condition_variable starters_cv_;
+  int starters_ = 0;
+
  public:
   std::unique_ptr<transport::ClientChannel> channel_;
 
@@ -157,6 +164,12 @@ Client::Impl::Impl(const ClientOptions& options)
 }
 
 Client::Impl::~Impl() {
+  closing_.store(true, std::memory_order_release);
+  {
+    // Each starter ends within one probe ping (10 ms) once closing_ is set.
+    std::unique_lock lock(starters_mutex_);
+    starters_cv_.wait(lock, [this] { return starters_ == 0; });
+  }
   {
     std::lock_guard lock(reaper_mutex_);
     stopping_ = true;
@@ -244,7 +257,8 @@ bool Client::Impl::Send(const std::shared_ptr<Pending>& p, const std::vector<Ser
 void Client::Impl::Probe(Clock::time_point deadline) {
   std::vector<ServiceOp> ping;
   ping.emplace_back(transport::PingOp{});
-  while (!confirmed_.load(std::memory_order_acquire) && Clock::now() < deadline) {
+  while (!confirmed_.load(std::memory_order_acquire) && !closing_.load(std::memory_order_acquire) &&
+         Clock::now() < deadline) {
     const auto now = Clock::now();
     auto r = SendAndWait(ping, now, std::min(deadline, now + std::chrono::milliseconds(10)));
     if (r.size() == 1 && !core::IsError(r[0].reply)) return;
@@ -318,10 +332,24 @@ std::future<std::vector<ServiceResult>> Client::Impl::CallAsync(std::vector<Serv
   // Matching may take a while after start: do not block the caller for it.
   if (!channel_->Connected() || !confirmed_.load(std::memory_order_acquire)) {
     auto ops_ptr = std::make_shared<std::vector<ServiceOp>>(std::move(ops));
+    {
+      std::lock_guard lock(starters_mutex_);
+      ++starters_;
+    }
+    // Detached, but counted: the destructor waits for every starter before it frees the channel.
     std::thread([this, p, ops_ptr, deadline] {
+      while (!closing_.load(std::memory_order_acquire) && !channel_->Connected() && Clock::now() < deadline) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
       Probe(deadline);
       core::Error error;
-      if (!Send(p, *ops_ptr, deadline, &error)) p->promise.set_value(Fail(error, ops_ptr->size()));
+      if (closing_.load(std::memory_order_acquire)) {
+        p->promise.set_value(Fail(TimeoutError("client destroyed before the call was sent"), ops_ptr->size()));
+      } else if (!Send(p, *ops_ptr, deadline, &error)) {
+        p->promise.set_value(Fail(error, ops_ptr->size()));
+      }
+      std::lock_guard lock(starters_mutex_);
+      if (--starters_ == 0) starters_cv_.notify_all();
     }).detach();
     return future;
   }

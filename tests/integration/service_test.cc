@@ -404,6 +404,22 @@ framegraph_wire_Op RawOp(std::uint32_t kind) {
   return op;
 }
 
+// An async call made before any server matched runs on a starter thread; destroying the client
+// then must fail the call cleanly rather than leave the thread using a freed channel.
+TEST(ServiceTest, DestroyingAClientFailsItsUnsentAsyncCalls) {
+  std::vector<std::future<Client::StampedResult>> futures;
+  {
+    Client client(Options(52));  // no server on domain 52
+    for (int i = 0; i < 4; ++i) futures.push_back(client.LookupAsync("world", "base", core::kTimeZero, 30s));
+  }
+  for (auto& f : futures) {
+    auto r = f.get();
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code, ErrorCode::kTimeout);
+    EXPECT_NE(r.error().message.find("client destroyed"), std::string::npos) << r.error().message;
+  }
+}
+
 TEST(ServiceTest, BadInputGetsErrorRepliesAndTheServerStaysUp) {
   ServerProcess server(48);
   Client client(Options(48));
@@ -444,11 +460,21 @@ TEST(ServiceTest, BadInputGetsErrorRepliesAndTheServerStaysUp) {
   core::SetRequest zero_q = MakeSet("world", "n", Sec(1), Tr(0, 0, 0), false);
   zero_q.q_PC = {0, 0, 0, 0};
   EXPECT_TRUE(core::IsError(client.Execute(zero_q, kTimeout)));
-  for (const char* name : {"", "/lead", "white space"}) {
-    auto bad = client.Lookup("world", name, core::kTimeZero, kTimeout);
-    ASSERT_FALSE(bad.ok());
-    // The core reports these as LOOKUP or INVALID_ARGUMENT; either way an error reply, no crash.
-    EXPECT_TRUE(bad.error().code == ErrorCode::kInvalidArgument || bad.error().code == ErrorCode::kLookup) << name;
+  // Invalid source names, with a known target (tf2 checks the target first): tf2's codes and texts.
+  ASSERT_FALSE(core::IsError(client.Execute(MakeSet("world", "named", Sec(1), Tr(0, 0, 0), true), kTimeout)));
+  struct BadName {
+    const char* name;
+    ErrorCode code;
+    const char* text;
+  };
+  for (const BadName& c : {BadName{"", ErrorCode::kInvalidArgument, "frame_ids cannot be empty"},
+                           BadName{"/lead", ErrorCode::kInvalidArgument, "frame_ids cannot start with a '/'"},
+                           BadName{"white space", ErrorCode::kLookup, "does not exist"}}) {
+    auto bad = client.Lookup("world", c.name, core::kTimeZero, kTimeout);
+    ASSERT_FALSE(bad.ok()) << c.name;
+    EXPECT_EQ(bad.error().code, c.code) << c.name;
+    EXPECT_NE(bad.error().message.find(c.text), std::string::npos) << bad.error().message;
+    EXPECT_NE(bad.error().message.find("source_frame"), std::string::npos) << bad.error().message;
   }
   EXPECT_FALSE(client.CreatePoseStream("s", "world", "bad name", 10, kTimeout).ok());
   EXPECT_FALSE(client.CreatePoseStream("s", "world", "ok", -1, kTimeout).ok());

@@ -3,7 +3,7 @@
 if(NOT TARGET framegraphd OR NOT TARGET framegraph)
   return()
 endif()
-set(cli_integration_tests health:100 lookup:101 publish:102 frames:103 monitor:104 stats:105 demo:106 batch:107)
+set(cli_integration_tests health:100 lookup:101 publish:102 frames:103 monitor:104 stats:105 demo:106 batch:107 example:108)
 foreach(entry IN LISTS cli_integration_tests)
   string(REPLACE ":" ";" parts ${entry})
   list(GET parts 0 name)

@@ -22,6 +22,7 @@ expect_in "$WORK/once" "quaternion (w x y z) 0.707107 0.000000 0.000000 0.707107
 expect_in "$WORK/once" "RPY [deg]            roll 0.0000  pitch 0.0000  yaw 90.0000"
 expect_in "$WORK/once" "matrix 4x4 (X_base_link_laser)"
 expect_in "$WORK/once" "[  0.000000 -1.000000  0.000000  0.200000 ]"
+expect_in "$WORK/once" "at time 0  (static transforms only: valid at all times)"
 pass "lookup waits for the frames, prints every representation"
 
 # The inverse direction is the inverse transform.
@@ -35,6 +36,7 @@ background "$FG" publish --parent odom --child base_link --x 1 --rate 50 --durat
 expect_exit 0 "$FG" lookup odom laser --watch --rate 5 --count 3 --domain "$D" --timeout 5
 [[ $(grep -c "^pose of laser in odom" "$WORK/out") -eq 3 ]] || { cat "$WORK/out"; fail "--watch --count 3 printed $(grep -c '^pose of' "$WORK/out") poses"; }
 expect_in "$WORK/out" "translation [m]      x 1.200000"
+grep -qE "^  at time .*\(age 0\.[0-9]{3} s\)" "$WORK/out" || { cat "$WORK/out"; fail "a dynamic chain's age is not under a second"; }
 pass "--watch --count 3"
 
 # --watch --duration ends by itself; SIGINT ends it cleanly too.
