@@ -7,6 +7,9 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdio>
+#include <future>
+#include <mutex>
+#include <optional>
 #include <thread>
 #include <unordered_map>
 
@@ -37,12 +40,6 @@ void FutexWait(std::atomic<std::uint32_t>* word, std::uint32_t expected, Clock::
 }
 void FutexWakeAll(std::atomic<std::uint32_t>* word) {
   syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(word), FUTEX_WAKE_PRIVATE, INT32_MAX, nullptr, nullptr, 0);
-}
-
-inline void CpuRelax() {
-#if defined(__x86_64__) || defined(__i386__)
-  __builtin_ia32_pause();
-#endif
 }
 
 core::Error TimeoutError(std::string what) {
@@ -109,8 +106,8 @@ class Client::Impl {
   struct Pending {
     std::atomic<std::uint32_t> state{kWaiting};
     std::vector<ServiceResult> results;
-    // Async calls only:
-    std::promise<std::vector<ServiceResult>> promise;
+    // Async calls only (a std::promise allocates its shared state, which sync calls do not need):
+    std::optional<std::promise<std::vector<ServiceResult>>> promise;
     bool async = false;
     Clock::time_point deadline;
     std::uint64_t seq = 0;
@@ -183,7 +180,7 @@ Client::Impl::~Impl() {
     left.swap(pending_);
   }
   for (auto& [seq, p] : left) {
-    if (p->async) p->promise.set_value(Fail(TimeoutError("client destroyed before the reply arrived"), p->op_count));
+    if (p->async) p->promise->set_value(Fail(TimeoutError("client destroyed before the reply arrived"), p->op_count));
   }
 }
 
@@ -214,7 +211,7 @@ void Client::Impl::OnReply(const framegraph_wire_Reply& reply) {
   results.reserve(reply.results._length);
   for (std::uint32_t i = 0; i < reply.results._length; ++i) results.push_back(transport::FromWire(reply.results._buffer[i]));
   if (p->async) {
-    p->promise.set_value(std::move(results));
+    p->promise->set_value(std::move(results));
     return;
   }
   p->results = std::move(results);
@@ -290,7 +287,10 @@ std::vector<ServiceResult> Client::Impl::SendAndWait(const std::vector<ServiceOp
     const Clock::time_point spin_until = std::min(deadline, Clock::now() + options_.spin);
     while (p->state.load(std::memory_order_acquire) != kDone) {
       if (Clock::now() >= spin_until) break;
-      for (int i = 0; i < 16; ++i) CpuRelax();
+      // Yield rather than pause: on 2 cores the thread that delivers our reply (Cyclone's receive
+      // thread) may be queued behind us on this very core. Measured with framegraph-service-bench:
+      // p99 71-80 µs with yield against 150-170 µs with a pause loop, p50 unchanged.
+      std::this_thread::yield();
     }
   }
   std::uint32_t expected = kWaiting;
@@ -320,7 +320,11 @@ std::vector<ServiceResult> Client::Impl::SendAndWait(const std::vector<ServiceOp
   }
   // Round-trip EWMA (weight 1/8) for the spin decision; racy updates from concurrent calls are fine.
   const auto rtt = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count();
-  rtt_ewma_ns_.store(rtt_ns + (rtt - rtt_ns) / 8, std::memory_order_relaxed);
+  // Each sample is capped at twice the spin budget, so one stall (a page fault, a descheduled
+  // server) does not switch spinning off for the next dozen calls.
+  const auto cap = 2 * std::chrono::duration_cast<std::chrono::nanoseconds>(options_.spin).count();
+  const auto sample = std::min<std::int64_t>(rtt, cap);
+  rtt_ewma_ns_.store(rtt_ns + (sample - rtt_ns) / 8, std::memory_order_relaxed);
   return std::move(p->results);
 }
 
@@ -328,7 +332,8 @@ std::future<std::vector<ServiceResult>> Client::Impl::CallAsync(std::vector<Serv
   const Clock::time_point deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(timeout);
   auto p = std::make_shared<Pending>();
   p->async = true;
-  auto future = p->promise.get_future();
+  p->promise.emplace();
+  auto future = p->promise->get_future();
   // Matching may take a while after start: do not block the caller for it.
   if (!channel_->Connected() || !confirmed_.load(std::memory_order_acquire)) {
     auto ops_ptr = std::make_shared<std::vector<ServiceOp>>(std::move(ops));
@@ -344,9 +349,9 @@ std::future<std::vector<ServiceResult>> Client::Impl::CallAsync(std::vector<Serv
       Probe(deadline);
       core::Error error;
       if (closing_.load(std::memory_order_acquire)) {
-        p->promise.set_value(Fail(TimeoutError("client destroyed before the call was sent"), ops_ptr->size()));
+        p->promise->set_value(Fail(TimeoutError("client destroyed before the call was sent"), ops_ptr->size()));
       } else if (!Send(p, *ops_ptr, deadline, &error)) {
-        p->promise.set_value(Fail(error, ops_ptr->size()));
+        p->promise->set_value(Fail(error, ops_ptr->size()));
       }
       std::lock_guard lock(starters_mutex_);
       if (--starters_ == 0) starters_cv_.notify_all();
@@ -354,7 +359,7 @@ std::future<std::vector<ServiceResult>> Client::Impl::CallAsync(std::vector<Serv
     return future;
   }
   core::Error error;
-  if (!Send(p, ops, deadline, &error)) p->promise.set_value(Fail(error, ops.size()));
+  if (!Send(p, ops, deadline, &error)) p->promise->set_value(Fail(error, ops.size()));
   return future;
 }
 
@@ -379,7 +384,7 @@ void Client::Impl::Reap() {
       }
     }
     for (auto& p : expired) {
-      p->promise.set_value(Fail(TimeoutError("no reply from framegraphd before the deadline (request " +
+      p->promise->set_value(Fail(TimeoutError("no reply from framegraphd before the deadline (request " +
                                              std::to_string(p->seq) + "; the server may be down or restarting)"),
                                 p->op_count));
     }
