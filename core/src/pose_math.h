@@ -96,13 +96,27 @@ inline void SinCosHalfPi(double x, double* s, double* c) {
   *c = 1.0 - x2 * pc;
 }
 
-/// Per-segment slerp data, computed once at insert time for the segment a -> b.
+/// Per-segment slerp data for the segment a -> b. Stored packed (one double) with the samples.
 struct SlerpSegment {
   double theta = 0;    ///< half the rotation angle between a and b (short path), in [0, π/2]
   double cos_theta = 1;
   double inv_sin = 0;  ///< 1 / sin(theta); 0 selects linear blending (theta ~ 0)
   double sign = 1;     ///< -1 when b's quaternion must be negated for the short path
+
+  /// theta with the sign's sign bit (-0.0 keeps it at theta = 0).
+  double Packed() const { return std::copysign(theta, sign); }
+  static inline SlerpSegment Unpack(double packed);
 };
+
+inline SlerpSegment SlerpSegment::Unpack(double packed) {
+  SlerpSegment s;
+  s.sign = std::signbit(packed) ? -1.0 : 1.0;
+  s.theta = std::fabs(packed);
+  double sin_theta;
+  SinCosHalfPi(s.theta, &sin_theta, &s.cos_theta);
+  s.inv_sin = s.theta > 1e-12 ? 1.0 / sin_theta : 0.0;
+  return s;
+}
 
 inline SlerpSegment MakeSlerpSegment(const double* qa, const double* qb) {
   SlerpSegment s;

@@ -231,12 +231,7 @@ void Frame::UpdateSegment_w(SampleBuffer& b, std::uint32_t head, std::uint32_t i
   Sample s1;
   b.at(head, i).Load(s0);
   b.at(head, i + 1).Load(s1);
-  const SlerpSegment seg = MakeSlerpSegment(s0.q(), s1.q());
-  SampleSlot& slot = b.at(head, i);
-  slot.v[7].store(seg.theta, std::memory_order_relaxed);
-  slot.v[8].store(seg.cos_theta, std::memory_order_relaxed);
-  slot.v[9].store(seg.inv_sin, std::memory_order_relaxed);
-  slot.v[10].store(seg.sign, std::memory_order_relaxed);
+  b.at(head, i).v[kSegmentValue].store(MakeSlerpSegment(s0.q(), s1.q()).Packed(), std::memory_order_relaxed);
 }
 
 SampleBuffer* Frame::ReplaceWithSingleSample_w(const Sample& s, CacheKind kind, std::uint32_t capacity) {

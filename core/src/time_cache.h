@@ -22,24 +22,22 @@
 
 namespace framegraph::core::internal {
 
-/// Values per sample: p(3), q wxyz(4), slerp segment to the next newer sample (4).
-inline constexpr int kSampleValues = 11;
+/// Values per sample: p(3), q wxyz(4), and the slerp angle to the next newer sample carrying the
+/// short-path sign (SlerpSegment::Packed). One double, not the whole SlerpSegment: a sample is
+/// then 80 bytes instead of 104, which keeps a frame's history smaller than tf2's (88 bytes per
+/// sample in its std::list), at the price of one polynomial sin/cos per interpolated lookup.
+inline constexpr int kSampleValues = 8;
+inline constexpr int kSegmentValue = 7;
 
 /// A plain copy of one sample.
 struct Sample {
   std::int64_t stamp_ns = 0;
   FrameId parent = kNoFrame;
-  double v[kSampleValues] = {0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 1};
+  double v[kSampleValues] = {0, 0, 0, 1, 0, 0, 0, 0};
 
   const double* p() const { return v; }
   const double* q() const { return v + 3; }
-  SlerpSegment segment() const { return SlerpSegment{v[7], v[8], v[9], v[10]}; }
-  void set_segment(const SlerpSegment& s) {
-    v[7] = s.theta;
-    v[8] = s.cos_theta;
-    v[9] = s.inv_sin;
-    v[10] = s.sign;
-  }
+  SlerpSegment segment() const { return SlerpSegment::Unpack(v[kSegmentValue]); }
 };
 
 /// The shared form of a sample: every field atomic, accessed relaxed under the seqlock.

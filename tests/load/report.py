@@ -68,9 +68,14 @@ try:
     if rows:
         # Cyclone prints per-interval percentiles only; the run's figure is their count-weighted
         # median (p50) / the median of the per-interval p90 and p99.
-        dds["p50"] = statistics.median([r[0] for r in rows])
-        dds["p90"] = statistics.median([r[1] for r in rows])
-        dds["p99"] = statistics.median([r[2] for r in rows])
+        # ddsperf prints HALF the round trip (ddsperf.c, process_pong: `(tnow -
+        # source_timestamp) / 2`); its round trips/s confirm it (one ping outstanding at ~31k/s is
+        # a ~32 us cycle while it prints p50 ~15 us). Round trips are compared with round trips.
+        dds["printed_p50"] = statistics.median([r[0] for r in rows])
+        dds["printed_p99"] = statistics.median([r[2] for r in rows])
+        dds["p50"] = 2 * dds["printed_p50"]
+        dds["p90"] = 2 * statistics.median([r[1] for r in rows])
+        dds["p99"] = 2 * dds["printed_p99"]
         dds["rt_s"] = sum(r[4] for r in rows) / len(rows)
         dds["intervals"] = len(rows)
 except OSError:
@@ -161,9 +166,11 @@ def target(name, value, limit, ok, detail):
 one = sweep["lookup"][1]
 if one and dds["p50"]:
     r = lat(one, "p50") / dds["p50"]
-    target("1-client lookup p50 / ddsperf p50", f"{r:.2f}x", "<= 1.3x", r <= 1.3, f"{lat(one,'p50'):.1f} vs {dds['p50']:.1f} us")
+    target("1-client lookup p50 / ddsperf round-trip p50", f"{r:.2f}x", "<= 1.3x", r <= 1.3,
+           f"{lat(one,'p50'):.1f} vs {dds['p50']:.1f} us (ddsperf prints {dds['printed_p50']:.1f}, half its round trip)")
     r = lat(one, "p99") / dds["p99"]
-    target("1-client lookup p99 / ddsperf p99", f"{r:.2f}x", "<= 3x", r <= 3.0, f"{lat(one,'p99'):.1f} vs {dds['p99']:.1f} us")
+    target("1-client lookup p99 / ddsperf round-trip p99", f"{r:.2f}x", "<= 3x", r <= 3.0,
+           f"{lat(one,'p99'):.1f} vs {dds['p99']:.1f} us (ddsperf prints {dds['printed_p99']:.1f})")
 s16 = sweep["lookup"][16]
 if one and s16:
     r = rps(s16) / rps(one)
@@ -218,9 +225,13 @@ for t in targets:
     w(f"| {t[0]} | {t[1]} | {t[2]} | **{t[3]}** | {t[4]} |")
 w("")
 w("## Raw DDS round trip (the floor)\n")
-w(f"`ddsperf ping` / `ddsperf pong`, one pair, listener mode, same loopback XML: p50 **{fmt(dds['p50'])} us**, "
+w(f"`ddsperf ping` / `ddsperf pong`, one pair, listener mode, same loopback XML: round trip p50 **{fmt(dds['p50'])} us**, "
   f"p90 {fmt(dds['p90'])} us, p99 **{fmt(dds['p99'])} us**, **{fmt(dds['rt_s'], 0)} round trips/s** "
   f"(median of {dds['intervals']} one-second intervals after the first; ddsperf prints per-interval percentiles only).\n")
+w("ddsperf prints **half** the round trip as its latency (`ddsperf.c`, `process_pong`: `(tnow - source_timestamp) / 2`), "
+  "here p50 " + fmt(dds.get('printed_p50')) + " us; the figures above are twice that. Its round-trip rate confirms it: "
+  "with one ping outstanding, " + fmt(dds['rt_s'], 0) + " round trips/s is a " +
+  (fmt(1e6 / dds['rt_s']) if dds['rt_s'] else "n/a") + " us cycle.\n")
 w("## framegraph-load: latency and throughput vs clients\n")
 w("Each client is its own process and DDS participant, closed loop (next request when the reply is in), "
   "background publisher 100 frames at 100 Hz, every reply checked against the analytic trajectory.\n")
