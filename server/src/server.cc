@@ -692,32 +692,32 @@ void Server::Impl::OnIngestData(dds_entity_t reader, void* arg) {
   Impl* self = r->impl;
   try {
     const auto after_batch = [self] { self->AfterSet(); };
+    // Both topic types carry a sequence of transforms; only the element conversion differs.
+    const auto ingest = [self](const auto& transforms, const auto& convert) {
+      if (transforms._length > transport::kMaxTransformsPerSample) {
+        self->counters_.dropped_samples.fetch_add(transforms._length, std::memory_order_relaxed);
+        return;
+      }
+      for (std::uint32_t k = 0; k < transforms._length; ++k) self->Ingest(convert(transforms._buffer[k]));
+    };
     if (r->ros) {
       transport::TakeEach<tf2_msgs_msg_dds__TFMessage_>(
           reader,
-          [self, r](const tf2_msgs_msg_dds__TFMessage_& m) {
-            if (m.transforms._length > transport::kMaxTransformsPerSample) {
-              self->counters_.dropped_samples.fetch_add(m.transforms._length, std::memory_order_relaxed);
-              return;
-            }
-            for (std::uint32_t k = 0; k < m.transforms._length; ++k) {
-              self->Ingest(transport::FromRos(m.transforms._buffer[k], r->is_static, r->topic_name));
-            }
+          [r, &ingest](const tf2_msgs_msg_dds__TFMessage_& m) {
+            ingest(m.transforms, [r](const geometry_msgs_msg_dds__TransformStamped_& t) {
+              return transport::FromRos(t, r->is_static, r->topic_name);
+            });
           },
           after_batch);
       return;
     }
     transport::TakeEach<framegraph_wire_TransformBatch>(
         reader,
-        [self, r](const framegraph_wire_TransformBatch& b) {
-          if (b.transforms._length > transport::kMaxTransformsPerSample) {
-            self->counters_.dropped_samples.fetch_add(b.transforms._length, std::memory_order_relaxed);
-            return;
-          }
+        [r, &ingest](const framegraph_wire_TransformBatch& b) {
           const std::string_view authority = b.authority != nullptr ? std::string_view(b.authority) : std::string_view();
-          for (std::uint32_t k = 0; k < b.transforms._length; ++k) {
-            self->Ingest(transport::FromWire(b.transforms._buffer[k], r->is_static, authority));
-          }
+          ingest(b.transforms, [r, authority](const framegraph_wire_StampedTransform& t) {
+            return transport::FromWire(t, r->is_static, authority);
+          });
         },
         after_batch);
   } catch (const std::exception& e) {
