@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include "framegraph/core/str_cat.h"
 
 namespace framegraph::client {
 namespace {
@@ -38,7 +39,7 @@ struct LineError {
   throw LineError{Error{code, std::move(message), core::ExtrapolationKind::kNone}};
 }
 
-std::string Quoted(std::string_view s) { return "\"" + std::string(s) + "\""; }
+std::string Quoted(std::string_view s) { return core::StrCat("\"", s, "\""); }
 
 std::string FieldName(const std::string& path, std::string_view key) {
   return path.empty() ? std::string(key) : path + "." + std::string(key);

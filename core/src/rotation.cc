@@ -78,8 +78,17 @@ std::string QuaternionText(double w, double x, double y, double z) {
   return "(w=" + FormatNumber(w) + " x=" + FormatNumber(x) + " y=" + FormatNumber(y) + " z=" + FormatNumber(z) + ")";
 }
 
+// Appended piece by piece: `"(" + std::string` makes g++ 12 at -O3 report a false -Wrestrict in
+// std::string's operator+ (GCC bug 105329), and warnings are errors.
 std::string VectorText(const Eigen::Vector3d& v) {
-  return "(" + FormatNumber(v.x()) + ", " + FormatNumber(v.y()) + ", " + FormatNumber(v.z()) + ")";
+  std::string text = "(";
+  text += FormatNumber(v.x());
+  text += ", ";
+  text += FormatNumber(v.y());
+  text += ", ";
+  text += FormatNumber(v.z());
+  text += ')';
+  return text;
 }
 
 /// Extrinsic Euler angles of the sequence axes (i, j, k), i.e. R = R_k(γ)·R_j(β)·R_i(α), from a
@@ -162,7 +171,9 @@ ExtrinsicAngles ExtrinsicFromQuaternion(const Quat& q, int i, int j, int k, bool
 // EulerSequence
 
 Result<EulerSequence> EulerSequence::Parse(std::string_view text) {
-  const std::string quoted = "\"" + std::string(text) + "\"";
+  std::string quoted = "\"";  // appended, not operator+: see VectorText
+  quoted += text;
+  quoted += '"';
   if (text.size() != 3) {
     return InvalidArgument("unknown Euler sequence " + quoted + ": expected 3 letters from xyz or XYZ, got " +
                            std::to_string(text.size()));

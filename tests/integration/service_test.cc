@@ -20,6 +20,7 @@
 #include "framegraph/transport/wire_mapping.h"
 #include "ros2_tf.h"
 #include "server_process.h"
+#include "framegraph/core/str_cat.h"
 
 namespace framegraph {
 namespace {
@@ -323,7 +324,7 @@ TEST(ServiceTest, ConcurrentClientsGetOnlyTheirOwnReplies) {
   for (int c = 0; c < kClients; ++c) {
     clients.push_back(std::make_unique<Client>(Options(46)));
     ASSERT_TRUE(clients.back()->WaitForServer(10s));
-    ASSERT_OK(clients.back()->Set("world", "c" + std::to_string(c), core::kTimeZero, Tr(c, 0, 0), true, kTimeout));
+    ASSERT_OK(clients.back()->Set("world", core::StrCat("c", std::to_string(c)), core::kTimeZero, Tr(c, 0, 0), true, kTimeout));
   }
   std::atomic<int> wrong{0}, failed{0};
   std::vector<std::thread> threads;
@@ -331,7 +332,7 @@ TEST(ServiceTest, ConcurrentClientsGetOnlyTheirOwnReplies) {
     for (int t = 0; t < kThreads; ++t) {
       threads.emplace_back([&, c] {
         for (int i = 0; i < kCalls; ++i) {
-          auto r = clients[static_cast<std::size_t>(c)]->Lookup("world", "c" + std::to_string(c), core::kTimeZero, kTimeout);
+          auto r = clients[static_cast<std::size_t>(c)]->Lookup("world", core::StrCat("c", std::to_string(c)), core::kTimeZero, kTimeout);
           if (!r) {
             ++failed;
           } else if (std::abs(r->X_target_source.translation().x() - c) > 1e-12) {

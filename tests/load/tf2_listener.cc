@@ -20,6 +20,7 @@
 #include "args.h"
 #include "framegraph.h"
 #include "framegraph/core/frame_graph.h"
+#include "framegraph/core/str_cat.h"
 #include "framegraph/transport/domain.h"
 #include "framegraph/transport/entity.h"
 #include "framegraph/transport/take.h"
@@ -136,7 +137,7 @@ int Main(int domain, const std::string& cyclone_config, const std::string& buffe
     if (frames > 0) {
       const int s = std::uniform_int_distribution<int>(0, frames - 1)(rng);
       ++lookups;
-      lookup_ok += buffer.Lookup("world", "f" + std::to_string(s)) ? 1u : 0u;
+      lookup_ok += buffer.Lookup("world", core::StrCat("f", std::to_string(s))) ? 1u : 0u;
     }
   }
   std::this_thread::sleep_until(end);

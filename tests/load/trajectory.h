@@ -21,6 +21,7 @@
 
 #include "framegraph/core/rigid_transform.h"
 #include "framegraph/core/rotation.h"
+#include "framegraph/core/str_cat.h"
 
 namespace framegraph::load {
 
@@ -34,7 +35,7 @@ class Trajectory {
   int depth() const { return depth_; }
   std::int64_t t0_ns() const { return t0_ns_; }
 
-  static std::string Name(int i) { return i < 0 ? std::string(kRoot) : "f" + std::to_string(i); }
+  static std::string Name(int i) { return i < 0 ? std::string(kRoot) : core::StrCat("f", std::to_string(i)); }
   /// Index of F_i's parent, -1 for W.
   int Parent(int i) const { return i % depth_ == 0 ? -1 : i - 1; }
 

@@ -592,10 +592,18 @@ TEST(JsonCodecRobustnessTest, TruncatedAndMutatedLinesAlwaysGiveOneReplyLine) {
         const char c = alphabet[rng() % alphabet.size()];
         switch (rng() % 3) {
           case 0: m[pos] = c; break;
-          case 1: m.insert(pos, 1, c); break;
+          case 1: {
+            // Rebuilt by appending, not m.insert: g++ 12 at -O3 reports a false -Wrestrict in
+            // std::string::insert here (GCC bug 105329; see core/str_cat.h).
+            std::string out = m.substr(0, pos);
+            out += c;
+            out.append(m, pos, std::string::npos);
+            m = std::move(out);
+            break;
+          }
           default: m.erase(pos, 1); break;
         }
-        if (m.empty()) m = "x";
+        if (m.empty()) m.push_back('x');  // not m = "x": the same false -Wrestrict
       }
       check(m);
     }

@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "framegraph/core/frame_graph.h"
+#include "framegraph/core/str_cat.h"
 
 namespace framegraph::core {
 namespace {
@@ -146,7 +147,7 @@ TEST(FrameGraphConcurrencyTest, ConcurrentWritersSerialise) {
   for (int w = 0; w < 3; ++w) {
     writers.emplace_back([&, w] {
       for (int i = 0; i < 2000; ++i) {
-        const std::string child = "c" + std::to_string(w) + "_" + std::to_string(i % 50);
+        const std::string child = StrCat("c", std::to_string(w), "_", std::to_string(i % 50));
         EXPECT_TRUE(g.Set("root", child, FromSeconds(1 + i * 0.001), RigidTransform(), false).ok());
       }
     });

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include "framegraph/core/str_cat.h"
 
 namespace framegraph::core {
 namespace {
@@ -504,7 +505,7 @@ TEST(FrameGraphTest, RemoveStaleFrames) {
 
 TEST(FrameGraphTest, ManyFramesGrowTheNameTable) {
   FrameGraph g;
-  for (int i = 0; i < 300; ++i) MustSet(g, i == 0 ? "root" : "f" + std::to_string(i - 1), "f" + std::to_string(i), 1, Xyz(1, 0, 0));
+  for (int i = 0; i < 300; ++i) MustSet(g, i == 0 ? "root" : StrCat("f", std::to_string(i - 1)), StrCat("f", std::to_string(i)), 1, Xyz(1, 0, 0));
   ExpectTranslation(g.Lookup("root", "f299", S(1)), 300, 0, 0);
   ExpectTranslation(g.Lookup("f100", "f199", kTimeZero), 99, 0, 0);
   EXPECT_EQ(g.Frames().size(), 300U);

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "framegraph/core/frame_graph.h"
+#include "framegraph/core/str_cat.h"
 
 namespace framegraph::core {
 namespace {
@@ -200,12 +201,12 @@ TEST(FrameGraphWaiterTest, ManyWaitersOneWriter) {
   FrameGraph g;
   std::atomic<int> available{0};
   for (int i = 0; i < 100; ++i) {
-    g.AddTransformableRequest("w", "r" + std::to_string(i % 10), S(1 + i % 5), [&](Transformability t) {
+    g.AddTransformableRequest("w", StrCat("r", std::to_string(i % 10)), S(1 + i % 5), [&](Transformability t) {
       if (t == Transformability::kAvailable) ++available;
     });
   }
   for (int s = 1; s <= 5; ++s) {
-    for (int r = 0; r < 10; ++r) ASSERT_TRUE(g.Set("w", "r" + std::to_string(r), S(s), X(1), false).ok());
+    for (int r = 0; r < 10; ++r) ASSERT_TRUE(g.Set("w", StrCat("r", std::to_string(r)), S(s), X(1), false).ok());
   }
   EXPECT_EQ(available.load(), 100);
 }
