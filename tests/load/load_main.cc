@@ -934,6 +934,13 @@ int main(int argc, char** argv) {
   app.add_option("--worker-count", o.worker_count)->group("");
   app.add_option("--worker-result", o.worker_result)->group("");
   CLI11_PARSE(app, argc, argv);
+  // Every mix but convert looks up the published frames; with none there is nothing to ask for
+  // (the request streams would pick from an empty range).
+  if (o.frames == 0 && o.clients > 0 && o.mix != "convert") {
+    std::fprintf(stderr, "framegraph-load: --mix %s needs --frames >= 1 (only --mix convert runs without frames)\n",
+                 o.mix.c_str());
+    return 2;
+  }
   try {
     return framegraph::load::Main(o);
   } catch (const std::exception& e) {
