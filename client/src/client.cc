@@ -238,6 +238,12 @@ bool Client::Impl::Send(const std::shared_ptr<Pending>& p, const std::vector<Ser
     pending_[p->seq] = p;
     if (p->async) ++async_pending_;
   }
+  if (p->async) {
+    // Taking reaper_mutex_ orders this after the reaper's check or after it is waiting, so the
+    // notify is never lost.
+    { std::lock_guard reaper_lock(reaper_mutex_); }
+    reaper_cv_.notify_one();
+  }
   transport::WireRequest wire(channel_->id(), p->seq, ops);
   try {
     channel_->Send(wire.get());
@@ -366,7 +372,18 @@ std::future<std::vector<ServiceResult>> Client::Impl::CallAsync(std::vector<Serv
 void Client::Impl::Reap() {
   std::unique_lock lock(reaper_mutex_);
   while (!stopping_) {
-    reaper_cv_.wait_for(lock, std::chrono::milliseconds(5));
+    bool any_async;
+    {
+      std::lock_guard plock(mutex_);
+      any_async = async_pending_ != 0;
+    }
+    // Polls every 5 ms only while async calls are outstanding; otherwise it sleeps until Send
+    // registers one (an idle client does not wake 200 times a second).
+    if (any_async) {
+      reaper_cv_.wait_for(lock, std::chrono::milliseconds(5));
+    } else {
+      reaper_cv_.wait(lock);
+    }
     if (stopping_) break;
     std::vector<std::shared_ptr<Pending>> expired;
     {

@@ -364,6 +364,15 @@ TEST(ServiceTest, ClientRecoversAfterServerRestart) {
   ASSERT_FALSE(during.ok());
   EXPECT_EQ(during.error().code, ErrorCode::kTimeout) << during.error().message;
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);  // failed, did not hang
+  // An async call in the outage fails at its deadline too: the reaper, asleep while no async
+  // call was outstanding, must be woken by this one.
+  auto async_during = std::async(std::launch::async, [&client] {
+    return client.LookupAsync("world", "base", core::kTimeZero, 300ms).get();
+  });
+  ASSERT_EQ(async_during.wait_for(5s), std::future_status::ready) << "async call hung past its deadline";
+  const auto async_result = async_during.get();
+  ASSERT_FALSE(async_result.ok());
+  EXPECT_EQ(async_result.error().code, ErrorCode::kTimeout) << async_result.error().message;
 
   server.Start();
   // No reconnect call: the same client object keeps working once the new server is up.
