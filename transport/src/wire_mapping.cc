@@ -241,22 +241,30 @@ core::Result<ServiceOp> FromWire(const framegraph_wire_Op& op) {
   return core::InvalidArgument("unknown op kind " + std::to_string(op._d));
 }
 
+namespace {
+// The counters have the same names in the wire struct and in StatsSnapshot: one copy both ways.
+template <typename From, typename To>
+void CopyStatsCounters(const From& from, To& to) {
+  to.frames = from.frames;
+  to.transforms_total = from.transforms_total;
+  to.transforms_per_s = from.transforms_per_s;
+  to.requests_total = from.requests_total;
+  to.requests_per_s = from.requests_per_s;
+  to.reply_latency_p50_us = from.reply_latency_p50_us;
+  to.reply_latency_p99_us = from.reply_latency_p99_us;
+  to.errors = from.errors;
+  to.dropped_samples = from.dropped_samples;
+  to.pose_streams = from.pose_streams;
+  to.pose_failures = from.pose_failures;
+  to.parked_requests = from.parked_requests;
+}
+}  // namespace
+
 StatsSnapshot FromWire(const framegraph_wire_Stats& s) {
   StatsSnapshot o;
   o.server_id = Own(s.server_id);
   o.stamp = FromWire(s.stamp);
-  o.frames = s.frames;
-  o.transforms_total = s.transforms_total;
-  o.transforms_per_s = s.transforms_per_s;
-  o.requests_total = s.requests_total;
-  o.requests_per_s = s.requests_per_s;
-  o.reply_latency_p50_us = s.reply_latency_p50_us;
-  o.reply_latency_p99_us = s.reply_latency_p99_us;
-  o.errors = s.errors;
-  o.dropped_samples = s.dropped_samples;
-  o.pose_streams = s.pose_streams;
-  o.pose_failures = s.pose_failures;
-  o.parked_requests = s.parked_requests;
+  CopyStatsCounters(s, o);
   return o;
 }
 
@@ -264,18 +272,7 @@ framegraph_wire_Stats ToWire(const StatsSnapshot& o) {
   framegraph_wire_Stats s{};
   s.server_id = Borrow(o.server_id);
   s.stamp = ToWire(o.stamp);
-  s.frames = o.frames;
-  s.transforms_total = o.transforms_total;
-  s.transforms_per_s = o.transforms_per_s;
-  s.requests_total = o.requests_total;
-  s.requests_per_s = o.requests_per_s;
-  s.reply_latency_p50_us = o.reply_latency_p50_us;
-  s.reply_latency_p99_us = o.reply_latency_p99_us;
-  s.errors = o.errors;
-  s.dropped_samples = o.dropped_samples;
-  s.pose_streams = o.pose_streams;
-  s.pose_failures = o.pose_failures;
-  s.parked_requests = o.parked_requests;
+  CopyStatsCounters(o, s);
   return s;
 }
 
