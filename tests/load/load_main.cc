@@ -45,6 +45,7 @@
 #include "framegraph/transport/entity.h"
 #include "framegraph/transport/topics.h"
 #include "framegraph/transport/wire_mapping.h"
+#include "cpu_time.h"
 #include "trajectory.h"
 
 extern char** environ;
@@ -492,13 +493,6 @@ Percentiles ComputePercentiles(std::vector<std::uint32_t>& v) {
   return p;
 }
 
-double SelfCpu(int who) {
-  rusage ru{};
-  getrusage(who, &ru);
-  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-         static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
-}
-
 // ---- publisher --------------------------------------------------------------------------------
 class Publisher {
  public:
@@ -744,7 +738,7 @@ int Main(Options o) {
   const std::int64_t pub_ready_ns = o.t0_ns + static_cast<std::int64_t>(o.warmup_s * 1e9);
   if (publisher && SystemNs() < pub_ready_ns) std::this_thread::sleep_for(std::chrono::nanoseconds(pub_ready_ns - SystemNs()));
   const double server_cpu0 = server_pid > 0 ? ReadProcStats(server_pid).cpu_s : 0;
-  const double self_cpu0 = SelfCpu(RUSAGE_SELF);
+  const double self_cpu0 = CpuSeconds(RUSAGE_SELF);
 
   const std::int64_t start_ns = SteadyNs() + 20'000'000;
   const std::int64_t end_ns = o.requests > 0 ? INT64_MAX / 2 : start_ns + static_cast<std::int64_t>(o.duration_s * 1e9);
@@ -784,8 +778,8 @@ int Main(Options o) {
   } else {
     std::this_thread::sleep_until(Clock::time_point(std::chrono::nanoseconds(end_ns)));
   }
-  const double children_cpu_s = SelfCpu(RUSAGE_CHILDREN);
-  const double self_cpu_s = SelfCpu(RUSAGE_SELF) - self_cpu0;
+  const double children_cpu_s = CpuSeconds(RUSAGE_CHILDREN);
+  const double self_cpu_s = CpuSeconds(RUSAGE_SELF) - self_cpu0;
   const double server_cpu_run = server_pid > 0 ? ReadProcStats(server_pid).cpu_s - server_cpu0 : -1;
 
   // Publisher stops; then every transform it sent must show up in the server's count.
@@ -864,7 +858,7 @@ int Main(Options o) {
         publisher && publisher->active_s() > 0 ? static_cast<double>(sent) / publisher->active_s() : 0.0,
         healthy ? "true" : "false", server_stats.cpu_s, server_cpu_run,
         server_stats.peak_rss_kb, received, dropped, static_cast<long long>(lost), server_errors, self_cpu_s,
-        children_cpu_s, SelfCpu(RUSAGE_SELF));
+        children_cpu_s, CpuSeconds(RUSAGE_SELF));
     for (std::size_t i = 0; i < failures.size(); ++i) {
       std::printf("%s\"%s\"", i ? ", " : "", JsonEscape(failures[i]).c_str());
     }

@@ -18,6 +18,7 @@
 
 
 #include "args.h"
+#include "cpu_time.h"
 #include "framegraph.h"
 #include "framegraph/core/frame_graph.h"
 #include "framegraph/core/str_cat.h"
@@ -31,13 +32,6 @@
 
 namespace framegraph::load {
 namespace {
-
-double SelfCpu() {
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-         static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
-}
 
 /// The consumer's own buffer: tf2's BufferCore or framegraph's core graph. setTransform-like
 /// inserts come from the DDS listener thread, lookups from the main thread; tf2's BufferCore
@@ -120,7 +114,7 @@ int Main(int domain, const std::string& cyclone_config, const std::string& buffe
       transport::CreateTopic(participant.get(), &framegraph_wire_TransformBatch_desc, transport::kTfTopic);
   transport::Listener listener(&st);
   dds_lset_data_available_arg(listener.get(), &OnData, &st, true);
-  const double cpu0 = SelfCpu();
+  const double cpu0 = CpuSeconds(RUSAGE_SELF);
   transport::Entity reader(
       dds_create_reader(participant.get(), topic.get(), transport::TfReaderQos().get(), listener.get()),
       "dds_create_reader(tf)");
@@ -146,8 +140,8 @@ int Main(int domain, const std::string& cyclone_config, const std::string& buffe
               "\"lookups\": %llu, \"lookups_ok\": %llu, \"cpu_s\": %.3f, \"process_cpu_s\": %.3f}\n",
               buffer_kind.c_str(), duration_s, static_cast<unsigned long long>(st.samples.load()),
               static_cast<unsigned long long>(st.transforms.load()), static_cast<unsigned long long>(st.inserted.load()),
-              static_cast<unsigned long long>(lookups), static_cast<unsigned long long>(lookup_ok), SelfCpu() - cpu0,
-              SelfCpu());
+              static_cast<unsigned long long>(lookups), static_cast<unsigned long long>(lookup_ok), CpuSeconds(RUSAGE_SELF) - cpu0,
+              CpuSeconds(RUSAGE_SELF));
   return 0;
 }
 
