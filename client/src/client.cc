@@ -42,6 +42,9 @@ void FutexWakeAll(std::atomic<std::uint32_t>* word) {
   syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(word), FUTEX_WAKE_PRIVATE, INT32_MAX, nullptr, nullptr, 0);
 }
 
+// Set while a completion callback runs on Cyclone's receive thread (Impl::OnReply).
+thread_local bool t_delivering_replies = false;
+
 core::Error TimeoutError(std::string what) {
   return core::Error{core::ErrorCode::kTimeout, std::move(what), core::ExtrapolationKind::kNone};
 }
@@ -94,20 +97,21 @@ class Client::Impl {
   ~Impl();
 
   std::vector<ServiceResult> Call(std::vector<ServiceOp> ops, Duration timeout);
-  std::future<std::vector<ServiceResult>> CallAsync(std::vector<ServiceOp> ops, Duration timeout);
+  void CallAsync(std::vector<ServiceOp> ops, Duration timeout, ResultsCallback done);
 
   ClientOptions options_;
   /// Set by any reply; cleared by a timeout. Until set, calls first probe with pings.
   std::atomic<bool> confirmed_{false};
   transport::Participant participant_;
   std::atomic<std::uint64_t> late_{0};
+  std::atomic<std::uint64_t> throttled_{0};
 
  private:
   struct Pending {
     std::atomic<std::uint32_t> state{kWaiting};
     std::vector<ServiceResult> results;
-    // Async calls only (a std::promise allocates its shared state, which sync calls do not need):
-    std::optional<std::promise<std::vector<ServiceResult>>> promise;
+    // Async calls only; empty for synchronous ones.
+    ResultsCallback done;
     bool async = false;
     Clock::time_point deadline;
     std::uint64_t seq = 0;
@@ -118,8 +122,15 @@ class Client::Impl {
   /// Registers a pending call and sends it; false (and no registration) when it could not be sent.
   bool Send(const std::shared_ptr<Pending>& p, const std::vector<ServiceOp>& ops, Clock::time_point deadline,
             core::Error* error);
+  /// One non-blocking write of the request; false while Cyclone throttles the writer.
+  bool WriteRequest(std::uint64_t seq, const std::vector<ServiceOp>& ops);
   std::vector<ServiceResult> Fail(const core::Error& e, std::size_t n) const;
   void Reap();
+  /// Runs `job` on the reaper thread. Used (1) to complete an async call that failed before it
+  /// was sent: a callback never runs inside the CallAsync that started it (a caller holding its
+  /// own lock, or a callback chain against a dead server, would otherwise deadlock or recurse);
+  /// and (2) to retry a throttled send that a completion callback started (see Send).
+  void RunOnReaper(std::function<void()> job);
   /// Sends `ops` and waits for the reply until `deadline` (spin, then futex).
   std::vector<ServiceResult> SendAndWait(const std::vector<ServiceOp>& ops, Clock::time_point start,
                                          Clock::time_point deadline);
@@ -138,6 +149,8 @@ class Client::Impl {
   std::mutex reaper_mutex_;
   std::condition_variable reaper_cv_;
   bool stopping_ = false;
+  // Work queued for the reaper thread by RunOnReaper (reaper_mutex_).
+  std::vector<std::function<void()>> jobs_;
 
   // Async calls made before the server path is confirmed start on threads of their own
   // (CallAsync); closing_ makes them give up, and the destructor waits until starters_ is 0.
@@ -172,7 +185,7 @@ Client::Impl::~Impl() {
     stopping_ = true;
   }
   reaper_cv_.notify_all();
-  reaper_.join();
+  reaper_.join();  // it runs the queued completions before it returns
   channel_.reset();  // no more replies after this
   std::unordered_map<std::uint64_t, std::shared_ptr<Pending>> left;
   {
@@ -180,7 +193,7 @@ Client::Impl::~Impl() {
     left.swap(pending_);
   }
   for (auto& [seq, p] : left) {
-    if (p->async) p->promise->set_value(Fail(TimeoutError("client destroyed before the reply arrived"), p->op_count));
+    if (p->async) p->done(Fail(TimeoutError("client destroyed before the reply arrived"), p->op_count));
   }
 }
 
@@ -211,7 +224,9 @@ void Client::Impl::OnReply(const framegraph_wire_Reply& reply) {
   results.reserve(reply.results._length);
   for (std::uint32_t i = 0; i < reply.results._length; ++i) results.push_back(transport::FromWire(reply.results._buffer[i]));
   if (p->async) {
-    p->promise->set_value(std::move(results));
+    t_delivering_replies = true;
+    p->done(std::move(results));
+    t_delivering_replies = false;
     return;
   }
   p->results = std::move(results);
@@ -233,20 +248,44 @@ bool Client::Impl::Send(const std::shared_ptr<Pending>& p, const std::vector<Ser
   p->seq = next_seq_.fetch_add(1, std::memory_order_relaxed);
   p->deadline = deadline;
   p->op_count = ops.size();
+  bool wake_reaper = false;
   {
     std::lock_guard lock(mutex_);
     pending_[p->seq] = p;
-    if (p->async) ++async_pending_;
+    if (p->async) wake_reaper = ++async_pending_ == 1;
   }
-  if (p->async) {
-    // Taking reaper_mutex_ orders this after the reaper's check or after it is waiting, so the
-    // notify is never lost.
+  if (wake_reaper) {
+    // The reaper sleeps without a timeout only after it saw no async call outstanding, so only the
+    // first one needs to wake it; waking it on every call cost a futex syscall and a context
+    // switch per async request. Taking reaper_mutex_ orders this after the reaper's check or after
+    // it is waiting, so the notify is never lost.
     { std::lock_guard reaper_lock(reaper_mutex_); }
     reaper_cv_.notify_one();
   }
-  transport::WireRequest wire(channel_->id(), p->seq, ops);
   try {
-    channel_->Send(wire.get());
+    if (WriteRequest(p->seq, ops)) return true;
+    if (t_delivering_replies) {
+      // Throttled on Cyclone's receive thread: the acknowledgements that end the throttling can
+      // only arrive once this thread returns, so waiting here would stall every reply (and
+      // blocking in dds_write did, for the writer's whole max_blocking_time). The reaper thread
+      // retries until the deadline; its timeout scan fails the call if that passes.
+      RunOnReaper([this, p, ops, deadline] {
+        try {
+          while (!WriteRequest(p->seq, ops) && Clock::now() < deadline) {
+            std::this_thread::sleep_for(std::chrono::microseconds(200));
+          }
+        } catch (const std::exception&) {
+          // The timeout scan fails the call at its deadline.
+        }
+      });
+      return true;
+    }
+    while (!WriteRequest(p->seq, ops)) {
+      if (Clock::now() >= deadline) {
+        throw std::runtime_error("the request writer stayed throttled (server not acknowledging) until the deadline");
+      }
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
   } catch (const std::exception& e) {
     std::lock_guard lock(mutex_);
     if (pending_.erase(p->seq) != 0 && p->async) --async_pending_;
@@ -255,6 +294,13 @@ bool Client::Impl::Send(const std::shared_ptr<Pending>& p, const std::vector<Ser
     return false;
   }
   return true;
+}
+
+bool Client::Impl::WriteRequest(std::uint64_t seq, const std::vector<ServiceOp>& ops) {
+  transport::WireRequest wire(channel_->id(), seq, ops);
+  if (channel_->TrySend(wire.get())) return true;
+  throttled_.fetch_add(1, std::memory_order_relaxed);
+  return false;
 }
 
 void Client::Impl::Probe(Clock::time_point deadline) {
@@ -334,12 +380,11 @@ std::vector<ServiceResult> Client::Impl::SendAndWait(const std::vector<ServiceOp
   return std::move(p->results);
 }
 
-std::future<std::vector<ServiceResult>> Client::Impl::CallAsync(std::vector<ServiceOp> ops, Duration timeout) {
+void Client::Impl::CallAsync(std::vector<ServiceOp> ops, Duration timeout, ResultsCallback done) {
   const Clock::time_point deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(timeout);
   auto p = std::make_shared<Pending>();
   p->async = true;
-  p->promise.emplace();
-  auto future = p->promise->get_future();
+  p->done = std::move(done);
   // Matching may take a while after start: do not block the caller for it.
   if (!channel_->Connected() || !confirmed_.load(std::memory_order_acquire)) {
     auto ops_ptr = std::make_shared<std::vector<ServiceOp>>(std::move(ops));
@@ -355,36 +400,55 @@ std::future<std::vector<ServiceResult>> Client::Impl::CallAsync(std::vector<Serv
       Probe(deadline);
       core::Error error;
       if (closing_.load(std::memory_order_acquire)) {
-        p->promise->set_value(Fail(TimeoutError("client destroyed before the call was sent"), ops_ptr->size()));
+        p->done(Fail(TimeoutError("client destroyed before the call was sent"), ops_ptr->size()));
       } else if (!Send(p, *ops_ptr, deadline, &error)) {
-        p->promise->set_value(Fail(error, ops_ptr->size()));
+        p->done(Fail(error, ops_ptr->size()));
       }
       std::lock_guard lock(starters_mutex_);
       if (--starters_ == 0) starters_cv_.notify_all();
     }).detach();
-    return future;
+    return;
   }
   core::Error error;
-  if (!Send(p, ops, deadline, &error)) p->promise->set_value(Fail(error, ops.size()));
-  return future;
+  if (!Send(p, ops, deadline, &error)) {
+    RunOnReaper([this, p, results = Fail(error, ops.size())]() mutable { p->done(std::move(results)); });
+  }
+}
+
+void Client::Impl::RunOnReaper(std::function<void()> job) {
+  {
+    std::lock_guard lock(reaper_mutex_);
+    jobs_.push_back(std::move(job));
+  }
+  reaper_cv_.notify_one();
 }
 
 void Client::Impl::Reap() {
   std::unique_lock lock(reaper_mutex_);
-  while (!stopping_) {
+  for (;;) {
+    // Jobs run without reaper_mutex_: a callback may start another call, which may take it.
+    if (!jobs_.empty()) {
+      auto ready = std::move(jobs_);
+      jobs_.clear();
+      lock.unlock();
+      for (auto& job : ready) job();
+      lock.lock();
+      continue;
+    }
+    if (stopping_) return;
     bool any_async;
     {
       std::lock_guard plock(mutex_);
       any_async = async_pending_ != 0;
     }
     // Polls every 5 ms only while async calls are outstanding; otherwise it sleeps until Send
-    // registers one (an idle client does not wake 200 times a second).
+    // registers one or RunOnReaper queues a job (an idle client does not wake 200 times
+    // a second).
     if (any_async) {
       reaper_cv_.wait_for(lock, std::chrono::milliseconds(5));
     } else {
       reaper_cv_.wait(lock);
     }
-    if (stopping_) break;
     std::vector<std::shared_ptr<Pending>> expired;
     {
       std::lock_guard plock(mutex_);
@@ -400,11 +464,14 @@ void Client::Impl::Reap() {
         }
       }
     }
+    if (expired.empty()) continue;
+    lock.unlock();
     for (auto& p : expired) {
-      p->promise->set_value(Fail(TimeoutError("no reply from framegraphd before the deadline (request " +
-                                             std::to_string(p->seq) + "; the server may be down or restarting)"),
-                                p->op_count));
+      p->done(Fail(TimeoutError("no reply from framegraphd before the deadline (request " + std::to_string(p->seq) +
+                                "; the server may be down or restarting)"),
+                   p->op_count));
     }
+    lock.lock();
   }
 }
 
@@ -416,7 +483,15 @@ std::vector<ServiceResult> Client::Call(std::vector<ServiceOp> ops, Duration tim
   return impl_->Call(std::move(ops), timeout);
 }
 std::future<std::vector<ServiceResult>> Client::CallAsync(std::vector<ServiceOp> ops, Duration timeout) {
-  return impl_->CallAsync(std::move(ops), timeout);
+  // std::function needs a copyable callable, hence the shared promise.
+  auto promise = std::make_shared<std::promise<std::vector<ServiceResult>>>();
+  auto future = promise->get_future();
+  impl_->CallAsync(std::move(ops), timeout,
+                   [promise](std::vector<ServiceResult> results) { promise->set_value(std::move(results)); });
+  return future;
+}
+void Client::CallAsync(std::vector<ServiceOp> ops, Duration timeout, ResultsCallback done) {
+  impl_->CallAsync(std::move(ops), timeout, std::move(done));
 }
 
 bool Client::WaitForServer(Duration timeout) {
@@ -465,6 +540,11 @@ std::future<Client::StampedResult> Client::LookupAsync(const std::string& target
                                                        core::TimePoint time, Duration timeout) {
   auto f = CallAsync(One(core::Request(core::LookupRequest{Query(target, source, time)})), timeout);
   return std::async(std::launch::deferred, [f = std::move(f)]() mutable { return AsStamped(f.get()); });
+}
+void Client::LookupAsync(const std::string& target, const std::string& source, core::TimePoint time,
+                         Duration timeout, std::function<void(StampedResult)> done) {
+  CallAsync(One(core::Request(core::LookupRequest{Query(target, source, time)})), timeout,
+            [done = std::move(done)](std::vector<ServiceResult> results) { done(AsStamped(results)); });
 }
 
 core::Result<core::CanTransformReply> Client::CanTransform(const std::string& target, const std::string& source,
@@ -596,6 +676,7 @@ core::Status Client::DeletePoseStream(const std::string& name, Duration timeout)
 transport::Guid128 Client::id() const { return impl_->channel_->id(); }
 std::uint64_t Client::foreign_replies() const { return impl_->channel_->foreign_replies(); }
 std::uint64_t Client::late_replies() const { return impl_->late_.load(); }
+std::uint64_t Client::throttled_sends() const { return impl_->throttled_.load(); }
 dds_entity_t Client::participant() const { return impl_->participant_.get(); }
 
 // ---- pose subscription ---------------------------------------------------------------------

@@ -1,9 +1,13 @@
 // Integration tests: real framegraphd processes on loopback, one DDS domain per test (41-59),
 // driven through framegraph::Client, raw transport endpoints and ROS 2-layout writers.
+#include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <future>
+#include <mutex>
 #include <numbers>
 #include <set>
 #include <string>
@@ -401,7 +405,7 @@ std::vector<transport::ServiceResult> RawCall(int domain, const std::vector<fram
   request.header = {channel.id().hi, channel.id().lo, 1};
   request.ops._buffer = const_cast<framegraph_wire_Op*>(ops.data());
   request.ops._length = request.ops._maximum = static_cast<std::uint32_t>(ops.size());
-  channel.Send(request);
+  EXPECT_TRUE(channel.TrySend(request));  // a fresh writer has nothing unacknowledged to throttle it
   auto f = promise.get_future();
   if (f.wait_for(5s) != std::future_status::ready) return {};
   return f.get();
@@ -428,6 +432,110 @@ TEST(ServiceTest, DestroyingAClientFailsItsUnsentAsyncCalls) {
     EXPECT_EQ(r.error().code, ErrorCode::kTimeout);
     EXPECT_NE(r.error().message.find("client destroyed"), std::string::npos) << r.error().message;
   }
+}
+
+// Callback-style calls that start the next call from their completion, 8 chains in flight: the
+// completions run on Cyclone's receive thread, so this also drives the request writer into
+// Cyclone's throttling, which must neither stall the thread nor lose a call (each chain would
+// then stop short or time out).
+TEST(ServiceTest, CompletionCallbacksKeepCallsInFlight) {
+  ServerProcess server(53);
+  Client client(Options(53));
+  ASSERT_TRUE(client.WaitForServer(10s));
+  ASSERT_OK(client.Set("world", "arm", Sec(1), Tr(2, 0, 0), true, kTimeout));
+
+  constexpr int kChains = 8;
+  constexpr int kCallsPerChain = 150;
+  struct Chain {
+    int started = 0;
+    int ok = 0;
+    std::vector<std::string> failures;
+  };
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::vector<Chain> chains(kChains);
+  int chains_done = 0;
+  bool ran_on_caller = false;
+  const auto caller = std::this_thread::get_id();
+  // Big requests (a batch of 256 lookups, ~20 kB) so that 8 in flight pass Cyclone's initial WHC
+  // high-water mark (30 kB) and the request writer gets throttled.
+  std::vector<transport::ServiceOp> batch;
+  for (int i = 0; i < 256; ++i) {
+    batch.emplace_back(core::Request(core::LookupRequest{core::TransformQuery{"world", "arm", core::kTimeZero, std::nullopt}}));
+  }
+  std::function<void(int)> next = [&](int c) {
+    ++chains[static_cast<std::size_t>(c)].started;
+    client.CallAsync(batch, 10s, [&, c](std::vector<transport::ServiceResult> results) {
+      std::lock_guard lock(mutex);
+      Chain& chain = chains[static_cast<std::size_t>(c)];
+      if (std::this_thread::get_id() == caller) ran_on_caller = true;
+      const auto* first = results.size() == batch.size() ? std::get_if<core::LookupReply>(&results.back().reply) : nullptr;
+      if (first != nullptr && std::abs(first->transform.X_target_source.translation().x() - 2) < 1e-12) {
+        ++chain.ok;
+      } else if (chain.failures.size() < 3) {
+        chain.failures.push_back(results.size() == 1 && core::IsError(results[0].reply)
+                                     ? std::get<core::Error>(results[0].reply).message
+                                     : "wrong reply (" + std::to_string(results.size()) + " results)");
+      }
+      if (chain.started < kCallsPerChain) {
+        next(c);
+      } else if (++chains_done == kChains) {
+        cv.notify_all();
+      }
+    });
+  };
+  {
+    std::lock_guard lock(mutex);
+    for (int c = 0; c < kChains; ++c) next(c);
+  }
+  std::unique_lock lock(mutex);
+  ASSERT_TRUE(cv.wait_for(lock, 60s, [&] { return chains_done == kChains; })) << chains_done << " chains ended";
+  EXPECT_FALSE(ran_on_caller);
+  for (const Chain& chain : chains) {
+    EXPECT_EQ(chain.ok, kCallsPerChain) << (chain.failures.empty() ? "" : chain.failures.front());
+  }
+  EXPECT_EQ(client.late_replies(), 0u);
+  // The point of the big batches: the throttled-send path ran (and lost nothing, above).
+  EXPECT_GT(client.throttled_sends(), 0u);
+  RecordProperty("throttled_sends", std::to_string(client.throttled_sends()));
+  std::printf("throttled sends, retried: %llu\n", static_cast<unsigned long long>(client.throttled_sends()));
+  lock.unlock();
+  EXPECT_EQ(server.Stop(), 0);
+}
+
+// A callback-style call that cannot even be sent completes on another thread, never inside the
+// CallAsync on the caller's (which may hold a lock the callback takes); one against no server
+// completes with kTimeout by its deadline.
+TEST(ServiceTest, CompletionCallbacksOfFailedCallsRunLaterOnAnotherThread) {
+  ServerProcess server(54);
+  Client client(Options(54));
+  ASSERT_TRUE(client.WaitForServer(10s));
+  std::vector<transport::ServiceOp> too_many(transport::kMaxBatchOps + 1, transport::ServiceOp(transport::PingOp{}));
+  std::promise<std::vector<transport::ServiceResult>> failed;
+  std::thread::id completion_thread;
+  client.CallAsync(std::move(too_many), kTimeout, [&](std::vector<transport::ServiceResult> results) {
+    completion_thread = std::this_thread::get_id();
+    failed.set_value(std::move(results));
+  });
+  auto results = failed.get_future().get();
+  EXPECT_NE(completion_thread, std::this_thread::get_id());
+  ASSERT_FALSE(results.empty());
+  ASSERT_TRUE(std::holds_alternative<core::Error>(results[0].reply));
+  EXPECT_EQ(std::get<core::Error>(results[0].reply).code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(server.Stop(), 0);
+
+  // The server is gone now: a call's completion is its timeout, at its deadline.
+  std::promise<Client::StampedResult> timed_out;
+  const auto start = std::chrono::steady_clock::now();
+  client.LookupAsync("world", "arm", core::kTimeZero, 300ms,
+                     [&](Client::StampedResult r) { timed_out.set_value(std::move(r)); });
+  auto future = timed_out.get_future();
+  ASSERT_EQ(future.wait_for(10s), std::future_status::ready);
+  const auto r = future.get();
+  const auto elapsed = std::chrono::steady_clock::now() - start;
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::kTimeout) << r.error().message;
+  EXPECT_GE(elapsed, 300ms);
 }
 
 TEST(ServiceTest, BadInputGetsErrorRepliesAndTheServerStaysUp) {

@@ -31,3 +31,10 @@ add_test(NAME load.concurrent_clients_mixed
                  --duration 5 --timeout-ms 10000 --check)
 set_tests_properties(load.concurrent_clients_mixed PROPERTIES LABELS load TIMEOUT 90
                      ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/loopback.xml")
+# The same check with callback-style calls, 4 in flight per client: replies interleave within a
+# client, completions send from Cyclone's receive thread, and throttled sends are retried.
+add_test(NAME load.pipelined_callback_clients
+         COMMAND framegraph-load --server spawn --domain 132 --clients 8 --api callback --pipeline 4 --mix mixed
+                 --frames 40 --publish-hz 50 --duration 4 --timeout-ms 10000 --check)
+set_tests_properties(load.pipelined_callback_clients PROPERTIES LABELS load TIMEOUT 90
+                     ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/loopback.xml")

@@ -27,6 +27,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <condition_variable>
 #include <cstring>
 #include <fstream>
 #include <mutex>
@@ -84,6 +85,8 @@ struct Options {
   double rate_hz = 0;
   int timeout_ms = 2000;
   int spin_us = -1;
+  std::string api = "sync";
+  int pipeline = 1;
   double warmup_s = 1.0;
   bool json = false;
   bool check = false;
@@ -105,6 +108,7 @@ struct Counts {
   std::uint64_t timeouts = 0;
   std::uint64_t foreign = 0;
   std::uint64_t late = 0;
+  std::uint64_t throttled = 0;  // request writes Cyclone throttled, retried by the client
   std::uint64_t connect_failures = 0;
   std::int64_t first_send_ns = 0;
   std::int64_t last_reply_ns = 0;
@@ -117,6 +121,7 @@ struct Counts {
     timeouts += o.timeouts;
     foreign += o.foreign;
     late += o.late;
+    throttled += o.throttled;
     connect_failures += o.connect_failures;
     if (o.first_send_ns != 0 && (first_send_ns == 0 || o.first_send_ns < first_send_ns)) first_send_ns = o.first_send_ns;
     last_reply_ns = std::max(last_reply_ns, o.last_reply_ns);
@@ -289,15 +294,55 @@ ClientOptions MakeClientOptions(const Options& o) {
   return c;
 }
 
-/// Runs one client from start_ns (steady) until end_ns or `max_requests`.
-void RunClient(const Options& o, int index, Client& client, std::int64_t start_ns, std::int64_t end_ns,
-               std::int64_t max_requests, ClientResult* out) {
+/// Checks one reply against its request's expectations and counts it by its worst verdict.
+void Record(const Trajectory& traj, std::int64_t period_ns, const std::vector<Expectation>& ex,
+            const std::vector<transport::ServiceResult>& results, std::int64_t t_send, std::int64_t t_reply,
+            ClientResult* out) {
+  Counts& c = out->counts;
+  const std::size_t n_ops = ex.size();
+  if (c.first_send_ns == 0 || t_send < c.first_send_ns) c.first_send_ns = t_send;
+  c.last_reply_ns = std::max(c.last_reply_ns, t_reply);
+  ++c.requests;
+  c.ops += n_ops;
+  out->latency_ns.push_back(static_cast<std::uint32_t>(std::min<std::int64_t>(t_reply - t_send, UINT32_MAX)));
+  Verdict worst = Verdict::kOk;
+  std::string why;
+  if (results.size() != n_ops) {
+    worst = results.size() == 1 && std::holds_alternative<core::Error>(results[0].reply) &&
+                    std::get<core::Error>(results[0].reply).code == core::ErrorCode::kTimeout
+                ? Verdict::kTimeout
+                : Verdict::kWrong;
+    why = "reply holds " + std::to_string(results.size()) + " results for " + std::to_string(n_ops) + " ops";
+  } else {
+    for (std::size_t i = 0; i < n_ops; ++i) {
+      std::string w;
+      const Verdict v = Check(traj, period_ns, ex[i], results[i].reply, &w);
+      if (static_cast<int>(v) > static_cast<int>(worst)) {
+        worst = v;
+        why = std::move(w);
+      }
+    }
+  }
+  // Precedence when ops of one batch disagree: timeout > error > wrong is not meaningful, so
+  // count the request once by its worst verdict in the enum's order (wrong < error < timeout).
+  switch (worst) {
+    case Verdict::kOk: ++c.ok; break;
+    case Verdict::kWrong: ++c.wrong; break;
+    case Verdict::kError: ++c.errors; break;
+    case Verdict::kTimeout: ++c.timeouts; break;
+  }
+  if (worst != Verdict::kOk && out->samples_of_failures.size() < 5) out->samples_of_failures.push_back(why);
+}
+
+/// Runs one client from start_ns (steady) until end_ns or `max_requests`, with blocking calls:
+/// one request in flight, the calling thread waits for each reply.
+void RunClientSync(const Options& o, int index, Client& client, std::int64_t start_ns, std::int64_t end_ns,
+                   std::int64_t max_requests, ClientResult* out) {
   const Trajectory traj(o.frames, o.depth, o.t0_ns);
   const auto period_ns = static_cast<std::int64_t>(1e9 / o.publish_hz);
   RequestMaker maker(o, traj, o.seed * 1000003u + static_cast<std::uint64_t>(index));
   std::vector<transport::ServiceOp> ops;
   std::vector<Expectation> ex;
-  Counts& c = out->counts;
   out->latency_ns.reserve(max_requests > 0 ? static_cast<std::size_t>(max_requests) : 1 << 16);
   std::this_thread::sleep_until(Clock::time_point(std::chrono::nanoseconds(start_ns)));
   const double interval_ns = o.rate_hz > 0 ? 1e9 / o.rate_hz : 0;
@@ -311,46 +356,101 @@ void RunClient(const Options& o, int index, Client& client, std::int64_t start_n
     const std::int64_t t_send = SteadyNs();
     if (max_requests <= 0 && t_send >= end_ns) break;
     maker.Make(&ops, &ex);
-    const std::size_t n_ops = ops.size();
     std::vector<transport::ServiceResult> results = client.Call(std::move(ops), std::chrono::milliseconds(o.timeout_ms));
-    const std::int64_t t_reply = SteadyNs();
-    if (c.first_send_ns == 0) c.first_send_ns = t_send;
-    c.last_reply_ns = t_reply;
-    ++c.requests;
-    c.ops += n_ops;
-    const std::int64_t lat = t_reply - t_send;
-    out->latency_ns.push_back(static_cast<std::uint32_t>(std::min<std::int64_t>(lat, UINT32_MAX)));
-    Verdict worst = Verdict::kOk;
-    std::string why;
-    if (results.size() != n_ops) {
-      worst = results.size() == 1 && std::holds_alternative<core::Error>(results[0].reply) &&
-                      std::get<core::Error>(results[0].reply).code == core::ErrorCode::kTimeout
-                  ? Verdict::kTimeout
-                  : Verdict::kWrong;
-      why = "reply holds " + std::to_string(results.size()) + " results for " + std::to_string(n_ops) + " ops";
-    } else {
-      for (std::size_t i = 0; i < n_ops; ++i) {
-        std::string w;
-        const Verdict v = Check(traj, period_ns, ex[i], results[i].reply, &w);
-        if (static_cast<int>(v) > static_cast<int>(worst)) {
-          worst = v;
-          why = std::move(w);
-        }
-      }
-    }
-    // Precedence when ops of one batch disagree: timeout > error > wrong is not meaningful, so
-    // count the request once by its worst verdict in the enum's order (wrong < error < timeout).
-    switch (worst) {
-      case Verdict::kOk: ++c.ok; break;
-      case Verdict::kWrong: ++c.wrong; break;
-      case Verdict::kError: ++c.errors; break;
-      case Verdict::kTimeout: ++c.timeouts; break;
-    }
-    if (worst != Verdict::kOk && out->samples_of_failures.size() < 5) out->samples_of_failures.push_back(why);
+    Record(traj, period_ns, ex, results, t_send, SteadyNs(), out);
     ops.clear();
   }
-  c.foreign = client.foreign_replies();
-  c.late = client.late_replies();
+  out->counts.foreign = client.foreign_replies();
+  out->counts.late = client.late_replies();
+  out->counts.throttled = client.throttled_sends();
+}
+
+/// The same bounds with callback-style calls: `o.pipeline` requests in flight, each completion
+/// (on the client's Cyclone receive thread) checks its reply and sends the next request, the way
+/// ddsperf's listener-mode ping does. No thread waits per request.
+class CallbackClient {
+ public:
+  CallbackClient(const Options& o, int index, Client& client, std::int64_t end_ns, std::int64_t max_requests,
+                 ClientResult* out)
+      : o_(o),
+        client_(client),
+        traj_(o.frames, o.depth, o.t0_ns),
+        period_ns_(static_cast<std::int64_t>(1e9 / o.publish_hz)),
+        maker_(o, traj_, o.seed * 1000003u + static_cast<std::uint64_t>(index)),
+        end_ns_(end_ns),
+        max_requests_(max_requests),
+        out_(out) {
+    out_->latency_ns.reserve(max_requests > 0 ? static_cast<std::size_t>(max_requests) : 1 << 16);
+  }
+
+  /// Starts the pipeline at start_ns and returns when every call has completed (each one ends by
+  /// its reply or its timeout, so this is bounded by end_ns plus one timeout).
+  void Run(std::int64_t start_ns) {
+    std::this_thread::sleep_until(Clock::time_point(std::chrono::nanoseconds(start_ns)));
+    for (int i = 0; i < o_.pipeline; ++i) {
+      std::unique_lock lock(mutex_);
+      if (!SendNextLocked(lock)) break;
+    }
+    std::unique_lock lock(mutex_);
+    done_cv_.wait(lock, [this] { return in_flight_ == 0; });
+    out_->counts.foreign = client_.foreign_replies();
+    out_->counts.late = client_.late_replies();
+    out_->counts.throttled = client_.throttled_sends();
+  }
+
+ private:
+  /// Sends one more request unless the run's bounds are reached; the lock is released around the
+  /// send. Returns whether it sent.
+  bool SendNextLocked(std::unique_lock<std::mutex>& lock) {
+    if (max_requests_ > 0 && sent_ >= max_requests_) return false;
+    const std::int64_t t_send = SteadyNs();
+    if (max_requests_ <= 0 && t_send >= end_ns_) return false;
+    std::vector<transport::ServiceOp> ops;
+    std::vector<Expectation> ex;
+    maker_.Make(&ops, &ex);
+    ++sent_;
+    ++in_flight_;
+    lock.unlock();
+    client_.CallAsync(std::move(ops), std::chrono::milliseconds(o_.timeout_ms),
+                      [this, ex = std::move(ex), t_send](std::vector<transport::ServiceResult> results) {
+                        OnDone(ex, results, t_send);
+                      });
+    lock.lock();
+    return true;
+  }
+
+  void OnDone(const std::vector<Expectation>& ex, const std::vector<transport::ServiceResult>& results,
+              std::int64_t t_send) {
+    const std::int64_t t_reply = SteadyNs();
+    std::unique_lock lock(mutex_);
+    Record(traj_, period_ns_, ex, results, t_send, t_reply, out_);
+    --in_flight_;
+    SendNextLocked(lock);
+    if (in_flight_ == 0) done_cv_.notify_all();
+  }
+
+  const Options& o_;
+  Client& client_;
+  const Trajectory traj_;
+  const std::int64_t period_ns_;
+  std::mutex mutex_;  // completions of one client can run on different threads (reply, timeout)
+  std::condition_variable done_cv_;
+  RequestMaker maker_;
+  const std::int64_t end_ns_;
+  const std::int64_t max_requests_;
+  ClientResult* out_;
+  std::int64_t sent_ = 0;
+  int in_flight_ = 0;
+};
+
+/// One client, by the --api the run asked for.
+void RunClient(const Options& o, int index, Client& client, std::int64_t start_ns, std::int64_t end_ns,
+               std::int64_t max_requests, ClientResult* out) {
+  if (o.api == "callback") {
+    CallbackClient(o, index, client, end_ns, max_requests, out).Run(start_ns);
+  } else {
+    RunClientSync(o, index, client, start_ns, end_ns, max_requests, out);
+  }
 }
 
 // ---- result files (worker -> parent) ---------------------------------------------------------
@@ -697,7 +797,8 @@ int Main(Options o) {
           "--mix", o.mix, "--batch-size", std::to_string(o.batch_size), "--frames", std::to_string(o.frames),
           "--depth", std::to_string(o.depth), "--publish-hz", std::to_string(o.publish_hz), "--rate",
           std::to_string(o.rate_hz), "--timeout-ms", std::to_string(o.timeout_ms), "--spin-us",
-          std::to_string(o.spin_us), "--seed", std::to_string(o.seed), "--worker-first", std::to_string(i),
+          std::to_string(o.spin_us), "--api", o.api, "--pipeline", std::to_string(o.pipeline), "--seed",
+          std::to_string(o.seed), "--worker-first", std::to_string(i),
           "--worker-count", "1", "--worker-result", c.result_path, "--t0-ns", std::to_string(o.t0_ns)};
       if (!o.cyclone_config.empty()) {
         args.push_back("--cyclone-config");
@@ -838,10 +939,11 @@ int Main(Options o) {
 
   if (o.json) {
     std::printf(
-        "{\"clients\": %d, \"client_mode\": \"%s\", \"mix\": \"%s\", \"batch_size\": %d, \"frames\": %d, "
+        "{\"clients\": %d, \"client_mode\": \"%s\", \"api\": \"%s\", \"pipeline\": %d, \"mix\": \"%s\", "
+        "\"batch_size\": %d, \"frames\": %d, "
         "\"publish_hz\": %g, \"rate_hz\": %g, \"requests\": %" PRIu64 ", \"ops\": %" PRIu64 ", \"ok\": %" PRIu64
         ", \"wrong\": %" PRIu64 ", \"errors\": %" PRIu64 ", \"timeouts\": %" PRIu64 ", \"foreign_replies\": %" PRIu64
-        ", \"late_replies\": %" PRIu64 ", \"connect_failures\": %" PRIu64
+        ", \"late_replies\": %" PRIu64 ", \"throttled_sends\": %" PRIu64 ", \"connect_failures\": %" PRIu64
         ", \"duration_s\": %.3f, \"throughput_rps\": %.1f, \"ops_per_s\": %.1f, "
         "\"latency_us\": {\"p50\": %.2f, \"p90\": %.2f, \"p99\": %.2f, \"p999\": %.2f, \"max\": %.2f, \"mean\": %.2f}, "
         "\"publisher\": {\"transforms_sent\": %" PRIu64 ", \"samples\": %" PRIu64 ", \"late_ticks\": %" PRIu64
@@ -850,9 +952,10 @@ int Main(Options o) {
         "\"transforms_received\": %" PRIu64 ", \"dropped_samples\": %" PRIu64 ", \"lost_samples\": %lld, "
         "\"errors\": %" PRIu64 "}, "
         "\"load_cpu_s\": {\"self\": %.3f, \"children\": %.3f, \"process_total\": %.3f}, \"failures\": [",
-        o.clients, o.client_mode.c_str(), o.mix.c_str(), o.batch_size, o.frames, o.publish_hz, o.rate_hz,
+        o.clients, o.client_mode.c_str(), o.api.c_str(), o.pipeline, o.mix.c_str(), o.batch_size, o.frames,
+        o.publish_hz, o.rate_hz,
         total.requests, total.ops, total.ok, total.wrong, total.errors, total.timeouts, total.foreign, total.late,
-        total.connect_failures, window_s, rps, ops_s, p.p50, p.p90, p.p99, p.p999, p.max, p.mean, sent,
+        total.throttled, total.connect_failures, window_s, rps, ops_s, p.p50, p.p90, p.p99, p.p999, p.max, p.mean, sent,
         publisher ? publisher->samples() : 0, publisher ? publisher->late_ticks() : 0,
         publisher ? publisher->send_errors() : 0, publisher ? publisher->active_s() : 0.0,
         publisher && publisher->active_s() > 0 ? static_cast<double>(sent) / publisher->active_s() : 0.0,
@@ -864,14 +967,16 @@ int Main(Options o) {
     }
     std::printf("]}\n");
   } else {
-    std::printf("framegraph-load: %d clients (%s), mix %s, %d frames at %g Hz, domain %d\n", o.clients,
-                o.client_mode.c_str(), o.mix.c_str(), o.frames, o.publish_hz, o.domain);
+    std::printf("framegraph-load: %d clients (%s, %s calls, %d in flight each), mix %s, %d frames at %g Hz, domain %d\n",
+                o.clients, o.client_mode.c_str(), o.api.c_str(), o.pipeline, o.mix.c_str(), o.frames, o.publish_hz,
+                o.domain);
     std::printf("  %-22s %12" PRIu64 "   (ops %" PRIu64 ")\n", "requests", total.requests, total.ops);
     std::printf("  %-22s %12" PRIu64 "\n", "ok", total.ok);
     std::printf("  %-22s %12" PRIu64 "\n", "wrong", total.wrong);
     std::printf("  %-22s %12" PRIu64 "\n", "errors", total.errors);
     std::printf("  %-22s %12" PRIu64 "\n", "timeouts", total.timeouts);
     std::printf("  %-22s %12" PRIu64 " / %" PRIu64 "\n", "foreign / late replies", total.foreign, total.late);
+    std::printf("  %-22s %12" PRIu64 "\n", "throttled sends", total.throttled);
     std::printf("  %-22s %12.1f req/s  (%.1f ops/s over %.2f s)\n", "throughput", rps, ops_s, window_s);
     std::printf("  %-22s p50 %.1f  p90 %.1f  p99 %.1f  p99.9 %.1f  max %.1f  (mean %.1f)\n", "latency us", p.p50,
                 p.p90, p.p99, p.p999, p.max, p.mean);
@@ -919,6 +1024,12 @@ int main(int argc, char** argv) {
   app.add_option("--rate", o.rate_hz, "per-client request rate in Hz (0: closed loop, as fast as replies come)");
   app.add_option("--timeout-ms", o.timeout_ms, "per-request timeout")->check(CLI::Range(1, 60000));
   app.add_option("--spin-us", o.spin_us, "client spin before sleeping (-1: the client's default)");
+  app.add_option("--api", o.api,
+                 "sync: blocking calls, the caller waits for each reply; callback: callback-style async calls, "
+                 "each completion sends the next request (like ddsperf's listener-mode ping)")
+      ->check(CLI::IsMember({"sync", "callback"}));
+  app.add_option("--pipeline", o.pipeline, "requests in flight per client (--api callback only)")
+      ->check(CLI::Range(1, 64));
   app.add_option("--warmup", o.warmup_s, "seconds the publisher runs before the clients start");
   app.add_option("--seed", o.seed, "random seed of the request streams");
   app.add_flag("--json", o.json, "one JSON object instead of the table");
@@ -933,6 +1044,15 @@ int main(int argc, char** argv) {
   if (o.frames == 0 && o.clients > 0 && o.mix != "convert") {
     std::fprintf(stderr, "framegraph-load: --mix %s needs --frames >= 1 (only --mix convert runs without frames)\n",
                  o.mix.c_str());
+    return 2;
+  }
+  if (o.api == "sync" && o.pipeline != 1) {
+    std::fprintf(stderr, "framegraph-load: --pipeline %d needs --api callback (a blocking caller has one request in flight)\n",
+                 o.pipeline);
+    return 2;
+  }
+  if (o.api == "callback" && o.rate_hz > 0) {
+    std::fprintf(stderr, "framegraph-load: --rate paces blocking calls; use it with --api sync\n");
     return 2;
   }
   try {

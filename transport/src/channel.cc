@@ -319,8 +319,11 @@ bool ClientChannel::WaitConnected(std::chrono::nanoseconds timeout) const {
   return true;
 }
 
-void ClientChannel::Send(const framegraph_wire_Request& request) {
-  CheckDds(dds_write(request_writer_.get(), &request), "dds_write(request)");
+bool ClientChannel::TrySend(const framegraph_wire_Request& request) {
+  const dds_return_t rc = dds_write(request_writer_.get(), &request);
+  if (rc == DDS_RETCODE_TIMEOUT) return false;
+  CheckDds(rc, "dds_write(request)");
+  return true;
 }
 
 }  // namespace framegraph::transport

@@ -3,7 +3,7 @@
 namespace framegraph::transport {
 
 Qos TfWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(100)); }
-Qos TfReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
+Qos TfReaderQos() { return std::move(Qos().Reliable(0).Volatile().KeepAll()); }
 Qos TfStaticWriterQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepLast(1)); }
 Qos TfStaticReaderQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepAll()); }
 Qos RosTfWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(100).Xcdr1().NoAutodispose()); }
@@ -12,12 +12,15 @@ Qos RosTfStaticWriterQos() {
   return std::move(Qos().Reliable().TransientLocal(1).KeepLast(1).Xcdr1().NoAutodispose());
 }
 Qos RosTfStaticReaderQos() { return std::move(Qos().Reliable().TransientLocal(100).KeepLast(100).Xcdr1()); }
-Qos RequestWriterQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
-Qos RequestReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
+// max_blocking_time 0: a throttled write (unacknowledged data above Cyclone's WHC high-water
+// mark) fails at once instead of blocking, so a client never blocks Cyclone's receive thread,
+// which is where the acknowledgements that end the throttling arrive (ClientChannel::TrySend).
+Qos RequestWriterQos() { return std::move(Qos().Reliable(0).Volatile().KeepAll()); }
+Qos RequestReaderQos() { return std::move(Qos().Reliable(0).Volatile().KeepAll()); }
 // Per-client instances; KEEP_LAST deep enough for any client's outstanding async calls, so a
 // slow client can never block the writer (and with it the server's listener).
 Qos ReplyWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1024)); }
-Qos ReplyReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
+Qos ReplyReaderQos() { return std::move(Qos().Reliable(0).Volatile().KeepAll()); }
 Qos PoseWriterQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepLast(1)); }
 Qos PoseReaderQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepLast(16)); }
 Qos StatsWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1)); }

@@ -61,7 +61,8 @@ TEST(ChannelTest, RepliesReachOnlyTheAskingClient) {
         request.header.client_hi = c->channel->id().hi;
         request.header.client_lo = c->channel->id().lo;
         request.header.seq = s;
-        c->channel->Send(request);
+        // Non-blocking writer: retry while Cyclone throttles it (the server acknowledges meanwhile).
+        while (!c->channel->TrySend(request)) std::this_thread::sleep_for(std::chrono::microseconds(100));
       }
     });
   }

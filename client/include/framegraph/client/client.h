@@ -12,8 +12,11 @@
 // reconnects by itself (DDS rediscovery): later calls just work.
 //
 // Thread-safety: every method may be called concurrently from any number of threads.
-// Pose callbacks run on a Cyclone thread: keep them short and do not call back into the Client
-// from them synchronously.
+// Pose callbacks and the completion callbacks of the callback-style async calls run on a Cyclone
+// thread (a completion may also run on the client's own timeout thread): keep them short, and do
+// not make synchronous calls from them (the reply would have to be delivered by the very thread
+// that waits for it). Starting another callback-style call from a completion is fine; that is how
+// a caller keeps requests in flight without a thread of its own.
 
 #include <chrono>
 #include <cstdint>
@@ -64,6 +67,9 @@ class Client {
  public:
   using Duration = std::chrono::nanoseconds;
   using StampedResult = core::Result<core::StampedTransform>;
+  /// Completion of a callback-style async call; called exactly once, never from inside the call
+  /// that started it.
+  using ResultsCallback = std::function<void(std::vector<transport::ServiceResult>)>;
 
   /// Creates the client's own DDS participant and endpoints. Throws transport::DdsError.
   explicit Client(ClientOptions options = {});
@@ -82,6 +88,9 @@ class Client {
                        core::TimePoint source_time, const std::string& fixed, Duration timeout);
   std::future<StampedResult> LookupAsync(const std::string& target, const std::string& source, core::TimePoint time,
                                          Duration timeout);
+  /// The same, completing through `done` (see ResultsCallback) instead of a future.
+  void LookupAsync(const std::string& target, const std::string& source, core::TimePoint time, Duration timeout,
+                   std::function<void(StampedResult)> done);
 
   /// Whether the lookup would succeed now; the reply carries the reason when it would not.
   core::Result<core::CanTransformReply> CanTransform(const std::string& target, const std::string& source,
@@ -130,6 +139,8 @@ class Client {
   /// The lowest-level call: ops out, results back, in order. Never throws.
   std::vector<transport::ServiceResult> Call(std::vector<transport::ServiceOp> ops, Duration timeout);
   std::future<std::vector<transport::ServiceResult>> CallAsync(std::vector<transport::ServiceOp> ops, Duration timeout);
+  /// The same, completing through `done`: no thread blocks, and `done` may start the next call.
+  void CallAsync(std::vector<transport::ServiceOp> ops, Duration timeout, ResultsCallback done);
 
   /// This client's id on the wire (its reply reader's GUID).
   transport::Guid128 id() const;
@@ -137,6 +148,8 @@ class Client {
   std::uint64_t foreign_replies() const;
   /// Replies that arrived after their call had timed out.
   std::uint64_t late_replies() const;
+  /// Request writes that Cyclone throttled (too much unacknowledged data) and that were retried.
+  std::uint64_t throttled_sends() const;
   dds_entity_t participant() const;
   const ClientOptions& options() const { return options_; }
 

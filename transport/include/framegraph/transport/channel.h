@@ -159,8 +159,11 @@ class ClientChannel {
   bool Connected() const;
   /// Polls Connected() until true or `timeout`; returns Connected().
   bool WaitConnected(std::chrono::nanoseconds timeout) const;
-  /// Writes a request; its header.client_* must be id(). Throws DdsError.
-  void Send(const framegraph_wire_Request& request);
+  /// Writes a request; its header.client_* must be id(). Returns false, having sent nothing,
+  /// while Cyclone throttles the request writer (too much unacknowledged data: try again once
+  /// the server has acknowledged, i.e. after Cyclone's receive thread has run). Throws DdsError
+  /// on any other failure.
+  bool TrySend(const framegraph_wire_Request& request);
 
   /// Replies taken that were addressed to another client (the filter makes this 0).
   std::uint64_t foreign_replies() const { return foreign_.load(std::memory_order_relaxed); }
