@@ -53,11 +53,14 @@ for mix in lookup mixed; do
       --frames 100 --publish-hz 100 --duration "$D" --json
   done
 done
-# Threads vs processes for the client-mode decision (16 clients, lookup).
-run "load_lookup_16_threads" "$BIN/framegraph-load" --server spawn --domain 134 --clients 16 --client-mode threads \
-  --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json
-run "load_lookup_1_threads" "$BIN/framegraph-load" --server spawn --domain 134 --clients 1 --client-mode threads \
-  --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json
+# The throughput targets in two more client models (lookup): all clients as threads of one
+# process (each still its own participant), and callback-style clients with 4 requests in flight.
+for n in 1 16 64; do
+  run "load_lookup_${n}_threads" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" --client-mode threads \
+    --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json
+  run "load_lookup_${n}_pipelined" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" --api callback \
+    --pipeline 4 --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json
+done
 run "load_batch_4" "$BIN/framegraph-load" --server spawn --domain 134 --clients 4 --mix batch --batch-size 16 \
   --frames 100 --publish-hz 100 --duration "$D" --json
 

@@ -538,6 +538,49 @@ void StartWatchdog(double seconds) {
   }).detach();
 }
 
+// ---- whole-machine CPU ------------------------------------------------------------------------
+/// Busy and total jiffies over all CPUs from /proc/stat ("cpu" line). Busy is user + nice +
+/// system + irq + softirq; total adds idle, iowait and steal (time the hypervisor gave away).
+struct CpuJiffies {
+  double busy = 0;
+  double total = 0;
+};
+CpuJiffies ReadCpuJiffies() {
+  std::ifstream stat("/proc/stat");
+  std::string cpu;
+  double user = 0, nice = 0, system = 0, idle = 0, iowait = 0, irq = 0, softirq = 0, steal = 0;
+  stat >> cpu >> user >> nice >> system >> idle >> iowait >> irq >> softirq >> steal;
+  if (!stat || cpu != "cpu") return {};
+  return {user + nice + system + irq + softirq, user + nice + system + idle + iowait + irq + softirq + steal};
+}
+
+/// How many of the machine's cores were busy (any process) over the middle of the load window,
+/// from 10 % into it to 5 % before its end: the cost side of a throughput figure.
+class MachineBusySampler {
+ public:
+  MachineBusySampler(std::int64_t start_ns, std::int64_t end_ns) {
+    const std::int64_t span = end_ns - start_ns;
+    thread_ = std::thread([this, from = start_ns + span / 10, to = end_ns - span / 20] {
+      std::this_thread::sleep_until(Clock::time_point(std::chrono::nanoseconds(from)));
+      const CpuJiffies a = ReadCpuJiffies();
+      std::this_thread::sleep_until(Clock::time_point(std::chrono::nanoseconds(to)));
+      const CpuJiffies b = ReadCpuJiffies();
+      if (b.total > a.total) {
+        busy_cores_ = (b.busy - a.busy) / (b.total - a.total) * static_cast<double>(std::thread::hardware_concurrency());
+      }
+    });
+  }
+  /// -1 when it could not be measured.
+  double Join() {
+    thread_.join();
+    return busy_cores_;
+  }
+
+ private:
+  std::thread thread_;
+  double busy_cores_ = -1;
+};
+
 // ---- server process ---------------------------------------------------------------------------
 struct ProcStats {
   double cpu_s = -1;
@@ -843,6 +886,9 @@ int Main(Options o) {
 
   const std::int64_t start_ns = SteadyNs() + 20'000'000;
   const std::int64_t end_ns = o.requests > 0 ? INT64_MAX / 2 : start_ns + static_cast<std::int64_t>(o.duration_s * 1e9);
+  // Duration-bounded runs only: a --requests run has no end time to sample up to.
+  std::optional<MachineBusySampler> busy_sampler;
+  if (o.requests <= 0) busy_sampler.emplace(start_ns, end_ns);
   if (!children.empty()) {
     char line[128];
     const int n = std::snprintf(line, sizeof line, "%lld %lld %lld\n", static_cast<long long>(start_ns),
@@ -882,6 +928,7 @@ int Main(Options o) {
   const double children_cpu_s = CpuSeconds(RUSAGE_CHILDREN);
   const double self_cpu_s = CpuSeconds(RUSAGE_SELF) - self_cpu0;
   const double server_cpu_run = server_pid > 0 ? ReadProcStats(server_pid).cpu_s - server_cpu0 : -1;
+  const double machine_busy_cores = busy_sampler ? busy_sampler->Join() : -1;
 
   // Publisher stops; then every transform it sent must show up in the server's count.
   if (publisher) publisher->Stop();
@@ -920,6 +967,8 @@ int Main(Options o) {
   const double window_s =
       total.last_reply_ns > total.first_send_ns ? static_cast<double>(total.last_reply_ns - total.first_send_ns) * 1e-9 : 0;
   const double rps = window_s > 0 ? static_cast<double>(total.requests) / window_s : 0;
+  // Every process's CPU on the machine (server, clients, publisher, anything else) per request.
+  const double cpu_us_per_request = machine_busy_cores > 0 && rps > 0 ? machine_busy_cores / rps * 1e6 : -1;
   const double ops_s = window_s > 0 ? static_cast<double>(total.ops) / window_s : 0;
   const std::int64_t lost = static_cast<std::int64_t>(sent) - static_cast<std::int64_t>(received + dropped);
 
@@ -951,7 +1000,8 @@ int Main(Options o) {
         "\"server\": {\"healthy\": %s, \"cpu_s\": %.3f, \"cpu_s_during_run\": %.3f, \"peak_rss_kb\": %ld, "
         "\"transforms_received\": %" PRIu64 ", \"dropped_samples\": %" PRIu64 ", \"lost_samples\": %lld, "
         "\"errors\": %" PRIu64 "}, "
-        "\"load_cpu_s\": {\"self\": %.3f, \"children\": %.3f, \"process_total\": %.3f}, \"failures\": [",
+        "\"load_cpu_s\": {\"self\": %.3f, \"children\": %.3f, \"process_total\": %.3f}, "
+        "\"machine\": {\"busy_cores\": %.3f, \"cpu_us_per_request\": %.2f}, \"failures\": [",
         o.clients, o.client_mode.c_str(), o.api.c_str(), o.pipeline, o.mix.c_str(), o.batch_size, o.frames,
         o.publish_hz, o.rate_hz,
         total.requests, total.ops, total.ok, total.wrong, total.errors, total.timeouts, total.foreign, total.late,
@@ -961,7 +1011,7 @@ int Main(Options o) {
         publisher && publisher->active_s() > 0 ? static_cast<double>(sent) / publisher->active_s() : 0.0,
         healthy ? "true" : "false", server_stats.cpu_s, server_cpu_run,
         server_stats.peak_rss_kb, received, dropped, static_cast<long long>(lost), server_errors, self_cpu_s,
-        children_cpu_s, CpuSeconds(RUSAGE_SELF));
+        children_cpu_s, CpuSeconds(RUSAGE_SELF), machine_busy_cores, cpu_us_per_request);
     for (std::size_t i = 0; i < failures.size(); ++i) {
       std::printf("%s\"%s\"", i ? ", " : "", JsonEscape(failures[i]).c_str());
     }
@@ -985,6 +1035,8 @@ int Main(Options o) {
     std::printf("  %-22s %s, cpu %.2f s (run %.2f s), peak RSS %ld kB\n", "server", healthy ? "healthy" : "UNHEALTHY",
                 server_stats.cpu_s, server_cpu_run, server_stats.peak_rss_kb);
     std::printf("  %-22s self %.2f s, children %.2f s\n", "load generator cpu", self_cpu_s, children_cpu_s);
+    std::printf("  %-22s %.2f cores busy, %.1f us of CPU per request (all processes)\n", "machine", machine_busy_cores,
+                cpu_us_per_request);
     for (const auto& w : failures) std::printf("  failure: %s\n", w.c_str());
   }
   if (o.check) {

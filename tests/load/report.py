@@ -45,6 +45,11 @@ def lines(name):
     return out
 
 
+def positive(x):
+    """x, or None for the -1 that framegraph-load writes when it could not measure."""
+    return x if isinstance(x, (int, float)) and x > 0 else None
+
+
 def fmt(x, digits=1):
     if x is None:
         return "n/a"
@@ -171,17 +176,25 @@ if one and dds["p50"]:
     r = lat(one, "p99") / dds["p99"]
     target("1-client lookup p99 / ddsperf round-trip p99", f"{r:.2f}x", "<= 3x", r <= 3.0,
            f"{lat(one,'p99'):.1f} vs {dds['p99']:.1f} us (ddsperf prints {dds['printed_p99']:.1f})")
-s16 = sweep["lookup"][16]
-if one and s16:
-    r = rps(s16) / rps(one)
-    target("16 clients / 1 client throughput (lookup)", f"{r:.2f}x", ">= 2x", r >= 2.0, f"{rps(s16):,.0f} vs {rps(one):,.0f} req/s")
-if s16 and dds["rt_s"]:
-    r = rps(s16) / dds["rt_s"]
-    target("16 clients / ddsperf round trips/s", f"{r:.2f}x", ">= 1.0x", r >= 1.0, f"{rps(s16):,.0f} vs {dds['rt_s']:,.0f}")
-s64 = sweep["lookup"][64]
-if s64 and s16:
-    r = rps(s64) / rps(s16)
-    target("64 / 16 clients throughput (lookup)", f"{r:.2f}x", ">= 0.8x", r >= 0.8, f"{rps(s64):,.0f} vs {rps(s16):,.0f} req/s")
+# The three throughput targets, in each client model (see "Client models" below).
+MODELS = (("", "processes, blocking calls"), ("_threads", "threads of one process, blocking calls"),
+          ("_pipelined", "processes, callbacks, 4 in flight"))
+model_runs = {suffix: {n: (sweep["lookup"][n] if suffix == "" else load(f"load_lookup_{n}{suffix}")) for n in (1, 16, 64)}
+              for suffix, _ in MODELS}
+for suffix, label in MODELS:
+    m1, m16, m64 = (model_runs[suffix][n] for n in (1, 16, 64))
+    if m1 and m16:
+        r = rps(m16) / rps(m1)
+        target(f"16 clients / 1 client throughput ({label})", f"{r:.2f}x", ">= 2x", r >= 2.0,
+               f"{rps(m16):,.0f} vs {rps(m1):,.0f} req/s")
+    if m16 and dds["rt_s"]:
+        r = rps(m16) / dds["rt_s"]
+        target(f"16 clients / ddsperf round trips/s ({label})", f"{r:.2f}x", ">= 1.0x", r >= 1.0,
+               f"{rps(m16):,.0f} vs {dds['rt_s']:,.0f}")
+    if m64 and m16:
+        r = rps(m64) / rps(m16)
+        target(f"64 / 16 clients throughput ({label})", f"{r:.2f}x", ">= 0.8x", r >= 0.8,
+               f"{rps(m64):,.0f} vs {rps(m16):,.0f} req/s")
 if ingest:
     srv = ingest["server"]
     rate = ingest["publisher"].get("transforms_per_s") or ingest["publisher"]["transforms_sent"] / max(ingest["duration_s"], 1e-9)
@@ -252,14 +265,27 @@ for mix in ("lookup", "mixed"):
 if plots_ok:
     w("![latency vs clients](performance/latency_vs_clients.png)\n")
     w("![throughput vs clients](performance/throughput_vs_clients.png)\n")
-w("### Client mode: processes vs threads\n")
-w("| run | req/s | p50 us | p99 us |\n|---|---|---|---|")
-for name, label in (("load_lookup_1", "1 client, process"), ("load_lookup_1_threads", "1 client, thread"),
-                    ("load_lookup_16", "16 clients, processes"), ("load_lookup_16_threads", "16 clients, threads in one process"),
-                    ("load_batch_4", "4 clients, batch of 16 lookups (req/s = batches/s)")):
-    r = load(name)
-    if r:
-        w(f"| {label} | {r['throughput_rps']:,.0f} ({r['ops_per_s']:,.0f} ops/s) | {r['latency_us']['p50']:.1f} | {r['latency_us']['p99']:.1f} |")
+w("### Client models: what each request costs the machine\n")
+w("The same lookups, the same server, three ways of being a client. *Busy cores* is every process on the machine "
+  "(server, clients, publisher) from /proc/stat over the middle of the run; CPU per request is busy cores / req/s. "
+  "On 2 cores, a rate of R req/s needs at most 2 / R seconds of CPU per request: 16 clients at twice one client's "
+  "rate needs 1 / (one client's req/s).\n")
+w("| model | clients | req/s | p50 us | p99 us | busy cores | CPU us per request | wrong / errors / timeouts |")
+w("|---|---|---|---|---|---|---|---|")
+for suffix, label in MODELS:
+    for n in (1, 16, 64):
+        r = model_runs[suffix][n]
+        if not r:
+            w(f"| {label} | {n} | (run failed) ||||||")
+            continue
+        mach = r.get("machine", {})
+        w(f"| {label} | {n} | {r['throughput_rps']:,.0f} | {r['latency_us']['p50']:.1f} | {r['latency_us']['p99']:.1f} | "
+          f"{fmt(positive(mach.get('busy_cores')), 2)} | {fmt(positive(mach.get('cpu_us_per_request')))} | {r['wrong']} / {r['errors']} / {r['timeouts']} |")
+r = load("load_batch_4")
+if r:
+    w(f"| processes, blocking calls, batch of 16 lookups | 4 | {r['throughput_rps']:,.0f} batches/s = **{r['ops_per_s']:,.0f} lookups/s** | "
+      f"{r['latency_us']['p50']:.1f} | {r['latency_us']['p99']:.1f} | {fmt(positive(r.get('machine', {}).get('busy_cores')), 2)} | "
+      f"{fmt(positive(r.get('machine', {}).get('cpu_us_per_request')))} per batch | {r['wrong']} / {r['errors']} / {r['timeouts']} |")
 w("")
 w("## In-process: framegraph core vs tf2::BufferCore (framegraph-bench)\n")
 if bench:
