@@ -95,6 +95,10 @@ class Client::Impl {
  public:
   explicit Impl(const ClientOptions& options);
   ~Impl();
+  /// Stops the client: fails what is pending, ends the reaper and the channel. Idempotent. Runs
+  /// from ~Client while the Impl is whole, so a completion that calls into the Client meanwhile
+  /// finds it intact (and its new call fails at once, see CallAsync).
+  void Close();
 
   std::vector<ServiceResult> Call(std::vector<ServiceOp> ops, Duration timeout);
   void CallAsync(std::vector<ServiceOp> ops, Duration timeout, ResultsCallback done);
@@ -173,8 +177,10 @@ Client::Impl::Impl(const ClientOptions& options)
   reaper_ = std::thread([this] { Reap(); });
 }
 
-Client::Impl::~Impl() {
-  closing_.store(true, std::memory_order_release);
+Client::Impl::~Impl() { Close(); }
+
+void Client::Impl::Close() {
+  if (closing_.exchange(true, std::memory_order_acq_rel)) return;
   {
     // Each starter ends within one probe ping (10 ms) once closing_ is set.
     std::unique_lock lock(starters_mutex_);
@@ -382,6 +388,12 @@ std::vector<ServiceResult> Client::Impl::SendAndWait(const std::vector<ServiceOp
 
 void Client::Impl::CallAsync(std::vector<ServiceOp> ops, Duration timeout, ResultsCallback done) {
   const Clock::time_point deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(timeout);
+  if (closing_.load(std::memory_order_acquire)) {
+    // Started from a completion while the Client is being destroyed: the reaper may be gone and
+    // the channel about to be, so this one completes at once.
+    done(Fail(TimeoutError("client destroyed before the call was sent"), ops.size()));
+    return;
+  }
   auto p = std::make_shared<Pending>();
   p->async = true;
   p->done = std::move(done);
@@ -477,7 +489,7 @@ void Client::Impl::Reap() {
 
 // ---------------------------------------------------------------------------------------------
 Client::Client(ClientOptions options) : options_(options), impl_(std::make_unique<Impl>(options_)) {}
-Client::~Client() = default;
+Client::~Client() { impl_->Close(); }
 
 std::vector<ServiceResult> Client::Call(std::vector<ServiceOp> ops, Duration timeout) {
   return impl_->Call(std::move(ops), timeout);

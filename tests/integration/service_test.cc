@@ -538,6 +538,41 @@ TEST(ServiceTest, CompletionCallbacksOfFailedCallsRunLaterOnAnotherThread) {
   EXPECT_GE(elapsed, 300ms);
 }
 
+// Destroying a Client while a completion keeps restarting calls: the chain ends with a
+// "client destroyed" completion (no call is left behind, nothing runs on a freed client).
+TEST(ServiceTest, DestroyingAClientEndsItsCallbackChains) {
+  ServerProcess server(55);
+  std::mutex mutex;
+  int ok = 0;
+  std::vector<std::string> ends;
+  std::function<void()> next;  // outlives the client: its completions call it until the end
+  {
+    Client client(Options(55));
+    ASSERT_TRUE(client.WaitForServer(10s));
+    ASSERT_OK(client.Set("world", "arm", Sec(1), Tr(2, 0, 0), true, kTimeout));
+    next = [&] {
+      client.LookupAsync("world", "arm", core::kTimeZero, 10s, [&](Client::StampedResult r) {
+        {
+          std::lock_guard lock(mutex);
+          if (!r.ok()) {
+            ends.push_back(r.error().message);
+            return;
+          }
+          ++ok;
+        }
+        next();  // restart on success only
+      });
+    };
+    for (int i = 0; i < 4; ++i) next();
+    std::this_thread::sleep_for(300ms);
+  }
+  std::lock_guard lock(mutex);
+  EXPECT_GT(ok, 0);
+  ASSERT_EQ(ends.size(), 4u);  // each chain ended exactly once
+  for (const auto& e : ends) EXPECT_NE(e.find("client destroyed"), std::string::npos) << e;
+  EXPECT_EQ(server.Stop(), 0);
+}
+
 TEST(ServiceTest, BadInputGetsErrorRepliesAndTheServerStaysUp) {
   ServerProcess server(48);
   Client client(Options(48));

@@ -68,7 +68,8 @@ class Client {
   using Duration = std::chrono::nanoseconds;
   using StampedResult = core::Result<core::StampedTransform>;
   /// Completion of a callback-style async call; called exactly once, never from inside the call
-  /// that started it.
+  /// that started it (except for a call started while the Client is being destroyed, which
+  /// completes at once with kTimeout "client destroyed").
   using ResultsCallback = std::function<void(std::vector<transport::ServiceResult>)>;
 
   /// Creates the client's own DDS participant and endpoints. Throws transport::DdsError.
