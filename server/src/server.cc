@@ -102,8 +102,11 @@ class Scheduler {
         cv_.wait(lock);
         continue;
       }
-      if (queue_.top().at > Clock::now()) {
-        cv_.wait_until(lock, queue_.top().at);
+      // A copy: wait_until reads its deadline again after waking, and a Schedule meanwhile may
+      // have reallocated the queue under a reference to top() (AddressSanitizer caught it).
+      const Clock::time_point next_at = queue_.top().at;
+      if (next_at > Clock::now()) {
+        cv_.wait_until(lock, next_at);
         continue;
       }
       Item item = queue_.top();

@@ -2,14 +2,17 @@
 // analytic trajectory that a background publisher streams into the server.
 //
 //   framegraph-load [--server spawn|connect] [--domain N] [--clients N] [--client-mode threads|processes]
+//                   [--api sync|callback] [--pipeline D]
 //                   [--mix lookup|lookup-interp|batch|convert|mixed] [--batch-size B]
 //                   [--frames F] [--depth D] [--publish-hz R] [--duration S | --requests K] [--json]
 //
 // Clients are each their own DDS participant (framegraph::Client). In --client-mode processes
-// each client is a child process (this binary re-executed with --worker-*), which gives every
-// client its own Cyclone receive threads as separate programs have; in threads mode all clients
-// share one process (and so one Cyclone domain instance and receive thread). See
-// docs/performance.md for the measurement behind the default.
+// (the default) each client is a child process (this binary re-executed with --worker-*), which
+// gives every client its own Cyclone receive threads as separate programs have; in threads mode
+// all clients share one process (and so one Cyclone domain instance and receive thread), as
+// components of one container do. --api sync makes blocking calls, one in flight per client;
+// --api callback chains callback-style calls from their completions, --pipeline D in flight per
+// client. docs/performance.md measures all three models side by side, with their CPU per request.
 //
 // Latency is measured per request (send to reply, steady clock) and every raw sample is kept:
 // percentiles come from the sorted union of all clients' samples (no averages of averages).
