@@ -17,6 +17,7 @@
 // Latency is measured per request (send to reply, steady clock) and every raw sample is kept:
 // percentiles come from the sorted union of all clients' samples (no averages of averages).
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/resource.h>
@@ -26,6 +27,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -90,6 +92,8 @@ struct Options {
   int spin_us = -1;
   std::string api = "sync";
   int pipeline = 1;
+  std::string server_cpus;  // "" = no affinity; else a list like "1" or "0-1"
+  std::string client_cpus;
   double warmup_s = 1.0;
   bool json = false;
   bool check = false;
@@ -772,8 +776,50 @@ std::string JsonEscape(const std::string& s) {
   return out;
 }
 
+/// Parses a CPU list ("1", "0,2", "0-1") into `set`; false, saying why, on bad syntax or a CPU
+/// this machine does not have.
+bool ParseCpus(const std::string& text, cpu_set_t* set, std::string* why) {
+  CPU_ZERO(set);
+  const long n_cpus = sysconf(_SC_NPROCESSORS_ONLN);
+  std::istringstream in(text);
+  std::string part;
+  while (std::getline(in, part, ',')) {
+    int lo = -1, hi = -1;
+    char dash = 0;
+    std::istringstream p(part);
+    if (!(p >> lo)) lo = -1;
+    if (p >> dash) {
+      if (dash != '-' || !(p >> hi)) lo = -1;
+    } else {
+      hi = lo;
+    }
+    std::string rest;
+    if (lo < 0 || hi < lo || (p >> rest) || hi >= n_cpus) {
+      *why = "bad CPU list \"" + text + "\" (this machine has CPUs 0-" + std::to_string(n_cpus - 1) + ")";
+      return false;
+    }
+    for (int c = lo; c <= hi; ++c) CPU_SET(static_cast<std::size_t>(c), set);
+  }
+  if (CPU_COUNT(set) == 0) {
+    *why = "empty CPU list";
+    return false;
+  }
+  return true;
+}
+
 int Main(Options o) {
   if (o.worker_first >= 0) return WorkerMain(o);
+
+  // CPU placement: the spawned server inherits the affinity of the thread that spawns it, and
+  // every thread and process this one starts later inherits the client set.
+  cpu_set_t original_cpus, server_cpus, client_cpus;
+  sched_getaffinity(0, sizeof original_cpus, &original_cpus);
+  std::string why;
+  if ((!o.server_cpus.empty() && !ParseCpus(o.server_cpus, &server_cpus, &why)) ||
+      (!o.client_cpus.empty() && !ParseCpus(o.client_cpus, &client_cpus, &why))) {
+    std::fprintf(stderr, "framegraph-load: %s\n", why.c_str());
+    return 2;
+  }
 
   const bool spawn = o.server == "spawn";
   if (o.domain < 0) o.domain = spawn ? 150 + static_cast<int>(getpid() % 70) : 0;
@@ -789,12 +835,19 @@ int Main(Options o) {
       args.push_back("--cyclone-config");
       args.push_back(o.cyclone_config);
     }
+    if (!o.server_cpus.empty()) sched_setaffinity(0, sizeof server_cpus, &server_cpus);
     server_pid = Spawn(args, -1, -1);
+    sched_setaffinity(0, sizeof original_cpus, &original_cpus);
     if (server_pid <= 0) {
       std::fprintf(stderr, "framegraph-load: cannot start %s\n", args[0].c_str());
       return 2;
     }
     Track(server_pid);
+  }
+  if (!o.client_cpus.empty() && sched_setaffinity(0, sizeof client_cpus, &client_cpus) != 0) {
+    std::fprintf(stderr, "framegraph-load: sched_setaffinity(%s): %s\n", o.client_cpus.c_str(), std::strerror(errno));
+    KillAllTracked();
+    return 2;
   }
 
   // Control client: server stats before/after; it also owns the publisher's participant.
@@ -991,7 +1044,8 @@ int Main(Options o) {
 
   if (o.json) {
     std::printf(
-        "{\"clients\": %d, \"client_mode\": \"%s\", \"api\": \"%s\", \"pipeline\": %d, \"mix\": \"%s\", "
+        "{\"clients\": %d, \"client_mode\": \"%s\", \"api\": \"%s\", \"pipeline\": %d, \"server_cpus\": \"%s\", "
+        "\"client_cpus\": \"%s\", \"mix\": \"%s\", "
         "\"batch_size\": %d, \"frames\": %d, "
         "\"publish_hz\": %g, \"rate_hz\": %g, \"requests\": %" PRIu64 ", \"ops\": %" PRIu64 ", \"ok\": %" PRIu64
         ", \"wrong\": %" PRIu64 ", \"errors\": %" PRIu64 ", \"timeouts\": %" PRIu64 ", \"foreign_replies\": %" PRIu64
@@ -1005,7 +1059,8 @@ int Main(Options o) {
         "\"errors\": %" PRIu64 "}, "
         "\"load_cpu_s\": {\"self\": %.3f, \"children\": %.3f, \"process_total\": %.3f}, "
         "\"machine\": {\"busy_cores\": %.3f, \"cpu_us_per_request\": %.2f}, \"failures\": [",
-        o.clients, o.client_mode.c_str(), o.api.c_str(), o.pipeline, o.mix.c_str(), o.batch_size, o.frames,
+        o.clients, o.client_mode.c_str(), o.api.c_str(), o.pipeline, o.server_cpus.c_str(), o.client_cpus.c_str(),
+        o.mix.c_str(), o.batch_size, o.frames,
         o.publish_hz, o.rate_hz,
         total.requests, total.ops, total.ok, total.wrong, total.errors, total.timeouts, total.foreign, total.late,
         total.throttled, total.connect_failures, window_s, rps, ops_s, p.p50, p.p90, p.p99, p.p999, p.max, p.mean, sent,
@@ -1083,6 +1138,9 @@ int main(int argc, char** argv) {
                  "sync: blocking calls, the caller waits for each reply; callback: callback-style async calls, "
                  "each completion sends the next request (like ddsperf's listener-mode ping)")
       ->check(CLI::IsMember({"sync", "callback"}));
+  app.add_option("--server-cpus", o.server_cpus, "CPUs of the spawned framegraphd, e.g. 1 (default: no affinity)");
+  app.add_option("--client-cpus", o.client_cpus,
+                 "CPUs of the clients, the publisher and this process, e.g. 0 (default: no affinity)");
   app.add_option("--pipeline", o.pipeline, "requests in flight per client (--api callback only)")
       ->check(CLI::Range(1, 64));
   app.add_option("--warmup", o.warmup_s, "seconds the publisher runs before the clients start");
@@ -1099,6 +1157,10 @@ int main(int argc, char** argv) {
   if (o.frames == 0 && o.clients > 0 && o.mix != "convert") {
     std::fprintf(stderr, "framegraph-load: --mix %s needs --frames >= 1 (only --mix convert runs without frames)\n",
                  o.mix.c_str());
+    return 2;
+  }
+  if (!o.server_cpus.empty() && o.server != "spawn") {
+    std::fprintf(stderr, "framegraph-load: --server-cpus places the server it spawns; with --server connect, start it under taskset\n");
     return 2;
   }
   if (o.api == "sync" && o.pipeline != 1) {

@@ -178,7 +178,8 @@ if one and dds["p50"]:
            f"{lat(one,'p99'):.1f} vs {dds['p99']:.1f} us (ddsperf prints {dds['printed_p99']:.1f})")
 # The three throughput targets, in each client model (see "Client models" below).
 MODELS = (("", "processes, blocking calls"), ("_threads", "threads of one process, blocking calls"),
-          ("_pipelined", "processes, callbacks, 4 in flight"))
+          ("_pipelined", "processes, callbacks, 4 in flight"),
+          ("_pinned", "threads, server on core 1, clients on core 0"))
 model_runs = {suffix: {n: (sweep["lookup"][n] if suffix == "" else load(f"load_lookup_{n}{suffix}")) for n in (1, 16, 64)}
               for suffix, _ in MODELS}
 for suffix, label in MODELS:
