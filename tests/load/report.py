@@ -238,6 +238,18 @@ w("| target | measured | limit | verdict | detail |\n|---|---|---|---|---|")
 for t in targets:
     w(f"| {t[0]} | {t[1]} | {t[2]} | **{t[3]}** | {t[4]} |")
 w("")
+# A ratio is only as good as its baseline: say when a model's single client is slower than the
+# best single client measured, and what its 16 clients make against that best one.
+singles = {label: model_runs[suffix][1] for suffix, label in MODELS if model_runs[suffix][1]}
+blocking = {k: v for k, v in singles.items() if "callbacks" not in k}
+if blocking:
+    best_label, best = max(blocking.items(), key=lambda kv: rps(kv[1]))
+    for suffix, label in MODELS:
+        m1, m16 = model_runs[suffix][1], model_runs[suffix][16]
+        if label in blocking and m1 and m16 and rps(m1) < 0.9 * rps(best):
+            w(f"Note: the single client of *{label}* ({rps(m1):,.0f} req/s) is slower than the best blocking single "
+              f"client (*{best_label}*, {rps(best):,.0f} req/s), which flatters its 16 / 1 ratio; against that best "
+              f"one its 16 clients make **{rps(m16) / rps(best):.2f}x**.\n")
 w("## Raw DDS round trip (the floor)\n")
 w(f"`ddsperf ping` / `ddsperf pong`, one pair, listener mode, same loopback XML: round trip p50 **{fmt(dds['p50'])} us**, "
   f"p90 {fmt(dds['p90'])} us, p99 **{fmt(dds['p99'])} us**, **{fmt(dds['rt_s'], 0)} round trips/s** "
