@@ -128,6 +128,8 @@ class Client::Impl {
             core::Error* error);
   /// One non-blocking write of the request; false while Cyclone throttles the writer.
   bool WriteRequest(std::uint64_t seq, const std::vector<ServiceOp>& ops);
+  /// WriteRequest every 200 µs until it goes through (true) or `deadline` passes (false).
+  bool WriteRequestUntil(std::uint64_t seq, const std::vector<ServiceOp>& ops, Clock::time_point deadline);
   std::vector<ServiceResult> Fail(const core::Error& e, std::size_t n) const;
   void Reap();
   /// Runs `job` on the reaper thread. Used (1) to complete an async call that failed before it
@@ -230,9 +232,11 @@ void Client::Impl::OnReply(const framegraph_wire_Reply& reply) {
   results.reserve(reply.results._length);
   for (std::uint32_t i = 0; i < reply.results._length; ++i) results.push_back(transport::FromWire(reply.results._buffer[i]));
   if (p->async) {
-    t_delivering_replies = true;
+    struct Delivering {  // reset even if the callback throws
+      Delivering() { t_delivering_replies = true; }
+      ~Delivering() { t_delivering_replies = false; }
+    } delivering;
     p->done(std::move(results));
-    t_delivering_replies = false;
     return;
   }
   p->results = std::move(results);
@@ -277,20 +281,15 @@ bool Client::Impl::Send(const std::shared_ptr<Pending>& p, const std::vector<Ser
       // retries until the deadline; its timeout scan fails the call if that passes.
       RunOnReaper([this, p, ops, deadline] {
         try {
-          while (!WriteRequest(p->seq, ops) && Clock::now() < deadline) {
-            std::this_thread::sleep_for(std::chrono::microseconds(200));
-          }
+          WriteRequestUntil(p->seq, ops, deadline);
         } catch (const std::exception&) {
           // The timeout scan fails the call at its deadline.
         }
       });
       return true;
     }
-    while (!WriteRequest(p->seq, ops)) {
-      if (Clock::now() >= deadline) {
-        throw std::runtime_error("the request writer stayed throttled (server not acknowledging) until the deadline");
-      }
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    if (!WriteRequestUntil(p->seq, ops, deadline)) {
+      throw std::runtime_error("the request writer stayed throttled (server not acknowledging) until the deadline");
     }
   } catch (const std::exception& e) {
     std::lock_guard lock(mutex_);
@@ -307,6 +306,15 @@ bool Client::Impl::WriteRequest(std::uint64_t seq, const std::vector<ServiceOp>&
   if (channel_->TrySend(wire.get())) return true;
   throttled_.fetch_add(1, std::memory_order_relaxed);
   return false;
+}
+
+bool Client::Impl::WriteRequestUntil(std::uint64_t seq, const std::vector<ServiceOp>& ops,
+                                     Clock::time_point deadline) {
+  while (!WriteRequest(seq, ops)) {
+    if (Clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  return true;
 }
 
 void Client::Impl::Probe(Clock::time_point deadline) {
