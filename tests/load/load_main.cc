@@ -12,7 +12,8 @@
 // all clients share one process (and so one Cyclone domain instance and receive thread), as
 // components of one container do. --api sync makes blocking calls, one in flight per client;
 // --api callback chains callback-style calls from their completions, --pipeline D in flight per
-// client. docs/performance.md measures all three models side by side, with their CPU per request.
+// client; --server-cpus/--client-cpus place the processes on CPUs. docs/performance.md measures
+// these client models side by side, with their CPU per request.
 //
 // Latency is measured per request (send to reply, steady clock) and every raw sample is kept:
 // percentiles come from the sorted union of all clients' samples (no averages of averages).
@@ -341,6 +342,13 @@ void Record(const Trajectory& traj, std::int64_t period_ns, const std::vector<Ex
   if (worst != Verdict::kOk && out->samples_of_failures.size() < 5) out->samples_of_failures.push_back(why);
 }
 
+/// The client's own counters, at the end of its run.
+void RecordClientCounters(const Client& client, ClientResult* out) {
+  out->counts.foreign = client.foreign_replies();
+  out->counts.late = client.late_replies();
+  out->counts.throttled = client.throttled_sends();
+}
+
 /// Runs one client from start_ns (steady) until end_ns or `max_requests`, with blocking calls:
 /// one request in flight, the calling thread waits for each reply.
 void RunClientSync(const Options& o, int index, Client& client, std::int64_t start_ns, std::int64_t end_ns,
@@ -367,9 +375,7 @@ void RunClientSync(const Options& o, int index, Client& client, std::int64_t sta
     Record(traj, period_ns, ex, results, t_send, SteadyNs(), out);
     ops.clear();
   }
-  out->counts.foreign = client.foreign_replies();
-  out->counts.late = client.late_replies();
-  out->counts.throttled = client.throttled_sends();
+  RecordClientCounters(client, out);
 }
 
 /// The same bounds with callback-style calls: `o.pipeline` requests in flight, each completion
@@ -400,9 +406,7 @@ class CallbackClient {
     }
     std::unique_lock lock(mutex_);
     done_cv_.wait(lock, [this] { return in_flight_ == 0; });
-    out_->counts.foreign = client_.foreign_replies();
-    out_->counts.late = client_.late_replies();
-    out_->counts.throttled = client_.throttled_sends();
+    RecordClientCounters(client_, out_);
   }
 
  private:
