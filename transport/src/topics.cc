@@ -3,7 +3,7 @@
 namespace framegraph::transport {
 
 Qos TfWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(100)); }
-Qos TfReaderQos() { return std::move(Qos().Reliable(0).Volatile().KeepAll()); }
+Qos TfReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
 Qos TfStaticWriterQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepLast(1)); }
 Qos TfStaticReaderQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepAll()); }
 Qos RosTfWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(100).Xcdr1().NoAutodispose()); }
@@ -16,11 +16,11 @@ Qos RosTfStaticReaderQos() { return std::move(Qos().Reliable().TransientLocal(10
 // mark) fails at once instead of blocking, so a client never blocks Cyclone's receive thread,
 // which is where the acknowledgements that end the throttling arrive (ClientChannel::TrySend).
 Qos RequestWriterQos() { return std::move(Qos().Reliable(0).Volatile().KeepAll()); }
-Qos RequestReaderQos() { return std::move(Qos().Reliable(0).Volatile().KeepAll()); }
+Qos RequestReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
 // Per-client instances; KEEP_LAST deep enough for any client's outstanding async calls, so a
 // slow client can never block the writer (and with it the server's listener).
 Qos ReplyWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1024)); }
-Qos ReplyReaderQos() { return std::move(Qos().Reliable(0).Volatile().KeepAll()); }
+Qos ReplyReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
 Qos PoseWriterQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepLast(1)); }
 Qos PoseReaderQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepLast(16)); }
 Qos StatsWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1)); }
