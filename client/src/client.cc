@@ -151,6 +151,9 @@ class Client::Impl {
   std::mutex mutex_;
   std::unordered_map<std::uint64_t, std::shared_ptr<Pending>> pending_;
   std::size_t async_pending_ = 0;
+  // When the reaper next wakes for the timeout scan (mutex_): the earliest async deadline it knows
+  // of, or max() while no async call is outstanding. Send wakes it only for a call due earlier.
+  Clock::time_point reaper_wakes_at_ = Clock::time_point::max();
 
   std::mutex reaper_mutex_;
   std::condition_variable reaper_cv_;
@@ -262,13 +265,20 @@ bool Client::Impl::Send(const std::shared_ptr<Pending>& p, const std::vector<Ser
   {
     std::lock_guard lock(mutex_);
     pending_[p->seq] = p;
-    if (p->async) wake_reaper = ++async_pending_ == 1;
+    if (p->async) {
+      ++async_pending_;
+      // The reaper sleeps until the earliest deadline it knows of, so only a call due before that
+      // wakes it: with one timeout for every call, that is the first call after an idle spell.
+      // Waking it on every call cost a futex syscall and a context switch per async request.
+      if (deadline < reaper_wakes_at_) {
+        reaper_wakes_at_ = deadline;
+        wake_reaper = true;
+      }
+    }
   }
   if (wake_reaper) {
-    // The reaper sleeps without a timeout only after it saw no async call outstanding, so only the
-    // first one needs to wake it; waking it on every call cost a futex syscall and a context
-    // switch per async request. Taking reaper_mutex_ orders this after the reaper's check or after
-    // it is waiting, so the notify is never lost.
+    // Taking reaper_mutex_ orders this after the reaper read reaper_wakes_at_ or after it is
+    // waiting (it holds reaper_mutex_ in between), so the notify is never lost.
     { std::lock_guard reaper_lock(reaper_mutex_); }
     reaper_cv_.notify_one();
   }
@@ -456,33 +466,37 @@ void Client::Impl::Reap() {
       continue;
     }
     if (stopping_) return;
-    bool any_async;
+    Clock::time_point wake_at;
     {
       std::lock_guard plock(mutex_);
-      any_async = async_pending_ != 0;
+      wake_at = reaper_wakes_at_;
     }
-    // Polls every 5 ms only while async calls are outstanding; otherwise it sleeps until Send
-    // registers one or RunOnReaper queues a job (an idle client does not wake 200 times
-    // a second).
-    if (any_async) {
-      reaper_cv_.wait_for(lock, std::chrono::milliseconds(5));
-    } else {
+    // Sleeps until the earliest known deadline, a job, or a call due earlier than that (Send).
+    // It used to poll every 5 ms while async calls were outstanding: 200 wake-ups a second per
+    // client, 12,800 for 64 pipelined clients, each a futex syscall and a context switch.
+    if (wake_at == Clock::time_point::max()) {
       reaper_cv_.wait(lock);
+    } else {
+      reaper_cv_.wait_until(lock, wake_at);
     }
     std::vector<std::shared_ptr<Pending>> expired;
     {
       std::lock_guard plock(mutex_);
-      if (async_pending_ == 0) continue;
       const auto now = Clock::now();
-      for (auto it = pending_.begin(); it != pending_.end();) {
-        if (it->second->async && it->second->deadline <= now) {
-          expired.push_back(std::move(it->second));
-          it = pending_.erase(it);
-          --async_pending_;
-        } else {
-          ++it;
+      Clock::time_point earliest = Clock::time_point::max();
+      if (async_pending_ != 0) {
+        for (auto it = pending_.begin(); it != pending_.end();) {
+          if (it->second->async && it->second->deadline <= now) {
+            expired.push_back(std::move(it->second));
+            it = pending_.erase(it);
+            --async_pending_;
+          } else {
+            if (it->second->async) earliest = std::min(earliest, it->second->deadline);
+            ++it;
+          }
         }
       }
+      reaper_wakes_at_ = earliest;
     }
     if (expired.empty()) continue;
     lock.unlock();

@@ -538,6 +538,44 @@ TEST(ServiceTest, CompletionCallbacksOfFailedCallsRunLaterOnAnotherThread) {
   EXPECT_GE(elapsed, 300ms);
 }
 
+// The reaper sleeps until the earliest deadline it knows of: a call due sooner, made while a
+// longer one is outstanding, must wake it. The server is stopped (SIGSTOP), not gone, so both
+// calls are sent and matched and only the reaper can end them.
+TEST(ServiceTest, AShortAsyncCallTimesOutOnTimeBehindALongOne) {
+  ServerProcess server(56);
+  std::promise<Client::StampedResult> long_call;  // outlives the client, whose destructor ends it
+  Client client(Options(56));
+  ASSERT_TRUE(client.WaitForServer(10s));
+  ASSERT_OK(client.Set("world", "arm", core::kTimeZero, Tr(1, 0, 0), true, kTimeout));
+  ASSERT_OK(client.Lookup("world", "arm", core::kTimeZero, kTimeout));
+  ASSERT_EQ(kill(server.pid(), SIGSTOP), 0);
+
+  client.LookupAsync("world", "arm", core::kTimeZero, 60s,
+                     [&](Client::StampedResult r) { long_call.set_value(std::move(r)); });
+  std::this_thread::sleep_for(50ms);  // the reaper now sleeps towards the 60 s deadline
+  std::promise<Client::StampedResult> short_call;
+  const auto start = std::chrono::steady_clock::now();
+  client.LookupAsync("world", "arm", core::kTimeZero, 300ms,
+                     [&](Client::StampedResult r) { short_call.set_value(std::move(r)); });
+  auto future = short_call.get_future();
+  const bool ready = future.wait_for(10s) == std::future_status::ready;
+  const auto elapsed = std::chrono::steady_clock::now() - start;
+  ASSERT_EQ(kill(server.pid(), SIGCONT), 0);
+  ASSERT_TRUE(ready) << "the 300 ms call was still pending after 10 s";
+  const auto r = future.get();
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::kTimeout) << r.error().message;
+  EXPECT_GE(elapsed, 300ms);
+  EXPECT_LT(elapsed, 2s);
+
+  // The long call is still outstanding and answers once the server runs again.
+  auto long_future = long_call.get_future();
+  ASSERT_EQ(long_future.wait_for(20s), std::future_status::ready);
+  const auto long_result = long_future.get();
+  EXPECT_TRUE(long_result.ok()) << Msg(long_result.error());
+  EXPECT_EQ(server.Stop(), 0);
+}
+
 // Destroying a Client while a completion keeps restarting calls: the chain ends with a
 // "client destroyed" completion (no call is left behind, nothing runs on a freed client).
 TEST(ServiceTest, DestroyingAClientEndsItsCallbackChains) {

@@ -54,13 +54,15 @@ for mix in lookup mixed; do
   done
 done
 # The throughput targets in more client models (lookup): all clients as threads of one process
-# (each still its own participant), callback-style clients with 4 requests in flight, and the
-# threads with the server pinned to a core of its own.
+# (each still its own participant), callback-style clients with 4 requests in flight as processes
+# and as threads, and the threads with the server pinned to a core of its own.
 for n in 1 16 64; do
   run "load_lookup_${n}_threads" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" --client-mode threads \
     --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json
   run "load_lookup_${n}_pipelined" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" --api callback \
     --pipeline 4 --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json
+  run "load_lookup_${n}_threads_pipelined" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" \
+    --client-mode threads --api callback --pipeline 4 --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json
   # Threads again, with the server on core 1 and everything else on core 0.
   run "load_lookup_${n}_pinned" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" --client-mode threads \
     --server-cpus 1 --client-cpus 0 --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json

@@ -179,15 +179,26 @@ if one and dds["p50"]:
 # The three throughput targets, in each client model (see "Client models" below).
 MODELS = (("", "processes, blocking calls"), ("_threads", "threads of one process, blocking calls"),
           ("_pipelined", "processes, callbacks, 4 in flight"),
+          ("_threads_pipelined", "threads of one process, callbacks, 4 in flight"),
           ("_pinned", "threads, server on core 1, clients on core 0"))
 model_runs = {suffix: {n: (sweep["lookup"][n] if suffix == "" else load(f"load_lookup_{n}{suffix}")) for n in (1, 16, 64)}
               for suffix, _ in MODELS}
+# "The 1-client throughput" is one client with one request in flight: a ping-pong pair, like
+# ddsperf's. Its best measurement in this run (whichever blocking model made it) is the baseline
+# for every model's 16 clients, so a model with a slow single client is not flattered by it, and
+# a pipelined model is judged against the ping-pong pair it is meant to beat ("concurrency and
+# pipelining should beat a single ping-pong pair"). The same-model ratio is in the detail column.
+blocking_singles = {label: model_runs[suffix][1] for suffix, label in MODELS
+                    if model_runs[suffix][1] and "callbacks" not in label}
+best_single_label, best_single = (max(blocking_singles.items(), key=lambda kv: rps(kv[1]))
+                                  if blocking_singles else (None, None))
 for suffix, label in MODELS:
     m1, m16, m64 = (model_runs[suffix][n] for n in (1, 16, 64))
-    if m1 and m16:
-        r = rps(m16) / rps(m1)
-        target(f"16 clients / 1 client throughput ({label})", f"{r:.2f}x", ">= 2x", r >= 2.0,
-               f"{rps(m16):,.0f} vs {rps(m1):,.0f} req/s")
+    if best_single and m16:
+        r = rps(m16) / rps(best_single)
+        same = f"; same model's 1 client {rps(m1):,.0f} req/s: {rps(m16) / rps(m1):.2f}x" if m1 else ""
+        target(f"16 clients / 1 blocking client throughput ({label})", f"{r:.2f}x", ">= 2x", r >= 2.0,
+               f"{rps(m16):,.0f} vs {rps(best_single):,.0f} req/s (best single blocking client: {best_single_label}){same}")
     if m16 and dds["rt_s"]:
         r = rps(m16) / dds["rt_s"]
         target(f"16 clients / ddsperf round trips/s ({label})", f"{r:.2f}x", ">= 1.0x", r >= 1.0,
@@ -238,18 +249,11 @@ w("| target | measured | limit | verdict | detail |\n|---|---|---|---|---|")
 for t in targets:
     w(f"| {t[0]} | {t[1]} | {t[2]} | **{t[3]}** | {t[4]} |")
 w("")
-# A ratio is only as good as its baseline: say when a model's single client is slower than the
-# best single client measured, and what its 16 clients make against that best one.
-singles = {label: model_runs[suffix][1] for suffix, label in MODELS if model_runs[suffix][1]}
-blocking = {k: v for k, v in singles.items() if "callbacks" not in k}
-if blocking:
-    best_label, best = max(blocking.items(), key=lambda kv: rps(kv[1]))
-    for suffix, label in MODELS:
-        m1, m16 = model_runs[suffix][1], model_runs[suffix][16]
-        if label in blocking and m1 and m16 and rps(m1) < 0.9 * rps(best):
-            w(f"Note: the single client of *{label}* ({rps(m1):,.0f} req/s) is slower than the best blocking single "
-              f"client (*{best_label}*, {rps(best):,.0f} req/s), which flatters its 16 / 1 ratio; against that best "
-              f"one its 16 clients make **{rps(m16) / rps(best):.2f}x**.\n")
+if best_single:
+    w(f"The 16 / 1 targets divide each model's 16-client rate by the best single blocking client of the run "
+      f"(*{best_single_label}*, {rps(best_single):,.0f} req/s): one request in flight, a ping-pong pair like "
+      f"ddsperf's. A model whose own single client is slower is not flattered by it, and the pipelined models "
+      f"are held to the pair they are meant to beat. Each model's own 16 / 1 ratio is in the detail column.\n")
 w("## Raw DDS round trip (the floor)\n")
 w(f"`ddsperf ping` / `ddsperf pong`, one pair, listener mode, same loopback XML: round trip p50 **{fmt(dds['p50'])} us**, "
   f"p90 {fmt(dds['p90'])} us, p99 **{fmt(dds['p99'])} us**, **{fmt(dds['rt_s'], 0)} round trips/s** "
@@ -279,7 +283,7 @@ if plots_ok:
     w("![latency vs clients](performance/latency_vs_clients.png)\n")
     w("![throughput vs clients](performance/throughput_vs_clients.png)\n")
 w("### Client models: what each request costs the machine\n")
-w("The same lookups, the same server, three ways of being a client. *Busy cores* is every process on the machine "
+w("The same lookups, the same server, five ways of being a client. *Busy cores* is every process on the machine "
   "(server, clients, publisher) from /proc/stat over the middle of the run; CPU per request is busy cores / req/s. "
   "On 2 cores, a rate of R req/s needs at most 2 / R seconds of CPU per request: 16 clients at twice one client's "
   "rate needs 1 / (one client's req/s).\n")
