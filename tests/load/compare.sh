@@ -1,16 +1,16 @@
 #!/bin/bash
 # Side-by-side performance report in ONE run (ratios are only fair within one run on this noisy
-# 2-core VM): raw Cyclone DDS round trip (ddsperf ping/pong), framegraph-load at 1/4/16/64 clients
-# for lookup and mixed, the in-process tf2 comparison (framegraph-bench), the per-client cost of
-# 16 consumers (tf2 model vs framegraph model), the 100k transforms/s ingest test, scale and
-# memory probes. Raw results go to $RAW (JSON lines); tests/load/report.py turns them into
-# docs/performance.md with gnuplot PNGs.
+# 2-core VM): framegraph-load at 1/4/16/64 clients for lookup and mixed; rounds of the raw Cyclone
+# DDS round trip (ddsperf ping/pong) and five client models at 1/16/64 clients; the in-process
+# tf2 comparison (framegraph-bench); the per-client cost of 16 consumers (tf2 model vs framegraph
+# model); the 100k transforms/s ingest test; scale and memory probes. Raw results go to $RAW
+# (JSON lines); tests/load/report.py turns them into docs/performance.md with gnuplot PNGs.
 #
 #   tests/load/compare.sh            # from the repository root, after building build/
-#   DURATION=3 tests/load/compare.sh # shorter runs
+#   DURATION=3 ROUNDS=1 tests/load/compare.sh # shorter runs, one round
 #
 # Every participant is loopback-only (tests/load/loopback.xml, multicast off). Every run is
-# bounded by its own --duration and by `timeout`; the whole script aims at <= 10 min.
+# bounded by its own --duration and by `timeout`; the whole script takes about 9 min.
 set -u
 cd "$(dirname "$0")/../.."
 ROOT=$PWD
@@ -38,37 +38,48 @@ run() {
 { lscpu; echo; uname -a; echo; date -u; echo; git -C "$ROOT" log -1 --format='commit %H %s'; echo;
   echo "load average: $(cat /proc/loadavg)"; } >"$RAW/machine.txt" 2>&1
 
-# ---- 1. ddsperf ping/pong (one pair, listener mode, same loopback config) ---------------------
-echo "ddsperf: CYCLONEDDS_URI=tests/load/loopback.xml ddsperf -i 133 pong & ddsperf -i 133 -D $((D * 2)) ping" >>"$LOG"
-note ddsperf
-ddsperf -i 133 pong >"$RAW/ddsperf_pong.txt" 2>&1 &
-PONG=$!
-timeout -k 5 60 ddsperf -i 133 -D $((D * 2)) ping >"$RAW/ddsperf_ping.txt" 2>&1
-kill $PONG 2>/dev/null; wait $PONG 2>/dev/null
-
-# ---- 2. framegraph-load: 1/4/16/64 clients, lookup and mixed ---------------------------------
+# ---- 1. framegraph-load: 1/4/16/64 clients, lookup and mixed (the tables and plots) ----------
 for mix in lookup mixed; do
   for n in 1 4 16 64; do
     run "load_${mix}_${n}" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" --mix "$mix" \
       --frames 100 --publish-hz 100 --duration "$D" --json
   done
 done
-# The throughput targets in more client models (lookup): all clients as threads of one process
-# (each still its own participant), callback-style clients with 4 requests in flight as processes
-# and as threads, and the threads with the server pinned to a core of its own.
-for n in 1 16 64; do
-  run "load_lookup_${n}_threads" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" --client-mode threads \
-    --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json
-  run "load_lookup_${n}_pipelined" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" --api callback \
-    --pipeline 4 --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json
-  run "load_lookup_${n}_threads_pipelined" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" \
-    --client-mode threads --api callback --pipeline 4 --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json
-  # Threads again, with the server on core 1 and everything else on core 0.
-  run "load_lookup_${n}_pinned" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" --client-mode threads \
-    --server-cpus 1 --client-cpus 0 --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json
-done
 run "load_batch_4" "$BIN/framegraph-load" --server spawn --domain 134 --clients 4 --mix batch --batch-size 16 \
   --frames 100 --publish-hz 100 --duration "$D" --json
+
+# ---- 2. the targets: ddsperf and five client models, in interleaved rounds --------------------
+# This VM's speed moves in phases (the same run gives ~47k and ~72k req/s minutes apart), so one
+# run per configuration can set a slow 64 against a fast 16. Each round runs ddsperf and then
+# every model at 1, 16 and 64 clients; report.py takes each configuration's median over the
+# rounds. Models: separate processes with blocking calls; threads of one process with blocking
+# calls (each client still its own participant); callbacks with 4 requests in flight, as
+# processes and as threads; threads with the server pinned to a core of its own.
+ROUNDS=${ROUNDS:-3}
+model_args() {  # model_args SUFFIX: framegraph-load's client-model options
+  case $1 in
+    processes) echo "" ;;
+    threads) echo "--client-mode threads" ;;
+    pipelined) echo "--api callback --pipeline 4" ;;
+    threads_pipelined) echo "--client-mode threads --api callback --pipeline 4" ;;
+    pinned) echo "--client-mode threads --server-cpus 1 --client-cpus 0" ;;
+  esac
+}
+echo "ddsperf_rR: CYCLONEDDS_URI=tests/load/loopback.xml ddsperf -i 133 pong & ddsperf -i 133 -D $((D + 1)) ping" >>"$LOG"
+for round in $(seq 1 "$ROUNDS"); do
+  note "ddsperf round $round"
+  ddsperf -i 133 pong >"$RAW/ddsperf_pong_r$round.txt" 2>&1 &
+  PONG=$!
+  timeout -k 5 60 ddsperf -i 133 -D $((D + 1)) ping >"$RAW/ddsperf_ping_r$round.txt" 2>&1
+  kill $PONG 2>/dev/null; wait $PONG 2>/dev/null
+  for n in 1 16 64; do
+    for model in processes threads pipelined threads_pipelined pinned; do
+      # shellcheck disable=SC2046  # model_args is a list of options
+      run "load_lookup_${n}_${model}_r$round" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" \
+        $(model_args "$model") --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json
+    done
+  done
+done
 
 # ---- 3. in-process tf2 comparison -----------------------------------------------------------
 echo "bench: framegraph-bench --benchmark_min_time=0.3 --benchmark_format=json" >>"$LOG"

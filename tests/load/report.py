@@ -60,31 +60,39 @@ def fmt(x, digits=1):
 
 # ---- ddsperf ------------------------------------------------------------------------------
 # Per-second lines: "... size 12 mean 18.0us min 10.6us 50% 11.8us 90% 16.2us 99% 28.0us max 6674us cnt 27146".
-dds = {"p50": None, "p90": None, "p99": None, "rt_s": None, "intervals": 0}
-try:
-    with open(os.path.join(RAW, "ddsperf_ping.txt")) as f:
-        rows = []
-        for line in f:
-            m = re.search(r"50% ([\d.]+)us 90% ([\d.]+)us 99% ([\d.]+)us max ([\d.]+)us cnt (\d+)", line)
-            if m:
-                rows.append(tuple(float(v) for v in m.groups()))
-        t = re.findall(r"\] ([\d.]+)\s+\S+ size", open(os.path.join(RAW, "ddsperf_ping.txt")).read())
+def parse_ddsperf(path):
+    rows = []
+    try:
+        with open(path) as f:
+            for line in f:
+                m = re.search(r"50% ([\d.]+)us 90% ([\d.]+)us 99% ([\d.]+)us max ([\d.]+)us cnt (\d+)", line)
+                if m:
+                    rows.append(tuple(float(v) for v in m.groups()))
+    except OSError:
+        return None
     rows = rows[1:] if len(rows) > 2 else rows  # the first interval includes discovery
-    if rows:
-        # Cyclone prints per-interval percentiles only; the run's figure is their count-weighted
-        # median (p50) / the median of the per-interval p90 and p99.
-        # ddsperf prints HALF the round trip (ddsperf.c, process_pong: `(tnow -
-        # source_timestamp) / 2`); its round trips/s confirm it (one ping outstanding at ~31k/s is
-        # a ~32 us cycle while it prints p50 ~15 us). Round trips are compared with round trips.
-        dds["printed_p50"] = statistics.median([r[0] for r in rows])
-        dds["printed_p99"] = statistics.median([r[2] for r in rows])
-        dds["p50"] = 2 * dds["printed_p50"]
-        dds["p90"] = 2 * statistics.median([r[1] for r in rows])
-        dds["p99"] = 2 * dds["printed_p99"]
-        dds["rt_s"] = sum(r[4] for r in rows) / len(rows)
-        dds["intervals"] = len(rows)
-except OSError:
-    pass
+    if not rows:
+        return None
+    # Cyclone prints per-interval percentiles only; a run's figure is the median of the
+    # per-interval p50 / p90 / p99, and the mean of its round trips per second.
+    # ddsperf prints HALF the round trip (ddsperf.c, process_pong: `(tnow -
+    # source_timestamp) / 2`); its round trips/s confirm it (one ping outstanding at ~31k/s is
+    # a ~32 us cycle while it prints p50 ~15 us). Round trips are compared with round trips.
+    printed_p50 = statistics.median([r[0] for r in rows])
+    printed_p99 = statistics.median([r[2] for r in rows])
+    return {"printed_p50": printed_p50, "printed_p99": printed_p99, "p50": 2 * printed_p50,
+            "p90": 2 * statistics.median([r[1] for r in rows]), "p99": 2 * printed_p99,
+            "rt_s": sum(r[4] for r in rows) / len(rows), "intervals": len(rows)}
+
+
+# One parse per round (compare.sh runs ddsperf at the start of each); the figures used are the
+# medians over the rounds.
+dds_rounds = [d for d in (parse_ddsperf(p) for p in sorted(glob.glob(os.path.join(RAW, "ddsperf_ping_r*.txt")))) if d]
+dds = {"p50": None, "p90": None, "p99": None, "rt_s": None, "intervals": 0, "printed_p50": None, "printed_p99": None}
+if dds_rounds:
+    for k in ("p50", "p90", "p99", "rt_s", "printed_p50", "printed_p99"):
+        dds[k] = statistics.median([d[k] for d in dds_rounds])
+    dds["intervals"] = sum(d["intervals"] for d in dds_rounds)
 
 # ---- framegraph-load sweeps ---------------------------------------------------------------
 CLIENTS = [1, 4, 16, 64]
@@ -168,45 +176,79 @@ def target(name, value, limit, ok, detail):
     targets.append((name, value, limit, "met" if ok else ("MISSED" if ok is False else "n/a"), detail))
 
 
-one = sweep["lookup"][1]
+# ---- client models: rounds of 1 / 16 / 64 clients, summarised by medians --------------------
+MODELS = (("processes", "processes, blocking calls"), ("threads", "threads of one process, blocking calls"),
+          ("pipelined", "processes, callbacks, 4 in flight"),
+          ("threads_pipelined", "threads of one process, callbacks, 4 in flight"),
+          ("pinned", "threads, server on core 1, clients on core 0"))
+
+
+def summarise(runs):
+    """Medians over a configuration's rounds (each metric on its own), counts summed."""
+    runs = [r for r in runs if r]
+    if not runs:
+        return None
+
+    def med(f):
+        values = [v for v in (f(r) for r in runs) if v is not None]
+        return statistics.median(values) if values else None
+
+    return {"rounds": len(runs), "rps": med(rps), "rps_all": [rps(r) for r in runs],
+            "p50": med(lambda r: lat(r, "p50")), "p99": med(lambda r: lat(r, "p99")),
+            "busy": med(lambda r: positive(r.get("machine", {}).get("busy_cores"))),
+            "cpu": med(lambda r: positive(r.get("machine", {}).get("cpu_us_per_request"))),
+            "wrong": sum(r["wrong"] for r in runs), "errors": sum(r["errors"] for r in runs),
+            "timeouts": sum(r["timeouts"] for r in runs)}
+
+
+def rounds_of(name):
+    return [load(os.path.splitext(os.path.basename(p))[0]) for p in sorted(glob.glob(os.path.join(RAW, name + "_r*.json")))]
+
+
+model_runs = {suffix: {n: summarise(rounds_of(f"load_lookup_{n}_{suffix}")) for n in (1, 16, 64)} for suffix, _ in MODELS}
+
+
+def spread(m):
+    return " / ".join(f"{v:,.0f}" for v in m["rps_all"])
+
+
+dds_spread = " / ".join(f"{d['rt_s']:,.0f}" for d in dds_rounds)
+
+
+one = model_runs["processes"][1]
 if one and dds["p50"]:
-    r = lat(one, "p50") / dds["p50"]
+    r = one["p50"] / dds["p50"]
     target("1-client lookup p50 / ddsperf round-trip p50", f"{r:.2f}x", "<= 1.3x", r <= 1.3,
-           f"{lat(one,'p50'):.1f} vs {dds['p50']:.1f} us (ddsperf prints {dds['printed_p50']:.1f}, half its round trip)")
-    r = lat(one, "p99") / dds["p99"]
+           f"{one['p50']:.1f} vs {dds['p50']:.1f} us, medians of {one['rounds']} and {len(dds_rounds)} rounds "
+           f"(ddsperf prints {dds['printed_p50']:.1f}, half its round trip)")
+    r = one["p99"] / dds["p99"]
     target("1-client lookup p99 / ddsperf round-trip p99", f"{r:.2f}x", "<= 3x", r <= 3.0,
-           f"{lat(one,'p99'):.1f} vs {dds['p99']:.1f} us (ddsperf prints {dds['printed_p99']:.1f})")
-# The three throughput targets, in each client model (see "Client models" below).
-MODELS = (("", "processes, blocking calls"), ("_threads", "threads of one process, blocking calls"),
-          ("_pipelined", "processes, callbacks, 4 in flight"),
-          ("_threads_pipelined", "threads of one process, callbacks, 4 in flight"),
-          ("_pinned", "threads, server on core 1, clients on core 0"))
-model_runs = {suffix: {n: (sweep["lookup"][n] if suffix == "" else load(f"load_lookup_{n}{suffix}")) for n in (1, 16, 64)}
-              for suffix, _ in MODELS}
+           f"{one['p99']:.1f} vs {dds['p99']:.1f} us (ddsperf prints {dds['printed_p99']:.1f})")
 # "The 1-client throughput" is one client with one request in flight: a ping-pong pair, like
-# ddsperf's. Its best measurement in this run (whichever blocking model made it) is the baseline
-# for every model's 16 clients, so a model with a slow single client is not flattered by it, and
-# a pipelined model is judged against the ping-pong pair it is meant to beat ("concurrency and
+# ddsperf's. Its best median in this run (whichever blocking model made it) is the baseline for
+# every model's 16 clients, so a model with a slow single client is not flattered by it, and a
+# pipelined model is judged against the ping-pong pair it is meant to beat ("concurrency and
 # pipelining should beat a single ping-pong pair"). The same-model ratio is in the detail column.
 blocking_singles = {label: model_runs[suffix][1] for suffix, label in MODELS
                     if model_runs[suffix][1] and "callbacks" not in label}
-best_single_label, best_single = (max(blocking_singles.items(), key=lambda kv: rps(kv[1]))
+best_single_label, best_single = (max(blocking_singles.items(), key=lambda kv: kv[1]["rps"])
                                   if blocking_singles else (None, None))
 for suffix, label in MODELS:
     m1, m16, m64 = (model_runs[suffix][n] for n in (1, 16, 64))
     if best_single and m16:
-        r = rps(m16) / rps(best_single)
-        same = f"; same model's 1 client {rps(m1):,.0f} req/s: {rps(m16) / rps(m1):.2f}x" if m1 else ""
+        r = m16["rps"] / best_single["rps"]
+        same = f"; same model's 1 client {m1['rps']:,.0f} req/s: {m16['rps'] / m1['rps']:.2f}x" if m1 else ""
         target(f"16 clients / 1 blocking client throughput ({label})", f"{r:.2f}x", ">= 2x", r >= 2.0,
-               f"{rps(m16):,.0f} vs {rps(best_single):,.0f} req/s (best single blocking client: {best_single_label}){same}")
+               f"{m16['rps']:,.0f} ({spread(m16)}) vs {best_single['rps']:,.0f} req/s (best single blocking client: "
+               f"{best_single_label}){same}")
     if m16 and dds["rt_s"]:
-        r = rps(m16) / dds["rt_s"]
+        r = m16["rps"] / dds["rt_s"]
         target(f"16 clients / ddsperf round trips/s ({label})", f"{r:.2f}x", ">= 1.0x", r >= 1.0,
-               f"{rps(m16):,.0f} vs {dds['rt_s']:,.0f}")
+               f"{m16['rps']:,.0f} vs {dds['rt_s']:,.0f} ({dds_spread})")
     if m64 and m16:
-        r = rps(m64) / rps(m16)
+        r = m64["rps"] / m16["rps"]
         target(f"64 / 16 clients throughput ({label})", f"{r:.2f}x", ">= 0.8x", r >= 0.8,
-               f"{rps(m64):,.0f} vs {rps(m16):,.0f} req/s")
+               f"{m64['rps']:,.0f} ({spread(m64)}) vs {m16['rps']:,.0f} req/s")
 if ingest:
     srv = ingest["server"]
     rate = ingest["publisher"].get("transforms_per_s") or ingest["publisher"]["transforms_sent"] / max(ingest["duration_s"], 1e-9)
@@ -251,13 +293,19 @@ for t in targets:
 w("")
 if best_single:
     w(f"The 16 / 1 targets divide each model's 16-client rate by the best single blocking client of the run "
-      f"(*{best_single_label}*, {rps(best_single):,.0f} req/s): one request in flight, a ping-pong pair like "
+      f"(*{best_single_label}*, {best_single['rps']:,.0f} req/s): one request in flight, a ping-pong pair like "
       f"ddsperf's. A model whose own single client is slower is not flattered by it, and the pipelined models "
       f"are held to the pair they are meant to beat. Each model's own 16 / 1 ratio is in the detail column.\n")
+if dds_rounds:
+    w(f"Ratios in this table are of medians over {len(dds_rounds)} interleaved rounds (each: ddsperf, then every "
+      f"model at 1, 16 and 64 clients), the figures in brackets are the single rounds: this VM's speed moves in "
+      f"phases, and one run per configuration could set a slow 64 against a fast 16.\n")
 w("## Raw DDS round trip (the floor)\n")
 w(f"`ddsperf ping` / `ddsperf pong`, one pair, listener mode, same loopback XML: round trip p50 **{fmt(dds['p50'])} us**, "
   f"p90 {fmt(dds['p90'])} us, p99 **{fmt(dds['p99'])} us**, **{fmt(dds['rt_s'], 0)} round trips/s** "
-  f"(median of {dds['intervals']} one-second intervals after the first; ddsperf prints per-interval percentiles only).\n")
+  f"(medians over {len(dds_rounds)} rounds of the median of each round's one-second intervals after the first, "
+  f"{dds['intervals']} intervals in all; ddsperf prints per-interval percentiles only). Round trips/s per round: "
+  f"{dds_spread}.\n")
 w("ddsperf prints **half** the round trip as its latency (`ddsperf.c`, `process_pong`: `(tnow - source_timestamp) / 2`), "
   "here p50 " + fmt(dds.get('printed_p50')) + " us; the figures above are twice that. Its round-trip rate confirms it: "
   "with one ping outstanding, " + fmt(dds['rt_s'], 0) + " round trips/s is a " +
@@ -287,23 +335,24 @@ w("The same lookups, the same server, five ways of being a client. *Busy cores* 
   "(server, clients, publisher) from /proc/stat over the middle of the run; CPU per request is busy cores / req/s. "
   "On 2 cores, a rate of R req/s needs at most 2 / R seconds of CPU per request: 16 clients at twice one client's "
   "rate needs 1 / (one client's req/s).\n")
-w("| model | clients | req/s | p50 us | p99 us | busy cores | CPU us per request | wrong / errors / timeouts |")
-w("|---|---|---|---|---|---|---|---|")
+w("Medians over the rounds; *req/s per round* lists each round's rate.\n")
+w("| model | clients | req/s | req/s per round | p50 us | p99 us | busy cores | CPU us per request | wrong / errors / timeouts |")
+w("|---|---|---|---|---|---|---|---|---|")
 for suffix, label in MODELS:
     for n in (1, 16, 64):
         r = model_runs[suffix][n]
         if not r:
-            w(f"| {label} | {n} | (run failed) ||||||")
+            w(f"| {label} | {n} | (run failed) |||||||")
             continue
-        mach = r.get("machine", {})
-        w(f"| {label} | {n} | {r['throughput_rps']:,.0f} | {r['latency_us']['p50']:.1f} | {r['latency_us']['p99']:.1f} | "
-          f"{fmt(positive(mach.get('busy_cores')), 2)} | {fmt(positive(mach.get('cpu_us_per_request')))} | {r['wrong']} / {r['errors']} / {r['timeouts']} |")
+        w(f"| {label} | {n} | {r['rps']:,.0f} | {spread(r)} | {fmt(r['p50'])} | {fmt(r['p99'])} | "
+          f"{fmt(r['busy'], 2)} | {fmt(r['cpu'])} | {r['wrong']} / {r['errors']} / {r['timeouts']} |")
+w("")
 r = load("load_batch_4")
 if r:
-    w(f"| processes, blocking calls, batch of 16 lookups | 4 | {r['throughput_rps']:,.0f} batches/s = **{r['ops_per_s']:,.0f} lookups/s** | "
-      f"{r['latency_us']['p50']:.1f} | {r['latency_us']['p99']:.1f} | {fmt(positive(r.get('machine', {}).get('busy_cores')), 2)} | "
-      f"{fmt(positive(r.get('machine', {}).get('cpu_us_per_request')))} per batch | {r['wrong']} / {r['errors']} / {r['timeouts']} |")
-w("")
+    w(f"Batches (one run, processes, blocking calls, 4 clients, 16 lookups per request): {r['throughput_rps']:,.0f} "
+      f"batches/s = **{r['ops_per_s']:,.0f} lookups/s**, p50 {r['latency_us']['p50']:.1f} us, p99 "
+      f"{r['latency_us']['p99']:.1f} us, {fmt(positive(r.get('machine', {}).get('cpu_us_per_request')))} CPU us per batch, "
+      f"wrong / errors / timeouts {r['wrong']} / {r['errors']} / {r['timeouts']}.\n")
 w("## In-process: framegraph core vs tf2::BufferCore (framegraph-bench)\n")
 if bench:
     w("| benchmark | framegraph ns | tf2 ns | tf2 / framegraph |\n|---|---|---|---|")
