@@ -7,7 +7,7 @@
 # (JSON lines); tests/load/report.py turns them into docs/performance.md with gnuplot PNGs.
 #
 #   tests/load/compare.sh            # from the repository root, after building build/
-#   DURATION=3 ROUNDS=1 tests/load/compare.sh # shorter runs, one round
+#   DURATION=3 ROUNDS=1 tests/load/compare.sh # shorter runs, one round of the models
 #
 # Every participant is loopback-only (tests/load/loopback.xml, multicast off). Every run is
 # bounded by its own --duration and by `timeout`; the whole script takes about 9 min.
@@ -49,14 +49,16 @@ run "load_batch_4" "$BIN/framegraph-load" --server spawn --domain 134 --clients 
   --frames 100 --publish-hz 100 --duration "$D" --json
 
 # ---- 2. the targets: ddsperf and five client models, in interleaved rounds --------------------
-# This VM's speed moves in phases (the same run gives ~47k and ~72k req/s minutes apart), so one
-# run per configuration can set a slow 64 against a fast 16. Each round runs ddsperf and then
-# every model at 1, 16 and 64 clients; report.py takes each configuration's median over the
-# rounds. Models: separate processes with blocking calls; threads of one process with blocking
-# calls (each client still its own participant); callbacks with 4 requests in flight, as
-# processes and as threads; threads with the server pinned to a core of its own.
-ROUNDS=${ROUNDS:-3}
-model_args() {  # model_args SUFFIX: framegraph-load's client-model options
+# This VM's speed moves in phases lasting minutes (the same configuration gives ~47k and ~72k
+# req/s a few minutes apart), so one run per configuration can set a slow 64 against a fast 16.
+# Each round runs ddsperf and then each model at 1, 16 and 64 clients back to back; report.py
+# takes every ratio within a round and judges the median over the rounds. Models: separate
+# processes with blocking calls; threads of one process with blocking calls (each client still
+# its own participant); callbacks with 4 requests in flight, as processes and as threads;
+# threads with the server pinned to a core of its own.
+ROUNDS=${ROUNDS:-5}
+MD=${MODEL_DURATION:-3}
+model_args() {  # model_args MODEL: framegraph-load's client-model options
   case $1 in
     processes) echo "" ;;
     threads) echo "--client-mode threads" ;;
@@ -65,18 +67,18 @@ model_args() {  # model_args SUFFIX: framegraph-load's client-model options
     pinned) echo "--client-mode threads --server-cpus 1 --client-cpus 0" ;;
   esac
 }
-echo "ddsperf_rR: CYCLONEDDS_URI=tests/load/loopback.xml ddsperf -i 133 pong & ddsperf -i 133 -D $((D + 1)) ping" >>"$LOG"
+echo "ddsperf_rR: CYCLONEDDS_URI=tests/load/loopback.xml ddsperf -i 133 pong & ddsperf -i 133 -D $((MD + 1)) ping" >>"$LOG"
 for round in $(seq 1 "$ROUNDS"); do
   note "ddsperf round $round"
   ddsperf -i 133 pong >"$RAW/ddsperf_pong_r$round.txt" 2>&1 &
   PONG=$!
-  timeout -k 5 60 ddsperf -i 133 -D $((D + 1)) ping >"$RAW/ddsperf_ping_r$round.txt" 2>&1
+  timeout -k 5 60 ddsperf -i 133 -D $((MD + 1)) ping >"$RAW/ddsperf_ping_r$round.txt" 2>&1
   kill $PONG 2>/dev/null; wait $PONG 2>/dev/null
-  for n in 1 16 64; do
-    for model in processes threads pipelined threads_pipelined pinned; do
+  for model in processes threads pipelined threads_pipelined pinned; do
+    for n in 1 16 64; do
       # shellcheck disable=SC2046  # model_args is a list of options
       run "load_lookup_${n}_${model}_r$round" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" \
-        $(model_args "$model") --mix lookup --frames 100 --publish-hz 100 --duration "$D" --json
+        $(model_args "$model") --mix lookup --frames 100 --publish-hz 100 --duration "$MD" --json
     done
   done
 done

@@ -201,11 +201,12 @@ def summarise(runs):
             "timeouts": sum(r["timeouts"] for r in runs)}
 
 
-def rounds_of(name):
-    return [load(os.path.splitext(os.path.basename(p))[0]) for p in sorted(glob.glob(os.path.join(RAW, name + "_r*.json")))]
-
-
-model_runs = {suffix: {n: summarise(rounds_of(f"load_lookup_{n}_{suffix}")) for n in (1, 16, 64)} for suffix, _ in MODELS}
+ROUND_IDS = sorted({int(m.group(1)) for m in (re.search(r"_r(\d+)\.(json|txt)$", p) for p in os.listdir(RAW)) if m})
+# raw_rounds[model][clients][i]: the run of round ROUND_IDS[i] (None if it failed).
+raw_rounds = {suffix: {n: [load(f"load_lookup_{n}_{suffix}_r{k}") for k in ROUND_IDS] for n in (1, 16, 64)}
+              for suffix, _ in MODELS}
+dds_by_round = [parse_ddsperf(os.path.join(RAW, f"ddsperf_ping_r{k}.txt")) for k in ROUND_IDS]
+model_runs = {suffix: {n: summarise(raw_rounds[suffix][n]) for n in (1, 16, 64)} for suffix, _ in MODELS}
 
 
 def spread(m):
@@ -215,40 +216,68 @@ def spread(m):
 dds_spread = " / ".join(f"{d['rt_s']:,.0f}" for d in dds_rounds)
 
 
+def per_round(f):
+    """f(i) for every round i where it can be computed; the judged figure is their median."""
+    values = []
+    for i in range(len(ROUND_IDS)):
+        try:
+            v = f(i)
+        except (TypeError, ZeroDivisionError, KeyError):
+            v = None
+        if v is not None:
+            values.append(v)
+    return values
+
+
+def ratio_target(name, values, limit_text, ok, detail):
+    if not values:
+        return
+    r = statistics.median(values)
+    target(name, f"{r:.2f}x", limit_text, ok(r), f"per round {' / '.join(f'{v:.2f}' for v in values)}; {detail}")
+
+
+# Every ratio is taken within a round (configurations minutes apart can fall in different speed
+# phases of this VM), and the median over the rounds is judged.
 one = model_runs["processes"][1]
 if one and dds["p50"]:
-    r = one["p50"] / dds["p50"]
-    target("1-client lookup p50 / ddsperf round-trip p50", f"{r:.2f}x", "<= 1.3x", r <= 1.3,
-           f"{one['p50']:.1f} vs {dds['p50']:.1f} us, medians of {one['rounds']} and {len(dds_rounds)} rounds "
-           f"(ddsperf prints {dds['printed_p50']:.1f}, half its round trip)")
-    r = one["p99"] / dds["p99"]
-    target("1-client lookup p99 / ddsperf round-trip p99", f"{r:.2f}x", "<= 3x", r <= 3.0,
-           f"{one['p99']:.1f} vs {dds['p99']:.1f} us (ddsperf prints {dds['printed_p99']:.1f})")
+    for k, limit in (("p50", 1.3), ("p99", 3.0)):
+        ratio_target(f"1-client lookup {k} / ddsperf round-trip {k}",
+                     per_round(lambda i: lat(raw_rounds["processes"][1][i], k) / dds_by_round[i][k]),
+                     f"<= {limit:g}x", lambda r: r <= limit,
+                     f"medians {one[k]:.1f} vs {dds[k]:.1f} us (ddsperf prints {dds['printed_' + k]:.1f}, "
+                     f"half its round trip)")
 # "The 1-client throughput" is one client with one request in flight: a ping-pong pair, like
-# ddsperf's. Its best median in this run (whichever blocking model made it) is the baseline for
-# every model's 16 clients, so a model with a slow single client is not flattered by it, and a
-# pipelined model is judged against the ping-pong pair it is meant to beat ("concurrency and
-# pipelining should beat a single ping-pong pair"). The same-model ratio is in the detail column.
-blocking_singles = {label: model_runs[suffix][1] for suffix, label in MODELS
-                    if model_runs[suffix][1] and "callbacks" not in label}
-best_single_label, best_single = (max(blocking_singles.items(), key=lambda kv: kv[1]["rps"])
-                                  if blocking_singles else (None, None))
+# ddsperf's. In each round the best single blocking client (whichever blocking model made it) is
+# the baseline for every model's 16 clients, so a model with a slow single client is not
+# flattered by it, and a pipelined model is judged against the ping-pong pair it is meant to beat
+# ("concurrency and pipelining should beat a single ping-pong pair"). The same-model ratio is in
+# the detail column.
+BLOCKING = [suffix for suffix, label in MODELS if "callbacks" not in label]
+
+
+def best_single_rps(i):
+    values = [rps(raw_rounds[s][1][i]) for s in BLOCKING if raw_rounds[s][1][i]]
+    return max(values) if values else None
+
+
+best_single = {"rps": statistics.median(per_round(best_single_rps))} if per_round(best_single_rps) else None
 for suffix, label in MODELS:
     m1, m16, m64 = (model_runs[suffix][n] for n in (1, 16, 64))
+    runs = raw_rounds[suffix]
     if best_single and m16:
-        r = m16["rps"] / best_single["rps"]
-        same = f"; same model's 1 client {m1['rps']:,.0f} req/s: {m16['rps'] / m1['rps']:.2f}x" if m1 else ""
-        target(f"16 clients / 1 blocking client throughput ({label})", f"{r:.2f}x", ">= 2x", r >= 2.0,
-               f"{m16['rps']:,.0f} ({spread(m16)}) vs {best_single['rps']:,.0f} req/s (best single blocking client: "
-               f"{best_single_label}){same}")
+        same = per_round(lambda i: rps(runs[16][i]) / rps(runs[1][i]))
+        same_text = f"; same model's own 16 / 1: {statistics.median(same):.2f}x" if same else ""
+        ratio_target(f"16 clients / 1 blocking client throughput ({label})",
+                     per_round(lambda i: rps(runs[16][i]) / best_single_rps(i)), ">= 2x", lambda r: r >= 2.0,
+                     f"medians {m16['rps']:,.0f} vs {best_single['rps']:,.0f} req/s{same_text}")
     if m16 and dds["rt_s"]:
-        r = m16["rps"] / dds["rt_s"]
-        target(f"16 clients / ddsperf round trips/s ({label})", f"{r:.2f}x", ">= 1.0x", r >= 1.0,
-               f"{m16['rps']:,.0f} vs {dds['rt_s']:,.0f} ({dds_spread})")
+        ratio_target(f"16 clients / ddsperf round trips/s ({label})",
+                     per_round(lambda i: rps(runs[16][i]) / dds_by_round[i]["rt_s"]), ">= 1.0x", lambda r: r >= 1.0,
+                     f"medians {m16['rps']:,.0f} vs {dds['rt_s']:,.0f}")
     if m64 and m16:
-        r = m64["rps"] / m16["rps"]
-        target(f"64 / 16 clients throughput ({label})", f"{r:.2f}x", ">= 0.8x", r >= 0.8,
-               f"{m64['rps']:,.0f} ({spread(m64)}) vs {m16['rps']:,.0f} req/s")
+        ratio_target(f"64 / 16 clients throughput ({label})",
+                     per_round(lambda i: rps(runs[64][i]) / rps(runs[16][i])), ">= 0.8x", lambda r: r >= 0.8,
+                     f"medians {m64['rps']:,.0f} vs {m16['rps']:,.0f} req/s")
 if ingest:
     srv = ingest["server"]
     rate = ingest["publisher"].get("transforms_per_s") or ingest["publisher"]["transforms_sent"] / max(ingest["duration_s"], 1e-9)
@@ -292,14 +321,15 @@ for t in targets:
     w(f"| {t[0]} | {t[1]} | {t[2]} | **{t[3]}** | {t[4]} |")
 w("")
 if best_single:
-    w(f"The 16 / 1 targets divide each model's 16-client rate by the best single blocking client of the run "
-      f"(*{best_single_label}*, {best_single['rps']:,.0f} req/s): one request in flight, a ping-pong pair like "
-      f"ddsperf's. A model whose own single client is slower is not flattered by it, and the pipelined models "
-      f"are held to the pair they are meant to beat. Each model's own 16 / 1 ratio is in the detail column.\n")
-if dds_rounds:
-    w(f"Ratios in this table are of medians over {len(dds_rounds)} interleaved rounds (each: ddsperf, then every "
-      f"model at 1, 16 and 64 clients), the figures in brackets are the single rounds: this VM's speed moves in "
-      f"phases, and one run per configuration could set a slow 64 against a fast 16.\n")
+    w("The 16 / 1 targets divide each model's 16-client rate by the best single blocking client of the same round "
+      "(one request in flight, a ping-pong pair like ddsperf's; whichever blocking model made it). A model whose own "
+      "single client is slower is not flattered by it, and the pipelined models are held to the pair they are meant "
+      "to beat. Each model's own 16 / 1 ratio is in the detail column.\n")
+if ROUND_IDS:
+    w(f"compare.sh measures the targets in {len(ROUND_IDS)} rounds; each round runs ddsperf and then every model at "
+      f"1, 16 and 64 clients back to back. Every ratio is taken within a round and the table gives the median over "
+      f"the rounds (each round's ratio in the detail column): this VM's speed moves in phases lasting minutes, and "
+      f"one run per configuration could set a slow 64 against a fast 16.\n")
 w("## Raw DDS round trip (the floor)\n")
 w(f"`ddsperf ping` / `ddsperf pong`, one pair, listener mode, same loopback XML: round trip p50 **{fmt(dds['p50'])} us**, "
   f"p90 {fmt(dds['p90'])} us, p99 **{fmt(dds['p99'])} us**, **{fmt(dds['rt_s'], 0)} round trips/s** "
