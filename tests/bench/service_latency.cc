@@ -180,6 +180,18 @@ int main(int argc, char** argv) {
                 2 * lookup.p99 / ddsperf_rtt.p99);
   }
 
+  // The same round trip with a ping (no graph work, a one-field reply): what the client library,
+  // the wire types and the server's dispatch cost on top of ddsperf, without the lookup.
+  us.clear();
+  const auto start_p = Clock::now();
+  for (int i = 0; i < requests; ++i) {
+    const auto t0 = Clock::now();
+    auto r = client.Call({framegraph::transport::ServiceOp(framegraph::transport::PingOp{})}, std::chrono::seconds(1));
+    us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
+    errors += (r.size() == 1 && !std::holds_alternative<framegraph::core::Error>(r[0].reply)) ? 0 : 1;
+  }
+  Report("ping (sync)", us, std::chrono::duration<double>(Clock::now() - start_p).count());
+
   us.clear();
   const auto start_i = Clock::now();
   for (int i = 0; i < requests; ++i) {
