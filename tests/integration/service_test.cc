@@ -543,7 +543,9 @@ TEST(ServiceTest, CompletionCallbacksOfFailedCallsRunLaterOnAnotherThread) {
 // calls are sent and matched and only the reaper can end them.
 TEST(ServiceTest, AShortAsyncCallTimesOutOnTimeBehindALongOne) {
   ServerProcess server(56);
-  std::promise<Client::StampedResult> long_call;  // outlives the client, whose destructor ends it
+  // Both outlive the client, whose destructor completes whatever is still pending.
+  std::promise<Client::StampedResult> long_call;
+  std::promise<Client::StampedResult> short_call;
   Client client(Options(56));
   ASSERT_TRUE(client.WaitForServer(10s));
   ASSERT_OK(client.Set("world", "arm", core::kTimeZero, Tr(1, 0, 0), true, kTimeout));
@@ -553,7 +555,6 @@ TEST(ServiceTest, AShortAsyncCallTimesOutOnTimeBehindALongOne) {
   client.LookupAsync("world", "arm", core::kTimeZero, 60s,
                      [&](Client::StampedResult r) { long_call.set_value(std::move(r)); });
   std::this_thread::sleep_for(50ms);  // the reaper now sleeps towards the 60 s deadline
-  std::promise<Client::StampedResult> short_call;
   const auto start = std::chrono::steady_clock::now();
   client.LookupAsync("world", "arm", core::kTimeZero, 300ms,
                      [&](Client::StampedResult r) { short_call.set_value(std::move(r)); });

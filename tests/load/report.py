@@ -1,7 +1,6 @@
 #!/usr/bin/python3
 """Turns tests/load/compare.sh's raw results into docs/performance.md (tables, targets, plots)."""
 import argparse
-import glob
 import json
 import os
 import re
@@ -85,9 +84,12 @@ def parse_ddsperf(path):
             "rt_s": sum(r[4] for r in rows) / len(rows), "intervals": len(rows)}
 
 
-# One parse per round (compare.sh runs ddsperf at the start of each); the figures used are the
-# medians over the rounds.
-dds_rounds = [d for d in (parse_ddsperf(p) for p in sorted(glob.glob(os.path.join(RAW, "ddsperf_ping_r*.txt")))) if d]
+# compare.sh measures the targets in rounds; files of round k end in _rK.json / _rK.txt.
+ROUND_IDS = sorted({int(m.group(1)) for m in (re.search(r"_r(\d+)\.(json|txt)$", p) for p in os.listdir(RAW)) if m})
+# One parse per round (ddsperf runs at the start of each); the figures used are the medians over
+# the rounds.
+dds_by_round = [parse_ddsperf(os.path.join(RAW, f"ddsperf_ping_r{k}.txt")) for k in ROUND_IDS]
+dds_rounds = [d for d in dds_by_round if d]
 dds = {"p50": None, "p90": None, "p99": None, "rt_s": None, "intervals": 0, "printed_p50": None, "printed_p99": None}
 if dds_rounds:
     for k in ("p50", "p90", "p99", "rt_s", "printed_p50", "printed_p99"):
@@ -201,11 +203,9 @@ def summarise(runs):
             "timeouts": sum(r["timeouts"] for r in runs)}
 
 
-ROUND_IDS = sorted({int(m.group(1)) for m in (re.search(r"_r(\d+)\.(json|txt)$", p) for p in os.listdir(RAW)) if m})
 # raw_rounds[model][clients][i]: the run of round ROUND_IDS[i] (None if it failed).
 raw_rounds = {suffix: {n: [load(f"load_lookup_{n}_{suffix}_r{k}") for k in ROUND_IDS] for n in (1, 16, 64)}
               for suffix, _ in MODELS}
-dds_by_round = [parse_ddsperf(os.path.join(RAW, f"ddsperf_ping_r{k}.txt")) for k in ROUND_IDS]
 model_runs = {suffix: {n: summarise(raw_rounds[suffix][n]) for n in (1, 16, 64)} for suffix, _ in MODELS}
 
 
