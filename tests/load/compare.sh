@@ -7,10 +7,11 @@
 # (JSON lines); tests/load/report.py turns them into docs/performance.md with gnuplot PNGs.
 #
 #   tests/load/compare.sh            # from the repository root, after building build/
-#   DURATION=3 ROUNDS=1 tests/load/compare.sh # shorter runs, one round of the models
+#   DURATION=3 ROUNDS=1 tests/load/compare.sh # shorter runs, one round of the client models
 #
 # Every participant is loopback-only (tests/load/loopback.xml, multicast off). Every run is
-# bounded by its own --duration and by `timeout`; the whole script takes about 9 min.
+# bounded by its own --duration and by `timeout`; the whole script takes about 13 min (746-749 s
+# measured with the defaults: DURATION=5, ROUNDS=5, MODEL_DURATION=3).
 set -u
 cd "$(dirname "$0")/../.."
 ROOT=$PWD
