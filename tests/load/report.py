@@ -195,7 +195,7 @@ def summarise(runs):
         values = [v for v in (f(r) for r in runs) if v is not None]
         return statistics.median(values) if values else None
 
-    return {"rounds": len(runs), "rps": med(rps), "rps_all": [rps(r) for r in runs],
+    return {"rps": med(rps), "rps_all": [rps(r) for r in runs],
             "p50": med(lambda r: lat(r, "p50")), "p99": med(lambda r: lat(r, "p99")),
             "busy": med(lambda r: positive(r.get("machine", {}).get("busy_cores"))),
             "cpu": med(lambda r: positive(r.get("machine", {}).get("cpu_us_per_request"))),
@@ -260,7 +260,8 @@ def best_single_rps(i):
     return max(values) if values else None
 
 
-best_single = {"rps": statistics.median(per_round(best_single_rps))} if per_round(best_single_rps) else None
+best_singles = per_round(best_single_rps)
+best_single = {"rps": statistics.median(best_singles)} if best_singles else None
 for suffix, label in MODELS:
     m1, m16, m64 = (model_runs[suffix][n] for n in (1, 16, 64))
     runs = raw_rounds[suffix]
