@@ -1,6 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Shared test support (header-only): test_domain.h claims DDS domain ids unique on this machine.
+add_library(framegraph_testing INTERFACE)
+target_include_directories(framegraph_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/testing/include)
+add_library(framegraph::testing ALIAS framegraph_testing)
+
 # Unit tests of the core: one binary, every file tests/unit/core/*_test.cc.
 file(GLOB core_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/core/*_test.cc)
 if(core_test_sources)
@@ -37,20 +42,22 @@ add_dependencies(framegraph_cli_test framegraph)
 framegraph_set_warnings(framegraph_cli_test)
 gtest_discover_tests(framegraph_cli_test PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)
 
-# Unit tests of the transport (DDS on loopback, own domain ids 30-39).
+# Unit tests of the transport (DDS on loopback, each test process on a domain it claims).
 file(GLOB transport_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/transport/*_test.cc)
 if(transport_test_sources)
   add_executable(framegraph_transport_test ${transport_test_sources})
-  target_link_libraries(framegraph_transport_test PRIVATE framegraph::transport GTest::gtest GTest::gtest_main)
+  target_link_libraries(framegraph_transport_test PRIVATE framegraph::transport framegraph::testing GTest::gtest
+                                                          GTest::gtest_main)
   framegraph_set_warnings(framegraph_transport_test)
   gtest_discover_tests(framegraph_transport_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
 
-# Integration tests: real framegraphd processes on loopback, one domain id per test (41-59).
+# Integration tests: real framegraphd processes on loopback, one claimed domain id per test.
 file(GLOB integration_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cc)
 if(integration_test_sources)
   add_executable(framegraph_integration_test ${integration_test_sources})
-  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client GTest::gtest GTest::gtest_main)
+  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client framegraph::testing GTest::gtest
+                                                            GTest::gtest_main)
   target_compile_definitions(framegraph_integration_test PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>")
   add_dependencies(framegraph_integration_test framegraphd)
   framegraph_set_warnings(framegraph_integration_test)
@@ -98,5 +105,5 @@ if(FRAMEGRAPH_CONTAINER_TEST)
   set_tests_properties(container_deploy PROPERTIES LABELS container TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endif()
 
-# Load generator, consumer-cost and scale probes, and the ctest load test (label load, domains 130-139).
+# Load generator, consumer-cost and scale probes, and the ctest load tests (label load).
 add_subdirectory(load)

@@ -10,7 +10,7 @@
 #      and runs the Kubernetes Deployment (deploy/k8s/) the same way, on loopback;
 #   6. always removes the containers, pods and images it made (trap).
 # Host networking only (no bridge networks, no firewall changes); every DDS participant is on
-# loopback, in domains 160 (compose), 161 (pod) and 162 (Deployment), which no other test uses (unit 30-39, server 40-99, CLI 100-129, load 130-139).
+# loopback, in domains 160 (compose), 161 (pod) and 162 (Deployment), claimed through tests/testing/test_domain.sh so no other test shares them.
 #
 # Usage: tests/container/run.sh [path/to/host/framegraph]   (default build/bin/framegraph)
 # Exit: 0 pass, 1 fail, 77 skipped (podman cannot run on this machine: ctest SKIP_RETURN_CODE).
@@ -25,6 +25,10 @@ cd "$repo"
 cli=${1:-$repo/build/bin/framegraph}
 export CONTAINERS_CONF=$repo/deploy/podman/containers.conf
 readonly compose_domain=160 pod_domain=161 deployment_domain=162
+# The ids are baked into deploy/k8s/pod-test.yaml, so they are claimed as they are (waiting while
+# another suite's test holds one) rather than picked: see tests/testing/test_domain.sh.
+source "$repo/tests/testing/test_domain.sh"
+for d in $compose_domain $pod_domain $deployment_domain; do claim_fixed_test_domain "$d"; done
 readonly tag=localhost/framegraph:ctest-$$
 readonly project=framegraph-ctest-$$
 readonly pod=framegraph-ctest-$$

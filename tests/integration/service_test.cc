@@ -1,4 +1,5 @@
-// Integration tests: real framegraphd processes on loopback, one DDS domain per test (41-59),
+// Integration tests: real framegraphd processes on loopback, one DDS domain per test, claimed for it
+// (framegraph/testing/test_domain.h) so that suites running side by side never share one,
 // driven through framegraph::Client, raw transport endpoints and ROS 2-layout writers.
 #include <atomic>
 #include <cmath>
@@ -23,6 +24,7 @@
 #include "framegraph/transport/topics.h"
 #include "framegraph/transport/wire_mapping.h"
 #include "ros2_tf.h"
+#include "framegraph/testing/test_domain.h"
 #include "server_process.h"
 #include "framegraph/core/str_cat.h"
 
@@ -34,6 +36,7 @@ using core::ErrorCode;
 using core::RigidTransform;
 using core::Rotation;
 using testing::ServerProcess;
+using testing::TestDomain;
 
 constexpr auto kTimeout = 2s;
 
@@ -52,8 +55,8 @@ std::string Msg(const core::Error& e) { return std::string(core::ToString(e.code
 
 // ---------------------------------------------------------------------------------------------
 TEST(ServiceTest, EveryRequestTypeAndErrorCode) {
-  ServerProcess server(41);
-  Client client(Options(41));
+  ServerProcess server(TestDomain());
+  Client client(Options(TestDomain()));
   ASSERT_TRUE(client.WaitForServer(10s));
 
   // Frames: W world, B base, L laser, O other (a second tree).
@@ -175,9 +178,9 @@ TEST(ServiceTest, EveryRequestTypeAndErrorCode) {
 }
 
 TEST(ServiceTest, WaitForTransformIsAnsweredWhenTheDataArrives) {
-  ServerProcess server(42);
-  Client client(Options(42));
-  Client publisher(Options(42));
+  ServerProcess server(TestDomain());
+  Client client(Options(TestDomain()));
+  Client publisher(Options(TestDomain()));
   ASSERT_TRUE(client.WaitForServer(10s));
   ASSERT_TRUE(publisher.WaitForServer(10s));
   const auto start = std::chrono::steady_clock::now();
@@ -201,8 +204,8 @@ TEST(ServiceTest, PoseStreamsFromConfigAndAtRunTime) {
     out << R"({"staticTransforms":[{"parent":"base","child":"mount","translation":{"z":0.25}}],)"
         << R"("poseStreams":[{"name":"cfg","target":"world","source":"mount","rateHz":50}]})";
   }
-  ServerProcess server(43, {"--config", config_path});
-  Client client(Options(43));
+  ServerProcess server(TestDomain(), {"--config", config_path});
+  Client client(Options(TestDomain()));
   ASSERT_TRUE(client.WaitForServer(10s));
 
   std::mutex mutex;
@@ -254,12 +257,12 @@ TEST(ServiceTest, PoseStreamsFromConfigAndAtRunTime) {
 }
 
 TEST(ServiceTest, StaticDataPublishedBeforeTheServerStartedIsReceived) {
-  Client client(Options(44));
+  Client client(Options(TestDomain()));
   StaticBroadcaster statics(client);
   statics.SendTransform("robot", "camera_mount", Tr(0.1, 0, 0.4));
   statics.SendTransform("robot", "lidar_mount", Tr(0, 0, 0.6));  // republishes both
   std::this_thread::sleep_for(200ms);
-  ServerProcess server(44);
+  ServerProcess server(TestDomain());
   ASSERT_TRUE(client.WaitForServer(10s));
   auto r = client.WaitForTransform("lidar_mount", "camera_mount", core::kTimeZero, 5s);
   ASSERT_OK(r);
@@ -268,11 +271,11 @@ TEST(ServiceTest, StaticDataPublishedBeforeTheServerStartedIsReceived) {
 }
 
 TEST(ServiceTest, AnswersFromRos2LayoutTfSamples) {
-  ServerProcess server(45);
-  Client client(Options(45));
+  ServerProcess server(TestDomain());
+  Client client(Options(TestDomain()));
   ASSERT_TRUE(client.WaitForServer(10s));
 
-  transport::Participant ros(45);
+  transport::Participant ros(static_cast<dds_domainid_t>(TestDomain()));
   transport::Entity tf_topic = transport::CreateTopic(ros.get(), &tf2_msgs_msg_dds__TFMessage__desc, transport::kRosTfTopic);
   transport::Entity tf_static_topic =
       transport::CreateTopic(ros.get(), &tf2_msgs_msg_dds__TFMessage__desc, transport::kRosTfStaticTopic);
@@ -320,13 +323,13 @@ TEST(ServiceTest, AnswersFromRos2LayoutTfSamples) {
 }
 
 TEST(ServiceTest, ConcurrentClientsGetOnlyTheirOwnReplies) {
-  ServerProcess server(46);
+  ServerProcess server(TestDomain());
   constexpr int kClients = 3;
   constexpr int kThreads = 2;
   constexpr int kCalls = 150;
   std::vector<std::unique_ptr<Client>> clients;
   for (int c = 0; c < kClients; ++c) {
-    clients.push_back(std::make_unique<Client>(Options(46)));
+    clients.push_back(std::make_unique<Client>(Options(TestDomain())));
     ASSERT_TRUE(clients.back()->WaitForServer(10s));
     ASSERT_OK(clients.back()->Set("world", core::StrCat("c", std::to_string(c)), core::kTimeZero, Tr(c, 0, 0), true, kTimeout));
   }
@@ -356,8 +359,8 @@ TEST(ServiceTest, ConcurrentClientsGetOnlyTheirOwnReplies) {
 }
 
 TEST(ServiceTest, ClientRecoversAfterServerRestart) {
-  ServerProcess server(47);
-  Client client(Options(47));
+  ServerProcess server(TestDomain());
+  Client client(Options(TestDomain()));
   ASSERT_TRUE(client.WaitForServer(10s));
   ASSERT_OK(client.Set("world", "base", core::kTimeZero, Tr(1, 0, 0), true, kTimeout));
   ASSERT_OK(client.Lookup("world", "base", core::kTimeZero, kTimeout));
@@ -423,7 +426,7 @@ framegraph_wire_Op RawOp(std::uint32_t kind) {
 TEST(ServiceTest, DestroyingAClientFailsItsUnsentAsyncCalls) {
   std::vector<std::future<Client::StampedResult>> futures;
   {
-    Client client(Options(52));  // no server on domain 52
+    Client client(Options(TestDomain()));  // no server on this domain
     for (int i = 0; i < 4; ++i) futures.push_back(client.LookupAsync("world", "base", core::kTimeZero, 30s));
   }
   for (auto& f : futures) {
@@ -439,8 +442,8 @@ TEST(ServiceTest, DestroyingAClientFailsItsUnsentAsyncCalls) {
 // Cyclone's throttling, which must neither stall the thread nor lose a call (each chain would
 // then stop short or time out).
 TEST(ServiceTest, CompletionCallbacksKeepCallsInFlight) {
-  ServerProcess server(53);
-  Client client(Options(53));
+  ServerProcess server(TestDomain());
+  Client client(Options(TestDomain()));
   ASSERT_TRUE(client.WaitForServer(10s));
   ASSERT_OK(client.Set("world", "arm", Sec(1), Tr(2, 0, 0), true, kTimeout));
 
@@ -507,8 +510,8 @@ TEST(ServiceTest, CompletionCallbacksKeepCallsInFlight) {
 // CallAsync on the caller's (which may hold a lock the callback takes); one against no server
 // completes with kTimeout by its deadline.
 TEST(ServiceTest, CompletionCallbacksOfFailedCallsRunLaterOnAnotherThread) {
-  ServerProcess server(54);
-  Client client(Options(54));
+  ServerProcess server(TestDomain());
+  Client client(Options(TestDomain()));
   ASSERT_TRUE(client.WaitForServer(10s));
   std::vector<transport::ServiceOp> too_many(transport::kMaxBatchOps + 1, transport::ServiceOp(transport::PingOp{}));
   std::promise<std::vector<transport::ServiceResult>> failed;
@@ -542,11 +545,11 @@ TEST(ServiceTest, CompletionCallbacksOfFailedCallsRunLaterOnAnotherThread) {
 // longer one is outstanding, must wake it. The server is stopped (SIGSTOP), not gone, so both
 // calls are sent and matched and only the reaper can end them.
 TEST(ServiceTest, AShortAsyncCallTimesOutOnTimeBehindALongOne) {
-  ServerProcess server(56);
+  ServerProcess server(TestDomain());
   // Both outlive the client, whose destructor completes whatever is still pending.
   std::promise<Client::StampedResult> long_call;
   std::promise<Client::StampedResult> short_call;
-  Client client(Options(56));
+  Client client(Options(TestDomain()));
   ASSERT_TRUE(client.WaitForServer(10s));
   ASSERT_OK(client.Set("world", "arm", core::kTimeZero, Tr(1, 0, 0), true, kTimeout));
   ASSERT_OK(client.Lookup("world", "arm", core::kTimeZero, kTimeout));
@@ -580,13 +583,13 @@ TEST(ServiceTest, AShortAsyncCallTimesOutOnTimeBehindALongOne) {
 // Destroying a Client while a completion keeps restarting calls: the chain ends with a
 // "client destroyed" completion (no call is left behind, nothing runs on a freed client).
 TEST(ServiceTest, DestroyingAClientEndsItsCallbackChains) {
-  ServerProcess server(55);
+  ServerProcess server(TestDomain());
   std::mutex mutex;
   int ok = 0;
   std::vector<std::string> ends;
   std::function<void()> next;  // outlives the client: its completions call it until the end
   {
-    Client client(Options(55));
+    Client client(Options(TestDomain()));
     ASSERT_TRUE(client.WaitForServer(10s));
     ASSERT_OK(client.Set("world", "arm", Sec(1), Tr(2, 0, 0), true, kTimeout));
     next = [&] {
@@ -613,12 +616,12 @@ TEST(ServiceTest, DestroyingAClientEndsItsCallbackChains) {
 }
 
 TEST(ServiceTest, BadInputGetsErrorRepliesAndTheServerStaysUp) {
-  ServerProcess server(48);
-  Client client(Options(48));
+  ServerProcess server(TestDomain());
+  Client client(Options(TestDomain()));
   ASSERT_TRUE(client.WaitForServer(10s));
 
   // Unknown op kind.
-  auto unknown = RawCall(48, {RawOp(99)});
+  auto unknown = RawCall(TestDomain(), {RawOp(99)});
   ASSERT_EQ(unknown.size(), 1u);
   ASSERT_TRUE(core::IsError(unknown[0].reply));
   EXPECT_EQ(std::get<core::Error>(unknown[0].reply).code, ErrorCode::kInvalidArgument);
@@ -626,20 +629,20 @@ TEST(ServiceTest, BadInputGetsErrorRepliesAndTheServerStaysUp) {
 
   // Oversized batch: one error.
   std::vector<framegraph_wire_Op> big(transport::kMaxBatchOps + 1, RawOp(6));
-  auto oversized = RawCall(48, big);
+  auto oversized = RawCall(TestDomain(), big);
   ASSERT_EQ(oversized.size(), 1u);
   ASSERT_TRUE(core::IsError(oversized[0].reply));
   EXPECT_NE(std::get<core::Error>(oversized[0].reply).message.find("limit"), std::string::npos);
   // A batch at the limit is fine.
   std::vector<framegraph_wire_Op> at_limit(transport::kMaxBatchOps, RawOp(13));
   at_limit[0] = RawOp(6);
-  auto full = RawCall(48, at_limit);
+  auto full = RawCall(TestDomain(), at_limit);
   ASSERT_EQ(full.size(), transport::kMaxBatchOps);
   EXPECT_FALSE(core::IsError(full[0].reply));
   EXPECT_TRUE(core::IsError(full[1].reply));  // ping is not batchable
 
   // Empty request.
-  auto empty = RawCall(48, {});
+  auto empty = RawCall(TestDomain(), {});
   ASSERT_EQ(empty.size(), 1u);
   EXPECT_TRUE(core::IsError(empty[0].reply));
 
@@ -829,8 +832,8 @@ std::vector<core::Request> Scenario(std::size_t n) {
 }
 
 TEST(ServiceTest, RemoteRepliesEqualLocalRepliesOnAGeneratedScenario) {
-  ServerProcess server(49);
-  Client client(Options(49));
+  ServerProcess server(TestDomain());
+  Client client(Options(TestDomain()));
   ASSERT_TRUE(client.WaitForServer(10s));
   const std::vector<core::Request> scenario = Scenario(1200);
   core::FrameGraph local_graph;
@@ -857,8 +860,8 @@ TEST(ServiceTest, RemoteRepliesEqualLocalRepliesOnAGeneratedScenario) {
 }
 
 TEST(ServiceTest, StatsArePublishedAtOneHertz) {
-  ServerProcess server(51);
-  Client client(Options(51));
+  ServerProcess server(TestDomain());
+  Client client(Options(TestDomain()));
   ASSERT_TRUE(client.WaitForServer(10s));
   transport::Entity topic = transport::CreateTopic(client.participant(), &framegraph_wire_Stats_desc, transport::kStatsTopic);
   transport::Entity reader(dds_create_reader(client.participant(), topic.get(), transport::StatsReaderQos().get(), nullptr),
@@ -889,7 +892,7 @@ TEST(ServiceTest, BadConfigStopsStartUpNamingTheField) {
   const std::string path = ::testing::TempDir() + "/fg_bad_config.json";
   {
     std::ofstream out(path);
-    out << R"({"domainId": 50, "cacheTimeS": 5, "poseStreamz": []})";
+    out << R"({"domainId": 0, "cacheTimeS": 5, "poseStreamz": []})";
   }
   const std::string cmd = std::string(FRAMEGRAPHD_PATH) + " --config " + path + " 2>&1";
   FILE* pipe = popen(cmd.c_str(), "r");

@@ -25,16 +25,17 @@ endif()
 # The load test: 8 concurrent client processes against a spawned server with a live publisher,
 # mixed requests, every reply checked. Correctness only (--check): no wrong answer, error,
 # timeout, foreign or late reply, no lost transform, server healthy at the end. Never timing.
-# Domain 131 (load tests use 130-139).
+# The domain is claimed for the run (tests/testing/with_test_domain.sh replaces @DOMAIN@).
+set(with_test_domain ${PROJECT_SOURCE_DIR}/tests/testing/with_test_domain.sh)
 add_test(NAME load.concurrent_clients_mixed
-         COMMAND framegraph-load --server spawn --domain 131 --clients 8 --mix mixed --frames 40 --publish-hz 50
+         COMMAND ${with_test_domain} $<TARGET_FILE:framegraph-load> --server spawn --domain @DOMAIN@ --clients 8 --mix mixed --frames 40 --publish-hz 50
                  --duration 5 --timeout-ms 10000 --check)
 set_tests_properties(load.concurrent_clients_mixed PROPERTIES LABELS load TIMEOUT 90
                      ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/loopback.xml")
 # The same check with callback-style calls, 4 in flight per client: replies interleave within a
 # client, completions send from Cyclone's receive thread, and throttled sends are retried.
 add_test(NAME load.pipelined_callback_clients
-         COMMAND framegraph-load --server spawn --domain 132 --clients 8 --api callback --pipeline 4 --mix mixed
+         COMMAND ${with_test_domain} $<TARGET_FILE:framegraph-load> --server spawn --domain @DOMAIN@ --clients 8 --api callback --pipeline 4 --mix mixed
                  --frames 40 --publish-hz 50 --duration 4 --timeout-ms 10000 --check)
 set_tests_properties(load.pipelined_callback_clients PROPERTIES LABELS load TIMEOUT 90
                      ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/loopback.xml")

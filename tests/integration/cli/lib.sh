@@ -1,10 +1,12 @@
 # Shared helpers of the CLI integration tests (sourced). Each test runs real framegraphd and
 # framegraph processes on loopback (the embedded default config: CYCLONEDDS_URI is unset) on its
-# own DDS domain, FRAMEGRAPH_TEST_DOMAIN (100-129), and stops every process it started.
+# own DDS domain, claimed for it (tests/testing/test_domain.sh: unique on this machine while the
+# test runs, so suites side by side never share one), and stops every process it started.
 set -euo pipefail
 unset CYCLONEDDS_URI
 : "${FRAMEGRAPH_BIN:?set FRAMEGRAPH_BIN to the bin directory of the build}"
-: "${FRAMEGRAPH_TEST_DOMAIN:?set FRAMEGRAPH_TEST_DOMAIN}"
+source "$(dirname "${BASH_SOURCE[0]}")/../../testing/test_domain.sh"
+claim_test_domain
 FG="$FRAMEGRAPH_BIN/framegraph"
 FGD="$FRAMEGRAPH_BIN/framegraphd"
 D="$FRAMEGRAPH_TEST_DOMAIN"

@@ -11,11 +11,13 @@
 
 #include "framegraph/transport/channel.h"
 #include "framegraph/transport/domain.h"
+#include "framegraph/testing/test_domain.h"
 
 namespace framegraph::transport {
 namespace {
 
-constexpr dds_domainid_t kDomain = 31;
+// Claimed for this test process: suites running side by side never share a domain.
+const dds_domainid_t kDomain = static_cast<dds_domainid_t>(testing::TestDomain());
 
 TEST(ChannelTest, RepliesReachOnlyTheAskingClient) {
   Participant server_participant(kDomain);
