@@ -1,5 +1,7 @@
 # framegraph::server_lib (service logic, config) and framegraphd (main only wires).
-add_library(framegraph_server_lib STATIC src/server.cc src/config.cc)
+file(GLOB server_lib_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+list(REMOVE_ITEM server_lib_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cc)
+add_library(framegraph_server_lib STATIC ${server_lib_sources})
 add_library(framegraph::server_lib ALIAS framegraph_server_lib)
 target_include_directories(framegraph_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(framegraph_server_lib PUBLIC framegraph::transport framegraph::proto spdlog::spdlog)

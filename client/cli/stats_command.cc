@@ -16,12 +16,12 @@ CLI::App* StatsCommand::Register(CLI::App& parent) {
 int StatsCommand::Run() {
   std::unique_ptr<Client> client = ConnectToServer(flags_, "stats");
   if (client == nullptr) return 1;
-  const core::Result<transport::StatsSnapshot> stats = client->Stats(flags_.timeout());
+  const core::Result<core::StatsSnapshot> stats = client->Stats(flags_.timeout());
   if (!stats) {
     std::cerr << "framegraph stats: " << core::ToString(stats.error().code) << ": " << stats.error().message << '\n';
     return 1;
   }
-  const transport::StatsSnapshot& s = *stats;
+  const core::StatsSnapshot& s = *stats;
   if (json_) {
     nlohmann::ordered_json j{{"server_id", s.server_id},
                              {"stamp", core::ToSeconds(s.stamp)},

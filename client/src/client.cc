@@ -14,7 +14,8 @@
 #include <unordered_map>
 
 #include "framegraph.h"
-#include "framegraph/transport/channel.h"
+#include "framegraph/transport/client_channel.h"
+#include "framegraph/transport/wire_mapping.h"
 #include "framegraph/transport/entity.h"
 #include "framegraph/transport/take.h"
 #include "framegraph/transport/topics.h"
@@ -23,8 +24,8 @@ namespace framegraph {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using transport::ServiceOp;
-using transport::ServiceResult;
+using core::ServiceOp;
+using core::ServiceResult;
 
 // Pending-call states. The caller spins on kWaiting, then announces kSleeping and sleeps on a
 // futex; the reply thread only makes the (costly) wake-up syscall when the caller sleeps.
@@ -59,12 +60,26 @@ core::TransformQuery Query(const std::string& target, const std::string& source,
   return core::TransformQuery{target, source, time, std::nullopt};
 }
 
-/// The one result of a single-op call, or the error that stands for it.
+/// The one result of a single-op call, as a core reply, or the error that stands for it.
 const core::Reply& Single(const std::vector<ServiceResult>& results, core::Reply& storage) {
-  if (results.size() == 1) return results.front().reply;
-  storage = core::Error{core::ErrorCode::kParse,
-                        "expected one result, got " + std::to_string(results.size()), core::ExtrapolationKind::kNone};
+  if (results.size() != 1) {
+    storage = core::Error{core::ErrorCode::kParse, "expected one result, got " + std::to_string(results.size()),
+                          core::ExtrapolationKind::kNone};
+    return storage;
+  }
+  if (const auto* reply = std::get_if<core::Reply>(&results.front())) return *reply;
+  storage = core::Error{core::ErrorCode::kParse, "unexpected result type", core::ExtrapolationKind::kNone};
   return storage;
+}
+
+/// The one result of a single-op call as T (a service result type), or its error.
+template <typename T>
+core::Result<T> SingleAs(const std::vector<ServiceResult>& results) {
+  if (results.size() == 1) {
+    if (const auto* v = std::get_if<T>(&results.front())) return *v;
+    if (const core::Error* e = core::ErrorOf(results.front())) return *e;
+  }
+  return core::Error{core::ErrorCode::kParse, "unexpected result", core::ExtrapolationKind::kNone};
 }
 
 template <typename T>
@@ -82,9 +97,11 @@ core::Result<core::StampedTransform> AsStamped(const std::vector<ServiceResult>&
 }
 
 core::Status AsStatus(const std::vector<ServiceResult>& results) {
-  core::Reply storage;
-  const core::Reply& r = Single(results, storage);
-  if (const auto* e = std::get_if<core::Error>(&r)) return *e;
+  if (results.size() != 1) {
+    return core::Error{core::ErrorCode::kParse, "expected one result, got " + std::to_string(results.size()),
+                       core::ExtrapolationKind::kNone};
+  }
+  if (const core::Error* e = core::ErrorOf(results.front())) return *e;
   return core::Ok{};
 }
 
@@ -209,9 +226,7 @@ void Client::Impl::Close() {
 }
 
 std::vector<ServiceResult> Client::Impl::Fail(const core::Error& e, std::size_t n) const {
-  std::vector<ServiceResult> out(std::max<std::size_t>(n, 1));
-  for (auto& r : out) r.reply = e;
-  return out;
+  return std::vector<ServiceResult>(std::max<std::size_t>(n, 1), ServiceResult(core::Reply(e)));
 }
 
 void Client::Impl::OnReply(const framegraph_wire_Reply& reply) {
@@ -223,7 +238,7 @@ void Client::Impl::OnReply(const framegraph_wire_Reply& reply) {
     if (it == pending_.end()) {
       // A probe ping's answer after its 10 ms is expected; anything else is a late reply.
       const bool pong = reply.results._length == 1 &&
-                        reply.results._buffer[0].kind == static_cast<std::uint32_t>(transport::ResultKind::kPong);
+                        reply.results._buffer[0]._d == static_cast<std::uint32_t>(transport::ResultShape::kPong);
       if (!pong) late_.fetch_add(1, std::memory_order_relaxed);
       return;
     }
@@ -251,6 +266,10 @@ bool Client::Impl::Send(const std::shared_ptr<Pending>& p, const std::vector<Ser
   if (!channel_->Connected() && !channel_->WaitConnected(deadline - Clock::now())) {
     *error = TimeoutError("no framegraph server matched on domain " + std::to_string(options_.domain_id) +
                           " before the call's deadline (is framegraphd running?)");
+    return false;
+  }
+  if (core::Status s = transport::CheckWireLimits(ops); !s) {
+    *error = std::move(s).error();
     return false;
   }
   if (ops.size() > transport::kMaxBatchOps) {
@@ -329,12 +348,12 @@ bool Client::Impl::WriteRequestUntil(std::uint64_t seq, const std::vector<Servic
 
 void Client::Impl::Probe(Clock::time_point deadline) {
   std::vector<ServiceOp> ping;
-  ping.emplace_back(transport::PingOp{});
+  ping.emplace_back(core::PingOp{});
   while (!confirmed_.load(std::memory_order_acquire) && !closing_.load(std::memory_order_acquire) &&
          Clock::now() < deadline) {
     const auto now = Clock::now();
     auto r = SendAndWait(ping, now, std::min(deadline, now + std::chrono::milliseconds(10)));
-    if (r.size() == 1 && !core::IsError(r[0].reply)) return;
+    if (r.size() == 1 && !core::IsError(r[0])) return;
     if (!channel_->Connected()) return;  // SendAndWait already waited for matching until deadline
   }
 }
@@ -535,9 +554,9 @@ bool Client::WaitForServer(Duration timeout) {
   while (Clock::now() < deadline) {
     const auto left = std::min<Clock::duration>(deadline - Clock::now(), std::chrono::milliseconds(500));
     std::vector<ServiceOp> ops;
-    ops.emplace_back(transport::PingOp{});
+    ops.emplace_back(core::PingOp{});
     auto r = Call(std::move(ops), left);
-    if (r.size() == 1 && !core::IsError(r[0].reply)) return true;
+    if (r.size() == 1 && !core::IsError(r[0])) return true;
   }
   return false;
 }
@@ -602,13 +621,13 @@ std::future<core::Result<core::CanTransformReply>> Client::CanTransformAsync(con
 Client::StampedResult Client::WaitForTransform(const std::string& target, const std::string& source,
                                                core::TimePoint time, Duration timeout) {
   // The server times the wait; the client allows it a little longer to hear the answer.
-  return AsStamped(Call(One(ServiceOp(transport::WaitOp{Query(target, source, time), timeout})),
+  return AsStamped(Call(One(ServiceOp(core::WaitOp{Query(target, source, time), timeout})),
                         timeout + std::chrono::milliseconds(500)));
 }
 
 std::future<Client::StampedResult> Client::WaitForTransformAsync(const std::string& target, const std::string& source,
                                                                  core::TimePoint time, Duration timeout) {
-  auto f = CallAsync(One(ServiceOp(transport::WaitOp{Query(target, source, time), timeout})),
+  auto f = CallAsync(One(ServiceOp(core::WaitOp{Query(target, source, time), timeout})),
                      timeout + std::chrono::milliseconds(500));
   return std::async(std::launch::deferred, [f = std::move(f)]() mutable { return AsStamped(f.get()); });
 }
@@ -668,15 +687,15 @@ core::Result<std::vector<core::FrameInfo>> Client::ListFrames(Duration timeout) 
 }
 
 core::Result<std::string> Client::Graph(Duration timeout) {
-  auto results = Call(One(ServiceOp(transport::GraphOp{})), timeout);
-  if (core::Status s = AsStatus(results); !s) return std::move(s).error();
-  return results.front().text;
+  core::Result<core::GraphResult> r = SingleAs<core::GraphResult>(Call(One(ServiceOp(core::GraphOp{})), timeout));
+  if (!r) return std::move(r).error();
+  return std::move(r->dot);
 }
 
-core::Result<transport::StatsSnapshot> Client::Stats(Duration timeout) {
-  auto results = Call(One(ServiceOp(transport::StatsOp{})), timeout);
-  if (core::Status s = AsStatus(results); !s) return std::move(s).error();
-  return results.front().stats;
+core::Result<core::StatsSnapshot> Client::Stats(Duration timeout) {
+  core::Result<core::StatsResult> r = SingleAs<core::StatsResult>(Call(One(ServiceOp(core::StatsOp{})), timeout));
+  if (!r) return std::move(r).error();
+  return std::move(r->stats);
 }
 
 core::Reply Client::Execute(const core::Request& request, Duration timeout) {
@@ -692,7 +711,13 @@ std::vector<core::Reply> Client::Batch(const std::vector<core::Request>& request
   auto results = Call(std::move(ops), timeout);
   std::vector<core::Reply> replies;
   replies.reserve(results.size());
-  for (auto& r : results) replies.push_back(std::move(r.reply));
+  for (auto& r : results) {
+    if (auto* reply = std::get_if<core::Reply>(&r)) {
+      replies.push_back(std::move(*reply));
+    } else {
+      replies.push_back(core::Error{core::ErrorCode::kParse, "unexpected result type", core::ExtrapolationKind::kNone});
+    }
+  }
   replies.resize(requests.size(), core::Reply(core::Error{core::ErrorCode::kParse, "missing reply",
                                                           core::ExtrapolationKind::kNone}));
   return replies;
@@ -700,11 +725,11 @@ std::vector<core::Reply> Client::Batch(const std::vector<core::Request>& request
 
 core::Status Client::CreatePoseStream(const std::string& name, const std::string& target, const std::string& source,
                                       double rate_hz, Duration timeout) {
-  return AsStatus(Call(One(ServiceOp(transport::CreateStreamOp{name, target, source, rate_hz})), timeout));
+  return AsStatus(Call(One(ServiceOp(core::CreateStreamOp{name, target, source, rate_hz})), timeout));
 }
 
 core::Status Client::DeletePoseStream(const std::string& name, Duration timeout) {
-  return AsStatus(Call(One(ServiceOp(transport::DeleteStreamOp{name})), timeout));
+  return AsStatus(Call(One(ServiceOp(core::DeleteStreamOp{name})), timeout));
 }
 
 transport::Guid128 Client::id() const { return impl_->channel_->id(); }
@@ -742,22 +767,13 @@ class PoseSubscriptionImpl final : public PoseSubscription {
   static bool Filter(const void* sample, void* arg) {
     const auto* self = static_cast<const PoseSubscriptionImpl*>(arg);
     const auto* s = static_cast<const framegraph_wire_PoseSample*>(sample);
-    return s->stream_name != nullptr && self->name_ == s->stream_name;
+    return self->name_ == transport::StreamNameOf(*s);
   }
   static void OnData(dds_entity_t reader, void* arg) {
     auto* self = static_cast<PoseSubscriptionImpl*>(arg);
     try {
       transport::TakeEach<framegraph_wire_PoseSample, 8>(reader, [self](const framegraph_wire_PoseSample& s) {
-        PoseUpdate u;
-        u.stream = s.stream_name;
-        u.target = s.target;
-        u.source = s.source;
-        u.stamp = transport::FromWire(s.stamp);
-        const auto& X = s.X_target_source;
-        u.X_target_source = core::RigidTransform(
-            core::Rotation::MakeUnchecked(Eigen::Quaterniond(X.rotation.w, X.rotation.x, X.rotation.y, X.rotation.z)),
-            Eigen::Vector3d(X.translation.x, X.translation.y, X.translation.z));
-        u.seq = s.seq;
+        const core::PoseStreamSample u = transport::FromWire(s);
         self->received_.fetch_add(1);
         self->callback_(u);
       });

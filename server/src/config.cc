@@ -22,6 +22,17 @@ void CheckFinite(double v, const std::string& field) {
   if (!std::isfinite(v)) throw std::invalid_argument(field + " must be finite");
 }
 
+// Every bound states its range, so "workerThreads: 100000" or "statsPeriodMs: 0" stops start-up
+// with a message instead of aborting later or being quietly replaced.
+template <typename T>
+void CheckRange(T v, T lo, T hi, const std::string& field, const std::string& unit = "") {
+  if (!(v >= lo && v <= hi)) {
+    std::ostringstream out;
+    out << "config: " << field << " must be in [" << lo << ", " << hi << "]" << unit << ", got " << v;
+    throw std::invalid_argument(out.str());
+  }
+}
+
 }  // namespace
 
 config::ServerConfig ParseConfig(const std::string& json) {
@@ -31,11 +42,35 @@ config::ServerConfig ParseConfig(const std::string& json) {
   const auto status = google::protobuf::util::JsonStringToMessage(json, &cfg, options);
   if (!status.ok()) throw std::invalid_argument("config: " + std::string(status.message()));
 
-  if (cfg.has_cache_time_s() && !(cfg.cache_time_s() > 0 && std::isfinite(cfg.cache_time_s()))) {
-    throw std::invalid_argument("config: cache_time_s must be a positive number of seconds");
+  // A year bounds every duration: beyond it nanosecond arithmetic comes close to overflowing
+  // (1e300 s once turned into a cache that kept only the latest sample).
+  constexpr double kYearS = 365.0 * 24 * 3600;
+  if (cfg.has_cache_time_s()) CheckRange(cfg.cache_time_s(), 1e-9, kYearS, "cache_time_s", " s");
+  CheckRange(cfg.frame_expiry_s(), 0.0, kYearS, "frame_expiry_s", " s");
+  if (cfg.has_stats_period_ms()) CheckRange<std::uint32_t>(cfg.stats_period_ms(), 100, 3600000, "stats_period_ms");
+  if (cfg.has_worker_threads()) CheckRange<std::uint32_t>(cfg.worker_threads(), 1, 64, "worker_threads");
+  if (cfg.has_worker_nice()) CheckRange<std::int32_t>(cfg.worker_nice(), 0, 19, "worker_nice");
+  const config::Limits& l = cfg.limits();
+  if (l.has_max_frames()) CheckRange<std::uint32_t>(l.max_frames(), 1, 10000000, "limits.max_frames");
+  if (l.has_max_frame_name_bytes()) {
+    CheckRange<std::uint32_t>(l.max_frame_name_bytes(), 1, 65536, "limits.max_frame_name_bytes");
   }
-  if (!(cfg.frame_expiry_s() >= 0 && std::isfinite(cfg.frame_expiry_s()))) {
-    throw std::invalid_argument("config: frame_expiry_s must be >= 0");
+  if (l.has_max_clients()) CheckRange<std::uint32_t>(l.max_clients(), 1, 100000, "limits.max_clients");
+  if (l.has_max_pending_waits()) CheckRange<std::uint32_t>(l.max_pending_waits(), 0, 10000000, "limits.max_pending_waits");
+  if (l.has_max_pending_waits_per_client()) {
+    CheckRange<std::uint32_t>(l.max_pending_waits_per_client(), 0, 10000000, "limits.max_pending_waits_per_client");
+  }
+  if (l.has_max_wait_timeout_s()) CheckRange(l.max_wait_timeout_s(), 0.0, kYearS, "limits.max_wait_timeout_s", " s");
+  if (l.has_max_queued_ops()) CheckRange<std::uint32_t>(l.max_queued_ops(), 1, 100000000, "limits.max_queued_ops");
+  if (l.has_max_queued_ops_per_client()) {
+    CheckRange<std::uint32_t>(l.max_queued_ops_per_client(), 1, 100000000, "limits.max_queued_ops_per_client");
+  }
+  if (l.has_max_reply_bytes()) {
+    CheckRange<std::uint64_t>(l.max_reply_bytes(), 4096, std::uint64_t{1} << 31, "limits.max_reply_bytes");
+  }
+  if (l.has_max_pose_streams()) CheckRange<std::uint32_t>(l.max_pose_streams(), 0, 100000, "limits.max_pose_streams");
+  if (l.has_future_stamp_tolerance_s()) {
+    CheckRange(l.future_stamp_tolerance_s(), 0.0, kYearS, "limits.future_stamp_tolerance_s", " s");
   }
   if (cfg.has_domain_id() && cfg.domain_id() > 232) throw std::invalid_argument("config: domain_id must be <= 232");
   for (int i = 0; i < cfg.static_transforms_size(); ++i) {

@@ -20,7 +20,7 @@
 #include "framegraph/client/client.h"
 #include "framegraph/core/frame_graph.h"
 #include "framegraph/core/requests.h"
-#include "framegraph/transport/channel.h"
+#include "framegraph/transport/client_channel.h"
 #include "framegraph/transport/topics.h"
 #include "framegraph/transport/wire_mapping.h"
 #include "ros2_tf.h"
@@ -394,12 +394,12 @@ TEST(ServiceTest, ClientRecoversAfterServerRestart) {
 }
 
 // Sends a raw wire request (what a buggy or hostile client could send) and returns the results.
-std::vector<transport::ServiceResult> RawCall(int domain, const std::vector<framegraph_wire_Op>& ops) {
+std::vector<core::ServiceResult> RawCall(int domain, const std::vector<framegraph_wire_Op>& ops) {
   transport::Participant participant(static_cast<dds_domainid_t>(domain));
-  std::promise<std::vector<transport::ServiceResult>> promise;
+  std::promise<std::vector<core::ServiceResult>> promise;
   std::atomic<bool> got{false};
   transport::ClientChannel channel(participant.get(), [&](const framegraph_wire_Reply& reply) {
-    std::vector<transport::ServiceResult> results;
+    std::vector<core::ServiceResult> results;
     for (std::uint32_t i = 0; i < reply.results._length; ++i) results.push_back(transport::FromWire(reply.results._buffer[i]));
     if (!got.exchange(true)) promise.set_value(std::move(results));
   });
@@ -460,24 +460,24 @@ TEST(ServiceTest, CompletionCallbacksKeepCallsInFlight) {
   int chains_done = 0;
   bool ran_on_caller = false;
   const auto caller = std::this_thread::get_id();
-  // Big requests (a batch of 256 lookups, ~20 kB) so that 8 in flight pass Cyclone's initial WHC
-  // high-water mark (30 kB) and the request writer gets throttled.
-  std::vector<transport::ServiceOp> batch;
+  // Big requests (a batch of 256 lookups, ~20 kB), 8 in flight: more unacknowledged data than
+  // Cyclone's initial WHC high-water mark (30 kB).
+  std::vector<core::ServiceOp> batch;
   for (int i = 0; i < 256; ++i) {
     batch.emplace_back(core::Request(core::LookupRequest{core::TransformQuery{"world", "arm", core::kTimeZero, std::nullopt}}));
   }
   std::function<void(int)> next = [&](int c) {
     ++chains[static_cast<std::size_t>(c)].started;
-    client.CallAsync(batch, 10s, [&, c](std::vector<transport::ServiceResult> results) {
+    client.CallAsync(batch, 10s, [&, c](std::vector<core::ServiceResult> results) {
       std::lock_guard lock(mutex);
       Chain& chain = chains[static_cast<std::size_t>(c)];
       if (std::this_thread::get_id() == caller) ran_on_caller = true;
-      const auto* first = results.size() == batch.size() ? std::get_if<core::LookupReply>(&results.back().reply) : nullptr;
+      const auto* first = results.size() == batch.size() ? std::get_if<core::LookupReply>(&core::AsReply(results.back())) : nullptr;
       if (first != nullptr && std::abs(first->transform.X_target_source.translation().x() - 2) < 1e-12) {
         ++chain.ok;
       } else if (chain.failures.size() < 3) {
-        chain.failures.push_back(results.size() == 1 && core::IsError(results[0].reply)
-                                     ? std::get<core::Error>(results[0].reply).message
+        chain.failures.push_back(results.size() == 1 && core::IsError(core::AsReply(results[0]))
+                                     ? std::get<core::Error>(core::AsReply(results[0])).message
                                      : "wrong reply (" + std::to_string(results.size()) + " results)");
       }
       if (chain.started < kCallsPerChain) {
@@ -498,8 +498,8 @@ TEST(ServiceTest, CompletionCallbacksKeepCallsInFlight) {
     EXPECT_EQ(chain.ok, kCallsPerChain) << (chain.failures.empty() ? "" : chain.failures.front());
   }
   EXPECT_EQ(client.late_replies(), 0u);
-  // The point of the big batches: the throttled-send path ran (and lost nothing, above).
-  EXPECT_GT(client.throttled_sends(), 0u);
+  // The big batches once made Cyclone throttle the (KEEP_ALL) request writer; since the writer is
+  // KEEP_LAST (transport/src/topics.cc) it is not throttled, and nothing is lost either way.
   RecordProperty("throttled_sends", std::to_string(client.throttled_sends()));
   std::printf("throttled sends, retried: %llu\n", static_cast<unsigned long long>(client.throttled_sends()));
   lock.unlock();
@@ -513,18 +513,18 @@ TEST(ServiceTest, CompletionCallbacksOfFailedCallsRunLaterOnAnotherThread) {
   ServerProcess server(TestDomain());
   Client client(Options(TestDomain()));
   ASSERT_TRUE(client.WaitForServer(10s));
-  std::vector<transport::ServiceOp> too_many(transport::kMaxBatchOps + 1, transport::ServiceOp(transport::PingOp{}));
-  std::promise<std::vector<transport::ServiceResult>> failed;
+  std::vector<core::ServiceOp> too_many(transport::kMaxBatchOps + 1, core::ServiceOp(core::PingOp{}));
+  std::promise<std::vector<core::ServiceResult>> failed;
   std::thread::id completion_thread;
-  client.CallAsync(std::move(too_many), kTimeout, [&](std::vector<transport::ServiceResult> results) {
+  client.CallAsync(std::move(too_many), kTimeout, [&](std::vector<core::ServiceResult> results) {
     completion_thread = std::this_thread::get_id();
     failed.set_value(std::move(results));
   });
   auto results = failed.get_future().get();
   EXPECT_NE(completion_thread, std::this_thread::get_id());
   ASSERT_FALSE(results.empty());
-  ASSERT_TRUE(std::holds_alternative<core::Error>(results[0].reply));
-  EXPECT_EQ(std::get<core::Error>(results[0].reply).code, ErrorCode::kInvalidArgument);
+  ASSERT_TRUE(std::holds_alternative<core::Error>(core::AsReply(results[0])));
+  EXPECT_EQ(std::get<core::Error>(core::AsReply(results[0])).code, ErrorCode::kInvalidArgument);
   EXPECT_EQ(server.Stop(), 0);
 
   // The server is gone now: a call's completion is its timeout, at its deadline.
@@ -623,28 +623,28 @@ TEST(ServiceTest, BadInputGetsErrorRepliesAndTheServerStaysUp) {
   // Unknown op kind.
   auto unknown = RawCall(TestDomain(), {RawOp(99)});
   ASSERT_EQ(unknown.size(), 1u);
-  ASSERT_TRUE(core::IsError(unknown[0].reply));
-  EXPECT_EQ(std::get<core::Error>(unknown[0].reply).code, ErrorCode::kInvalidArgument);
-  EXPECT_NE(std::get<core::Error>(unknown[0].reply).message.find("99"), std::string::npos);
+  ASSERT_TRUE(core::IsError(core::AsReply(unknown[0])));
+  EXPECT_EQ(std::get<core::Error>(core::AsReply(unknown[0])).code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(std::get<core::Error>(core::AsReply(unknown[0])).message.find("99"), std::string::npos);
 
   // Oversized batch: one error.
   std::vector<framegraph_wire_Op> big(transport::kMaxBatchOps + 1, RawOp(6));
   auto oversized = RawCall(TestDomain(), big);
   ASSERT_EQ(oversized.size(), 1u);
-  ASSERT_TRUE(core::IsError(oversized[0].reply));
-  EXPECT_NE(std::get<core::Error>(oversized[0].reply).message.find("limit"), std::string::npos);
+  ASSERT_TRUE(core::IsError(core::AsReply(oversized[0])));
+  EXPECT_NE(std::get<core::Error>(core::AsReply(oversized[0])).message.find("limit"), std::string::npos);
   // A batch at the limit is fine.
   std::vector<framegraph_wire_Op> at_limit(transport::kMaxBatchOps, RawOp(13));
   at_limit[0] = RawOp(6);
   auto full = RawCall(TestDomain(), at_limit);
   ASSERT_EQ(full.size(), transport::kMaxBatchOps);
-  EXPECT_FALSE(core::IsError(full[0].reply));
-  EXPECT_TRUE(core::IsError(full[1].reply));  // ping is not batchable
+  EXPECT_FALSE(core::IsError(core::AsReply(full[0])));
+  EXPECT_TRUE(core::IsError(core::AsReply(full[1])));  // ping is not batchable
 
   // Empty request.
   auto empty = RawCall(TestDomain(), {});
   ASSERT_EQ(empty.size(), 1u);
-  EXPECT_TRUE(core::IsError(empty[0].reply));
+  EXPECT_TRUE(core::IsError(core::AsReply(empty[0])));
 
   // NaN and invalid names, by request...
   core::SetRequest nan = MakeSet("world", "n", Sec(1), Tr(0, 0, 0), false);
@@ -868,7 +868,7 @@ TEST(ServiceTest, StatsArePublishedAtOneHertz) {
                            "dds_create_reader(stats)");
   ASSERT_OK(client.Set("world", "a", Sec(1), Tr(1, 0, 0), false, kTimeout));
   for (int i = 0; i < 50; ++i) (void)client.Lookup("world", "a", core::kTimeZero, kTimeout);
-  std::vector<transport::StatsSnapshot> got;
+  std::vector<core::StatsSnapshot> got;
   const auto deadline = std::chrono::steady_clock::now() + 4s;
   while (got.size() < 2 && std::chrono::steady_clock::now() < deadline) {
     void* samples[1] = {};

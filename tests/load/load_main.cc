@@ -159,7 +159,7 @@ class RequestMaker {
   RequestMaker(const Options& o, const Trajectory& traj, std::uint64_t seed) : o_(o), traj_(traj), rng_(seed) {}
 
   /// Fills ops/expectations for one request.
-  void Make(std::vector<transport::ServiceOp>* ops, std::vector<Expectation>* ex) {
+  void Make(std::vector<core::ServiceOp>* ops, std::vector<Expectation>* ex) {
     ops->clear();
     ex->clear();
     std::string kind = o_.mix;
@@ -186,7 +186,7 @@ class RequestMaker {
   core::TransformQuery Query(const Expectation& e, core::TimePoint t) const {
     return core::TransformQuery{Trajectory::Name(e.target), Trajectory::Name(e.source), t, std::nullopt};
   }
-  void Add(const std::string& kind, std::vector<transport::ServiceOp>* ops, std::vector<Expectation>* ex) {
+  void Add(const std::string& kind, std::vector<core::ServiceOp>* ops, std::vector<Expectation>* ex) {
     Expectation e;
     if (kind == "lookup") {
       e.kind = Expectation::kLatest;
@@ -304,7 +304,7 @@ ClientOptions MakeClientOptions(const Options& o) {
 
 /// Checks one reply against its request's expectations and counts it by its worst verdict.
 void Record(const Trajectory& traj, std::int64_t period_ns, const std::vector<Expectation>& ex,
-            const std::vector<transport::ServiceResult>& results, std::int64_t t_send, std::int64_t t_reply,
+            const std::vector<core::ServiceResult>& results, std::int64_t t_send, std::int64_t t_reply,
             ClientResult* out) {
   Counts& c = out->counts;
   const std::size_t n_ops = ex.size();
@@ -316,15 +316,15 @@ void Record(const Trajectory& traj, std::int64_t period_ns, const std::vector<Ex
   Verdict worst = Verdict::kOk;
   std::string why;
   if (results.size() != n_ops) {
-    worst = results.size() == 1 && std::holds_alternative<core::Error>(results[0].reply) &&
-                    std::get<core::Error>(results[0].reply).code == core::ErrorCode::kTimeout
+    worst = results.size() == 1 && std::holds_alternative<core::Error>(core::AsReply(results[0])) &&
+                    std::get<core::Error>(core::AsReply(results[0])).code == core::ErrorCode::kTimeout
                 ? Verdict::kTimeout
                 : Verdict::kWrong;
     why = "reply holds " + std::to_string(results.size()) + " results for " + std::to_string(n_ops) + " ops";
   } else {
     for (std::size_t i = 0; i < n_ops; ++i) {
       std::string w;
-      const Verdict v = Check(traj, period_ns, ex[i], results[i].reply, &w);
+      const Verdict v = Check(traj, period_ns, ex[i], core::AsReply(results[i]), &w);
       if (static_cast<int>(v) > static_cast<int>(worst)) {
         worst = v;
         why = std::move(w);
@@ -356,7 +356,7 @@ void RunClientSync(const Options& o, int index, Client& client, std::int64_t sta
   const Trajectory traj(o.frames, o.depth, o.t0_ns);
   const auto period_ns = static_cast<std::int64_t>(1e9 / o.publish_hz);
   RequestMaker maker(o, traj, o.seed * 1000003u + static_cast<std::uint64_t>(index));
-  std::vector<transport::ServiceOp> ops;
+  std::vector<core::ServiceOp> ops;
   std::vector<Expectation> ex;
   out->latency_ns.reserve(max_requests > 0 ? static_cast<std::size_t>(max_requests) : 1 << 16);
   std::this_thread::sleep_until(Clock::time_point(std::chrono::nanoseconds(start_ns)));
@@ -371,7 +371,7 @@ void RunClientSync(const Options& o, int index, Client& client, std::int64_t sta
     const std::int64_t t_send = SteadyNs();
     if (max_requests <= 0 && t_send >= end_ns) break;
     maker.Make(&ops, &ex);
-    std::vector<transport::ServiceResult> results = client.Call(std::move(ops), std::chrono::milliseconds(o.timeout_ms));
+    std::vector<core::ServiceResult> results = client.Call(std::move(ops), std::chrono::milliseconds(o.timeout_ms));
     Record(traj, period_ns, ex, results, t_send, SteadyNs(), out);
     ops.clear();
   }
@@ -416,21 +416,21 @@ class CallbackClient {
     if (max_requests_ > 0 && sent_ >= max_requests_) return false;
     const std::int64_t t_send = SteadyNs();
     if (max_requests_ <= 0 && t_send >= end_ns_) return false;
-    std::vector<transport::ServiceOp> ops;
+    std::vector<core::ServiceOp> ops;
     std::vector<Expectation> ex;
     maker_.Make(&ops, &ex);
     ++sent_;
     ++in_flight_;
     lock.unlock();
     client_.CallAsync(std::move(ops), std::chrono::milliseconds(o_.timeout_ms),
-                      [this, ex = std::move(ex), t_send](std::vector<transport::ServiceResult> results) {
+                      [this, ex = std::move(ex), t_send](std::vector<core::ServiceResult> results) {
                         OnDone(ex, results, t_send);
                       });
     lock.lock();
     return true;
   }
 
-  void OnDone(const std::vector<Expectation>& ex, const std::vector<transport::ServiceResult>& results,
+  void OnDone(const std::vector<Expectation>& ex, const std::vector<core::ServiceResult>& results,
               std::int64_t t_send) {
     const std::int64_t t_reply = SteadyNs();
     std::unique_lock lock(mutex_);

@@ -1,5 +1,7 @@
 #include "framegraph/transport/topics.h"
 
+#include <cstdio>
+
 namespace framegraph::transport {
 
 Qos TfWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(100)); }
@@ -15,7 +17,14 @@ Qos RosTfStaticReaderQos() { return std::move(Qos().Reliable().TransientLocal(10
 // max_blocking_time 0: a throttled write (unacknowledged data above Cyclone's WHC high-water
 // mark) fails at once instead of blocking, so a client never blocks Cyclone's receive thread,
 // which is where the acknowledgements that end the throttling arrive (ClientChannel::TrySend).
-Qos RequestWriterQos() { return std::move(Qos().Reliable(0).Volatile().KeepAll()); }
+// KEEP_LAST, not KEEP_ALL: Cyclone throttles a writer while its unacknowledged bytes exceed the
+// WHC high-water mark (30 kB at first), and a server killed with -9 stays matched, acknowledging
+// nothing, until its lease expires (10 s). With KEEP_ALL that locked a client out of the *new*
+// server for up to that long (issue 11, defect 4); a KEEP_LAST writer's history holds at most
+// kRequestHistory samples, so single requests (~100 bytes) can never reach the mark. The cost: a
+// request that drops out of the history unacknowledged cannot be retransmitted, which needs more
+// than kRequestHistory requests of one client in flight and a lost packet at once.
+Qos RequestWriterQos() { return std::move(Qos().Reliable(0).Volatile().KeepLast(kRequestHistory)); }
 Qos RequestReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
 // Per-client instances; KEEP_LAST deep enough for any client's outstanding async calls, so a
 // slow client can never block the writer (and with it the server's listener).
@@ -25,6 +34,13 @@ Qos PoseWriterQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepLa
 Qos PoseReaderQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepLast(16)); }
 Qos StatsWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1)); }
 Qos StatsReaderQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1)); }
+
+std::string ReplyPartition(const Guid128& client) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "framegraph.reply.%016llx%08llx", static_cast<unsigned long long>(client.hi),
+                static_cast<unsigned long long>(client.lo >> 32));
+  return buf;
+}
 
 Entity CreateTopic(dds_entity_t participant, const dds_topic_descriptor_t* descriptor, const char* name) {
   return Entity(dds_create_topic(participant, descriptor, name, nullptr, nullptr), "dds_create_topic");

@@ -1,10 +1,44 @@
 #include "framegraph/transport/wire_mapping.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
+#include <type_traits>
+#include <variant>
 
 namespace framegraph::transport {
 namespace {
+
+// ---------------------------------------------------------------------------------------------
+// The contract's numbers, tied to the C++ types they stand for. A new alternative in any of these
+// variants (or a new enumerator) stops the build here until the wire has a number for it.
+
+/// For the exhaustive if-constexpr chains below: a branch that no type reaches.
+template <typename>
+inline constexpr bool kAlwaysFalse = false;
+
+static_assert(std::variant_size_v<core::Request> == 6, "core::Request changed: map it to OpKind below");
+static_assert(std::variant_size_v<core::ServiceOp> == 7, "core::ServiceOp changed: map it to OpKind below");
+static_assert(std::variant_size_v<core::Reply> == 7, "core::Reply changed: map it to ResultShape below");
+static_assert(std::variant_size_v<core::ServiceResult> == 5, "core::ServiceResult changed: map it to ResultShape");
+// RotationRep's union discriminator is the variant index and RotationKind's value (the IDL says so).
+static_assert(std::variant_size_v<core::RotationRep> == 6, "core::RotationRep changed: extend the RotationRep union");
+static_assert(std::is_same_v<std::variant_alternative_t<0, core::RotationRep>, core::QuaternionRep>);
+static_assert(std::is_same_v<std::variant_alternative_t<1, core::RotationRep>, core::MatrixRep>);
+static_assert(std::is_same_v<std::variant_alternative_t<2, core::RotationRep>, core::EulerRep>);
+static_assert(std::is_same_v<std::variant_alternative_t<3, core::RotationRep>, core::RpyRep>);
+static_assert(std::is_same_v<std::variant_alternative_t<4, core::RotationRep>, core::AxisAngleRep>);
+static_assert(std::is_same_v<std::variant_alternative_t<5, core::RotationRep>, core::RotationVectorRep>);
+static_assert(static_cast<std::uint32_t>(core::RotationKind::kQuaternion) == 0);
+static_assert(static_cast<std::uint32_t>(core::RotationKind::kRotationVector) == 5);
+constexpr std::uint32_t kRotationKinds = 6;
+// ErrorInfo.code is ErrorCode + 1 (0 = none); ErrorInfo.extrapolation is ExtrapolationKind.
+static_assert(static_cast<std::uint32_t>(core::ErrorCode::kLookup) == 0);
+static_assert(static_cast<std::uint32_t>(core::ErrorCode::kParse) == 5, "core::ErrorCode changed: see ErrorInfo");
+constexpr std::uint32_t kErrorCodes = 6;
+static_assert(static_cast<std::uint32_t>(core::ExtrapolationKind::kNoData) == 3, "see ErrorInfo.extrapolation");
+constexpr std::uint32_t kExtrapolationKinds = 4;
 
 constexpr std::int64_t kNsPerSec = 1'000'000'000;
 
@@ -49,30 +83,30 @@ core::RigidTransform TransformFromWire(const framegraph_wire_Transform3& X) {
                               Vec(X.translation));
 }
 
-core::RotationRep RepFromWire(const framegraph_wire_RotationRep& r, bool* ok) {
-  *ok = true;
+core::Result<core::RotationRep> RepFromWire(const framegraph_wire_RotationRep& r, std::string_view field) {
   switch (r._d) {
     case 0:
-      return core::QuaternionRep{Quat(r._u.quaternion)};
+      return core::RotationRep(core::QuaternionRep{Quat(r._u.quaternion)});
     case 1: {
       const auto& m = r._u.matrix;
       core::MatrixRep rep;
       rep.rows = {{{m.r00, m.r01, m.r02}, {m.r10, m.r11, m.r12}, {m.r20, m.r21, m.r22}}};
-      return rep;
+      return core::RotationRep(rep);
     }
     case 2: {
       const auto& e = r._u.euler;
-      return core::EulerRep{Own(e.euler_sequence), {e.a1, e.a2, e.a3}, e.degrees};
+      return core::RotationRep(core::EulerRep{Own(e.euler_sequence), {e.a1, e.a2, e.a3}, e.degrees});
     }
     case 3:
-      return core::RpyRep{r._u.rpy.roll, r._u.rpy.pitch, r._u.rpy.yaw, r._u.rpy.degrees};
+      return core::RotationRep(core::RpyRep{r._u.rpy.roll, r._u.rpy.pitch, r._u.rpy.yaw, r._u.rpy.degrees});
     case 4:
-      return core::AxisAngleRep{Vec(r._u.axis_angle.axis), r._u.axis_angle.angle, r._u.axis_angle.degrees};
+      return core::RotationRep(
+          core::AxisAngleRep{Vec(r._u.axis_angle.axis), r._u.axis_angle.angle, r._u.axis_angle.degrees});
     case 5:
-      return core::RotationVectorRep{Vec(r._u.rotation_vector)};
+      return core::RotationRep(core::RotationVectorRep{Vec(r._u.rotation_vector)});
     default:
-      *ok = false;
-      return core::QuaternionRep{};
+      static_assert(kRotationKinds == 6);
+      return core::InvalidArgument(std::string(field) + ": unknown representation kind " + std::to_string(r._d));
   }
 }
 
@@ -93,8 +127,10 @@ framegraph_wire_RotationRep RepToWire(const core::RotationRep& rep) {
           r._u.rpy = {v.roll, v.pitch, v.yaw, v.degrees};
         } else if constexpr (std::is_same_v<T, core::AxisAngleRep>) {
           r._u.axis_angle = {Vec(v.axis), v.angle, v.degrees};
-        } else {
+        } else if constexpr (std::is_same_v<T, core::RotationVectorRep>) {
           r._u.rotation_vector = Vec(v.rotation_vector);
+        } else {
+          static_assert(kAlwaysFalse<T>, "unmapped rotation representation");
         }
       },
       rep);
@@ -123,29 +159,169 @@ void BorrowOne(Sequence& seq, Element* element) {
   seq._buffer = element;
   seq._release = false;
 }
+template <typename Sequence, typename Element>
+void BorrowAll(Sequence& seq, std::vector<Element>& elements) {
+  seq._length = seq._maximum = static_cast<std::uint32_t>(elements.size());
+  seq._buffer = elements.data();
+  seq._release = false;
+}
+
+core::Error ParseError(std::string message) {
+  return core::Error{core::ErrorCode::kParse, std::move(message), core::ExtrapolationKind::kNone};
+}
 
 core::Error ErrorFromWire(const framegraph_wire_ErrorInfo& e) {
   core::Error error;
-  error.code = e.code >= 1 && e.code <= 6 ? static_cast<core::ErrorCode>(e.code - 1) : core::ErrorCode::kParse;
-  error.message = Own(e.message);
-  error.extrapolation = e.extrapolation <= 3 ? static_cast<core::ExtrapolationKind>(e.extrapolation)
-                                             : core::ExtrapolationKind::kNone;
+  // An unknown code or side from a newer server is kept visible rather than guessed.
+  if (e.code >= 1 && e.code <= kErrorCodes) {
+    error.code = static_cast<core::ErrorCode>(e.code - 1);
+    error.message = Own(e.message);
+  } else {
+    error.code = core::ErrorCode::kParse;
+    error.message = "unknown error code " + std::to_string(e.code) + ": " + Own(e.message);
+  }
+  error.extrapolation = e.extrapolation < kExtrapolationKinds ? static_cast<core::ExtrapolationKind>(e.extrapolation)
+                                                              : core::ExtrapolationKind::kNone;
   return error;
 }
 
 framegraph_wire_ErrorInfo ErrorToWire(const core::Error& e) {
-  return {static_cast<std::uint32_t>(e.code) + 1, Borrow(e.message), static_cast<std::uint32_t>(e.extrapolation)};
+  return {ToWire(e.code), Borrow(e.message), static_cast<std::uint32_t>(e.extrapolation)};
+}
+
+// ---- CheckWireLimits ----
+core::Status CheckString(const std::string& s, std::string_view field) {
+  const auto nul = s.find('\0');
+  if (nul == std::string::npos) return core::Ok{};
+  return core::InvalidArgument(std::string(field) + " holds a NUL byte (at byte " + std::to_string(nul) +
+                               "), which the DDS wire cannot carry");
+}
+core::Status CheckTime(core::TimePoint t, std::string_view field) {
+  if (FitsWire(t)) return core::Ok{};
+  return core::InvalidArgument(std::string(field) + " " + core::FormatSeconds(t) +
+                               " s does not fit the DDS wire's int32 seconds");
+}
+core::Status CheckQuery(const core::TransformQuery& q) {
+  if (core::Status s = CheckString(q.target, "target"); !s) return s;
+  if (core::Status s = CheckString(q.source, "source"); !s) return s;
+  if (core::Status s = CheckTime(q.time, q.time_travel ? "target_time" : "time"); !s) return s;
+  if (q.time_travel) {
+    if (core::Status s = CheckTime(q.time_travel->source_time, "source_time"); !s) return s;
+    if (core::Status s = CheckString(q.time_travel->fixed, "fixed_frame"); !s) return s;
+  }
+  return core::Ok{};
+}
+
+core::Status CheckLimits(const core::Request& request) {
+  struct Check {
+    core::Status operator()(const core::SetRequest& r) const {
+      if (core::Status s = CheckString(r.parent, "parent"); !s) return s;
+      if (core::Status s = CheckString(r.child, "child"); !s) return s;
+      if (core::Status s = CheckString(r.authority, "authority"); !s) return s;
+      return CheckTime(r.stamp, "stamp");
+    }
+    core::Status operator()(const core::LookupRequest& r) const { return CheckQuery(r.query); }
+    core::Status operator()(const core::CanTransformRequest& r) const { return CheckQuery(r.query); }
+    core::Status operator()(const core::TransformPointRequest& r) const { return CheckQuery(r.query); }
+    core::Status operator()(const core::FramesRequest&) const { return core::Ok{}; }
+    core::Status operator()(const core::ConvertRequest& r) const {
+      if (const auto* euler = std::get_if<core::EulerRep>(&r.from)) {
+        if (core::Status s = CheckString(euler->sequence, "from.sequence"); !s) return s;
+      }
+      return CheckString(r.sequence, "sequence");
+    }
+  };
+  return std::visit(Check{}, request);
+}
+
+core::Status CheckLimits(const core::ServiceOp& op) {
+  struct Check {
+    core::Status operator()(const core::Request& r) const { return CheckLimits(r); }
+    core::Status operator()(const core::WaitOp& w) const {
+      if (core::Status s = CheckQuery(w.query); !s) return s;
+      constexpr auto kMaxTimeout = std::chrono::milliseconds(std::numeric_limits<std::uint32_t>::max());
+      if (w.timeout > kMaxTimeout || w.timeout < core::Duration::zero()) {
+        return core::InvalidArgument("timeout must be in [0, " + std::to_string(kMaxTimeout.count()) + "] ms");
+      }
+      return core::Ok{};
+    }
+    core::Status operator()(const core::GraphOp&) const { return core::Ok{}; }
+    core::Status operator()(const core::CreateStreamOp& c) const {
+      if (core::Status s = CheckString(c.name, "stream_name"); !s) return s;
+      if (core::Status s = CheckString(c.target, "target"); !s) return s;
+      return CheckString(c.source, "source");
+    }
+    core::Status operator()(const core::DeleteStreamOp& d) const { return CheckString(d.name, "stream_name"); }
+    core::Status operator()(const core::StatsOp&) const { return core::Ok{}; }
+    core::Status operator()(const core::PingOp&) const { return core::Ok{}; }
+  };
+  return std::visit(Check{}, op);
+}
+
+// ---- FromWire(ResultBody) helpers ----
+core::LookupReply LookupFromWire(const framegraph_wire_LookupResult& l) {
+  return core::LookupReply{core::StampedTransform{FromWire(l.stamp), TransformFromWire(l.transform)}};
+}
+
+core::FramesReply FramesFromWire(const framegraph_wire_FramesResult& r) {
+  core::FramesReply f;
+  f.frames.reserve(r.frames._length);
+  for (std::uint32_t i = 0; i < r.frames._length; ++i) {
+    const auto& e = r.frames._buffer[i];
+    core::FrameInfo info;
+    info.name = Own(e.name);
+    info.parent = Own(e.parent);
+    info.is_static = e.is_static;
+    info.latest_stamp = FromWire(e.latest_stamp);
+    info.oldest_stamp = FromWire(e.oldest_stamp);
+    info.sample_count = e.sample_count;
+    info.authority = Own(e.authority);
+    f.frames.push_back(std::move(info));
+  }
+  return f;
+}
+
+// The counters have the same names in the wire struct and in StatsSnapshot: one copy both ways.
+template <typename From, typename To>
+void CopyStatsCounters(const From& from, To& to) {
+  to.frames = from.frames;
+  to.transforms_total = from.transforms_total;
+  to.transforms_per_s = from.transforms_per_s;
+  to.requests_total = from.requests_total;
+  to.requests_per_s = from.requests_per_s;
+  to.reply_latency_p50_us = from.reply_latency_p50_us;
+  to.reply_latency_p99_us = from.reply_latency_p99_us;
+  to.errors = from.errors;
+  to.dropped_samples = from.dropped_samples;
+  to.pose_streams = from.pose_streams;
+  to.pose_failures = from.pose_failures;
+  to.parked_requests = from.parked_requests;
+  to.clients = from.clients;
+  to.refused_requests = from.refused_requests;
+  to.dropped_replies = from.dropped_replies;
+  to.pending_waits = from.pending_waits;
 }
 
 }  // namespace
 
+// ---- time ------------------------------------------------------------------------------------
 core::TimePoint FromWire(const framegraph_wire_TimeValue& t) { return TimeFrom(t); }
 framegraph_wire_TimeValue ToWire(core::TimePoint t) { return TimeTo<framegraph_wire_TimeValue>(t); }
 core::TimePoint FromRos(const builtin_interfaces_msg_dds__Time_& t) { return TimeFrom(t); }
 builtin_interfaces_msg_dds__Time_ ToRos(core::TimePoint t) { return TimeTo<builtin_interfaces_msg_dds__Time_>(t); }
 
+bool FitsWire(core::TimePoint t) {
+  // Floor division of nanoseconds into seconds must land in int32.
+  const std::int64_t ns = core::ToNanoseconds(t);
+  constexpr std::int64_t kMin = static_cast<std::int64_t>(std::numeric_limits<std::int32_t>::min()) * kNsPerSec;
+  constexpr std::int64_t kMaxExclusive =
+      (static_cast<std::int64_t>(std::numeric_limits<std::int32_t>::max()) + 1) * kNsPerSec;
+  return ns >= kMin && ns < kMaxExclusive;
+}
+
 std::uint32_t ToWire(core::ErrorCode code) { return static_cast<std::uint32_t>(code) + 1; }
 
+// ---- ingest ----------------------------------------------------------------------------------
 core::SetRequest FromWire(const framegraph_wire_StampedTransform& t, bool is_static, std::string_view authority) {
   core::SetRequest s;
   s.parent = Own(t.parent_frame);
@@ -173,362 +349,8 @@ core::SetRequest FromRos(const geometry_msgs_msg_dds__TransformStamped_& t, bool
   return s;
 }
 
-bool IsBatchable(const ServiceOp& op) { return std::holds_alternative<core::Request>(op); }
-
-core::Result<ServiceOp> FromWire(const framegraph_wire_Op& op) {
-  const auto& u = op._u;
-  switch (static_cast<OpKind>(op._d)) {
-    case OpKind::kSet: {
-      core::SetRequest s;
-      s.parent = Own(u.set.parent);
-      s.child = Own(u.set.child);
-      s.stamp = FromWire(u.set.stamp);
-      s.is_static = u.set.is_static;
-      s.p_PoCo_P = Vec(u.set.X_parent_child.translation);
-      s.q_PC = Quat(u.set.X_parent_child.rotation);
-      s.authority = Own(u.set.authority);
-      return ServiceOp(core::Request(std::move(s)));
-    }
-    case OpKind::kLookup:
-      return ServiceOp(core::Request(core::LookupRequest{QueryFromWire(u.lookup)}));
-    case OpKind::kCanTransform:
-      return ServiceOp(core::Request(core::CanTransformRequest{QueryFromWire(u.can_transform)}));
-    case OpKind::kTransformPoint:
-      return ServiceOp(core::Request(
-          core::TransformPointRequest{QueryFromWire(u.transform_point.query), Vec(u.transform_point.point)}));
-    case OpKind::kTransformPose: {
-      const auto& pose = u.transform_pose.pose;
-      return ServiceOp(core::Request(core::TransformPointRequest{
-          QueryFromWire(u.transform_pose.query), core::PoseInput{Vec(pose.translation), Quat(pose.rotation)}}));
-    }
-    case OpKind::kFrames:
-      return ServiceOp(core::Request(core::FramesRequest{}));
-    case OpKind::kConvert: {
-      const auto& args = u.convert;
-      bool ok = false;
-      core::ConvertRequest c;
-      c.from = RepFromWire(args.from, &ok);
-      if (!ok) return core::InvalidArgument("convert: unknown 'from' representation kind " + std::to_string(args.from._d));
-      if (args.to_kind > 5) return core::InvalidArgument("convert: unknown 'to' kind " + std::to_string(args.to_kind));
-      c.to = static_cast<core::RotationKind>(args.to_kind);
-      c.sequence = Own(args.euler_sequence);
-      c.degrees = args.degrees;
-      return ServiceOp(core::Request(std::move(c)));
-    }
-    case OpKind::kWaitForTransform: {
-      WaitOp w;
-      w.query = QueryFromWire(u.wait_for_transform.query);
-      if (w.query.time_travel) return core::InvalidArgument("wait_for_transform: time travel is not supported");
-      w.timeout = std::chrono::milliseconds(u.wait_for_transform.timeout_ms);
-      return ServiceOp(std::move(w));
-    }
-    case OpKind::kGraph:
-      return ServiceOp(GraphOp{});
-    case OpKind::kCreateStream: {
-      const auto& args = u.create_stream;
-      if (!std::isfinite(args.rate_hz) || args.rate_hz < 0 || args.rate_hz > 1000) {
-        return core::InvalidArgument("create_stream: rate_hz must be in [0, 1000], got " + std::to_string(args.rate_hz));
-      }
-      return ServiceOp(CreateStreamOp{Own(args.stream_name), Own(args.target), Own(args.source), args.rate_hz});
-    }
-    case OpKind::kDeleteStream:
-      return ServiceOp(DeleteStreamOp{Own(u.delete_stream.stream_name)});
-    case OpKind::kStats:
-      return ServiceOp(StatsOp{});
-    case OpKind::kPing:
-      return ServiceOp(PingOp{});
-  }
-  return core::InvalidArgument("unknown op kind " + std::to_string(op._d));
-}
-
-namespace {
-// The counters have the same names in the wire struct and in StatsSnapshot: one copy both ways.
-template <typename From, typename To>
-void CopyStatsCounters(const From& from, To& to) {
-  to.frames = from.frames;
-  to.transforms_total = from.transforms_total;
-  to.transforms_per_s = from.transforms_per_s;
-  to.requests_total = from.requests_total;
-  to.requests_per_s = from.requests_per_s;
-  to.reply_latency_p50_us = from.reply_latency_p50_us;
-  to.reply_latency_p99_us = from.reply_latency_p99_us;
-  to.errors = from.errors;
-  to.dropped_samples = from.dropped_samples;
-  to.pose_streams = from.pose_streams;
-  to.pose_failures = from.pose_failures;
-  to.parked_requests = from.parked_requests;
-}
-}  // namespace
-
-StatsSnapshot FromWire(const framegraph_wire_Stats& s) {
-  StatsSnapshot o;
-  o.server_id = Own(s.server_id);
-  o.stamp = FromWire(s.stamp);
-  CopyStatsCounters(s, o);
-  return o;
-}
-
-framegraph_wire_Stats ToWire(const StatsSnapshot& o) {
-  framegraph_wire_Stats s{};
-  s.server_id = Borrow(o.server_id);
-  s.stamp = ToWire(o.stamp);
-  CopyStatsCounters(o, s);
-  return s;
-}
-
-namespace {
-
-core::LookupReply LookupFromWire(const framegraph_wire_LookupResult& l) {
-  return core::LookupReply{core::StampedTransform{FromWire(l.stamp), TransformFromWire(l.transform)}};
-}
-
-core::FramesReply FramesFromWire(const framegraph_wire_FramesResult& r) {
-  core::FramesReply f;
-  f.frames.reserve(r.frames._length);
-  for (std::uint32_t i = 0; i < r.frames._length; ++i) {
-    const auto& e = r.frames._buffer[i];
-    core::FrameInfo info;
-    info.name = Own(e.name);
-    info.parent = Own(e.parent);
-    info.is_static = e.is_static;
-    info.latest_stamp = FromWire(e.latest_stamp);
-    info.oldest_stamp = FromWire(e.oldest_stamp);
-    info.sample_count = e.sample_count;
-    info.authority = Own(e.authority);
-    f.frames.push_back(std::move(info));
-  }
-  return f;
-}
-
-core::Error UnknownResult(std::uint32_t kind, std::uint32_t shape) {
-  return core::Error{core::ErrorCode::kParse,
-                     "unknown result shape " + std::to_string(shape) + " for result kind " + std::to_string(kind),
-                     core::ExtrapolationKind::kNone};
-}
-
-}  // namespace
-
-ServiceResult FromWire(const framegraph_wire_OpResult& r) {
-  ServiceResult out;
-  if (r.kind != 0 && (r.kind < static_cast<std::uint32_t>(ResultKind::kWait) ||
-                      r.kind > static_cast<std::uint32_t>(ResultKind::kPong))) {
-    out.reply = core::Error{core::ErrorCode::kParse, "unknown result kind " + std::to_string(r.kind),
-                            core::ExtrapolationKind::kNone};
-    return out;
-  }
-  out.kind = static_cast<ResultKind>(r.kind);
-  const auto& u = r.body._u;
-  switch (static_cast<ResultShape>(r.body._d)) {
-    case ResultShape::kError:
-      out.reply = ErrorFromWire(u.error);
-      return out;
-    case ResultShape::kDone:
-      out.reply = core::SetReply{};
-      return out;
-    case ResultShape::kLookup:
-      out.reply = LookupFromWire(u.lookup);
-      return out;
-    case ResultShape::kCanTransform: {
-      core::CanTransformReply c;
-      if (u.can_transform.reason._length > 0) c.reason = ErrorFromWire(u.can_transform.reason._buffer[0]);
-      out.reply = std::move(c);
-      return out;
-    }
-    case ResultShape::kPoint:
-      out.reply = core::TransformPointReply{FromWire(u.point.stamp), Vec(u.point.point)};
-      return out;
-    case ResultShape::kPose: {
-      const core::RigidTransform X = TransformFromWire(u.pose.pose);
-      out.reply = core::TransformPointReply{FromWire(u.pose.stamp), core::PoseOutput{X.translation(), X.rotation()}};
-      return out;
-    }
-    case ResultShape::kFrames:
-      out.reply = FramesFromWire(u.frames);
-      return out;
-    case ResultShape::kConvert: {
-      bool ok = false;
-      out.reply = core::ConvertReply{RepFromWire(u.convert.result, &ok), u.convert.gimbal_lock};
-      if (!ok) out.reply = core::Error{core::ErrorCode::kParse, "convert reply: unknown representation kind",
-                                       core::ExtrapolationKind::kNone};
-      return out;
-    }
-    case ResultShape::kGraph:
-      out.reply = core::SetReply{};
-      out.text = Own(u.graph.text);
-      return out;
-    case ResultShape::kStats:
-      out.reply = core::SetReply{};
-      out.stats = FromWire(u.stats);
-      return out;
-  }
-  out.reply = UnknownResult(r.kind, r.body._d);
-  return out;
-}
-
-// ---------------------------------------------------------------------------------------------
-WireRequest::WireRequest(const Guid128& client, std::uint64_t seq, std::span<const ServiceOp> ops) {
-  ops_.reserve(ops.size());
-  // Reserved up front: ops_ point into these, so they must never reallocate.
-  time_travel_.reserve(ops.size());
-  for (const ServiceOp& sop : ops) {
-    framegraph_wire_Op& op = ops_.emplace_back();
-    op = framegraph_wire_Op{};
-    auto& u = op._u;
-    const auto query = [this](const core::TransformQuery& q, framegraph_wire_QueryArgs& args) {
-      args.target = Borrow(q.target);
-      args.source = Borrow(q.source);
-      args.time = T(q.time);
-      framegraph_wire_TimeTravelArgs* travel = nullptr;
-      if (q.time_travel) {
-        travel = &time_travel_.emplace_back();
-        travel->source_time = T(q.time_travel->source_time);
-        travel->fixed_frame = Borrow(q.time_travel->fixed);
-      }
-      BorrowOne(args.time_travel, travel);
-    };
-    const auto kind = [&op](OpKind k) { op._d = static_cast<std::uint32_t>(k); };
-    std::visit(
-        [&](const auto& v) {
-          using T = std::decay_t<decltype(v)>;
-          if constexpr (std::is_same_v<T, core::Request>) {
-            std::visit(
-                [&](const auto& r) {
-                  using R = std::decay_t<decltype(r)>;
-                  if constexpr (std::is_same_v<R, core::SetRequest>) {
-                    kind(OpKind::kSet);
-                    u.set.parent = Borrow(r.parent);
-                    u.set.child = Borrow(r.child);
-                    u.set.stamp = ToWire(r.stamp);
-                    u.set.is_static = r.is_static;
-                    u.set.X_parent_child.translation = Vec(r.p_PoCo_P);
-                    u.set.X_parent_child.rotation = Quat(r.q_PC);
-                    u.set.authority = Borrow(r.authority);
-                  } else if constexpr (std::is_same_v<R, core::LookupRequest>) {
-                    kind(OpKind::kLookup);
-                    query(r.query, u.lookup);
-                  } else if constexpr (std::is_same_v<R, core::CanTransformRequest>) {
-                    kind(OpKind::kCanTransform);
-                    query(r.query, u.can_transform);
-                  } else if constexpr (std::is_same_v<R, core::TransformPointRequest>) {
-                    if (const auto* p = std::get_if<Eigen::Vector3d>(&r.input)) {
-                      kind(OpKind::kTransformPoint);
-                      query(r.query, u.transform_point.query);
-                      u.transform_point.point = Vec(*p);
-                    } else {
-                      const auto& pose = std::get<core::PoseInput>(r.input);
-                      kind(OpKind::kTransformPose);
-                      query(r.query, u.transform_pose.query);
-                      u.transform_pose.pose.translation = Vec(pose.position);
-                      u.transform_pose.pose.rotation = Quat(pose.orientation);
-                    }
-                  } else if constexpr (std::is_same_v<R, core::FramesRequest>) {
-                    kind(OpKind::kFrames);
-                  } else if constexpr (std::is_same_v<R, core::ConvertRequest>) {
-                    kind(OpKind::kConvert);
-                    u.convert.from = RepToWire(r.from);
-                    u.convert.to_kind = static_cast<std::uint32_t>(r.to);
-                    u.convert.euler_sequence = Borrow(r.sequence);
-                    u.convert.degrees = r.degrees;
-                  }
-                },
-                v);
-          } else if constexpr (std::is_same_v<T, WaitOp>) {
-            kind(OpKind::kWaitForTransform);
-            query(v.query, u.wait_for_transform.query);
-            const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(v.timeout).count();
-            u.wait_for_transform.timeout_ms = static_cast<std::uint32_t>(std::clamp<long long>(ms, 0, 0xFFFFFFFFll));
-          } else if constexpr (std::is_same_v<T, GraphOp>) {
-            kind(OpKind::kGraph);
-          } else if constexpr (std::is_same_v<T, CreateStreamOp>) {
-            kind(OpKind::kCreateStream);
-            u.create_stream = {Borrow(v.name), Borrow(v.target), Borrow(v.source), v.rate_hz};
-          } else if constexpr (std::is_same_v<T, DeleteStreamOp>) {
-            kind(OpKind::kDeleteStream);
-            u.delete_stream.stream_name = Borrow(v.name);
-          } else if constexpr (std::is_same_v<T, StatsOp>) {
-            kind(OpKind::kStats);
-          } else {
-            kind(OpKind::kPing);
-          }
-        },
-        sop);
-  }
-  request_.header = {client.hi, client.lo, seq};
-  request_.ops._length = request_.ops._maximum = static_cast<std::uint32_t>(ops_.size());
-  request_.ops._buffer = ops_.data();
-  request_.ops._release = false;
-}
-
-WireReply::WireReply(const Guid128& client, std::uint64_t seq, std::span<const ServiceResult> results) {
-  results_.reserve(results.size());
-  // Reserved up front: results_ point into these, so they must never reallocate.
-  reasons_.reserve(results.size());
-  for (const ServiceResult& res : results) {
-    framegraph_wire_OpResult& r = results_.emplace_back();
-    r = framegraph_wire_OpResult{};
-    r.kind = static_cast<std::uint32_t>(res.kind);
-    auto& body = r.body;
-    const auto shape = [&body](ResultShape s) { body._d = static_cast<std::uint32_t>(s); };
-    shape(ResultShape::kDone);
-    std::visit(
-        [&](const auto& v) {
-          using T = std::decay_t<decltype(v)>;
-          if constexpr (std::is_same_v<T, core::Error>) {
-            shape(ResultShape::kError);
-            body._u.error = ErrorToWire(v);
-          } else if constexpr (std::is_same_v<T, core::LookupReply>) {
-            shape(ResultShape::kLookup);
-            body._u.lookup = {ToWire(v.transform.stamp), Xform(v.transform.X_target_source)};
-          } else if constexpr (std::is_same_v<T, core::CanTransformReply>) {
-            shape(ResultShape::kCanTransform);
-            framegraph_wire_ErrorInfo* reason = nullptr;
-            if (v.reason) reason = &reasons_.emplace_back(ErrorToWire(*v.reason));
-            BorrowOne(body._u.can_transform.reason, reason);
-          } else if constexpr (std::is_same_v<T, core::TransformPointReply>) {
-            if (const auto* p = std::get_if<Eigen::Vector3d>(&v.output)) {
-              shape(ResultShape::kPoint);
-              body._u.point = {ToWire(v.stamp), Vec(*p)};
-            } else {
-              const auto& pose = std::get<core::PoseOutput>(v.output);
-              shape(ResultShape::kPose);
-              body._u.pose = {ToWire(v.stamp), {Vec(pose.position), Quat(pose.orientation)}};
-            }
-          } else if constexpr (std::is_same_v<T, core::FramesReply>) {
-            shape(ResultShape::kFrames);
-            auto& entries = frames_.emplace_back();
-            entries.reserve(v.frames.size());
-            for (const core::FrameInfo& f : v.frames) {
-              entries.push_back({Borrow(f.name), Borrow(f.parent), f.is_static, ToWire(f.latest_stamp),
-                                 ToWire(f.oldest_stamp), static_cast<std::uint32_t>(f.sample_count),
-                                 Borrow(f.authority)});
-            }
-            auto& seq_field = body._u.frames.frames;
-            seq_field._length = seq_field._maximum = static_cast<std::uint32_t>(entries.size());
-            seq_field._buffer = entries.data();
-            seq_field._release = false;
-          } else if constexpr (std::is_same_v<T, core::ConvertReply>) {
-            shape(ResultShape::kConvert);
-            body._u.convert = {RepToWire(v.result), v.gimbal_lock};
-          }
-        },
-        res.reply);
-    // Service results that carry their payload beside a SetReply.
-    if (body._d == static_cast<std::uint32_t>(ResultShape::kDone)) {
-      if (res.kind == ResultKind::kGraph) {
-        shape(ResultShape::kGraph);
-        body._u.graph.text = Borrow(res.text);
-      } else if (res.kind == ResultKind::kStats) {
-        shape(ResultShape::kStats);
-        body._u.stats = ToWire(res.stats);
-      }
-    }
-  }
-  reply_.client_hi = client.hi;
-  reply_.client_lo = client.lo;
-  reply_.seq = seq;
-  reply_.results._length = reply_.results._maximum = static_cast<std::uint32_t>(results_.size());
-  reply_.results._buffer = results_.data();
-  reply_.results._release = false;
+std::string_view AuthorityOf(const framegraph_wire_TransformBatch& batch) {
+  return batch.authority != nullptr ? std::string_view(batch.authority) : std::string_view();
 }
 
 WireTransformBatch::WireTransformBatch(std::string_view authority, std::span<const core::SetRequest> transforms)
@@ -544,9 +366,7 @@ WireTransformBatch::WireTransformBatch(std::string_view authority, std::span<con
     items_.push_back(t);
   }
   batch_.authority = Borrow(authority_);
-  batch_.transforms._length = batch_.transforms._maximum = static_cast<std::uint32_t>(items_.size());
-  batch_.transforms._buffer = items_.data();
-  batch_.transforms._release = false;
+  BorrowAll(batch_.transforms, items_);
 }
 
 RosTfMessage::RosTfMessage(std::span<const core::SetRequest> transforms) {
@@ -560,9 +380,378 @@ RosTfMessage::RosTfMessage(std::span<const core::SetRequest> transforms) {
     t.transform.rotation = {s.q_PC.x, s.q_PC.y, s.q_PC.z, s.q_PC.w};
     items_.push_back(t);
   }
-  message_.transforms._length = message_.transforms._maximum = static_cast<std::uint32_t>(items_.size());
-  message_.transforms._buffer = items_.data();
-  message_.transforms._release = false;
+  BorrowAll(message_.transforms, items_);
+}
+
+// ---- ops -------------------------------------------------------------------------------------
+OpKind KindOf(const core::ServiceOp& op) {
+  struct Kind {
+    OpKind operator()(const core::Request& r) const {
+      struct RequestKind {
+        OpKind operator()(const core::SetRequest&) const { return OpKind::kSet; }
+        OpKind operator()(const core::LookupRequest&) const { return OpKind::kLookup; }
+        OpKind operator()(const core::CanTransformRequest&) const { return OpKind::kCanTransform; }
+        OpKind operator()(const core::TransformPointRequest& p) const {
+          return std::holds_alternative<core::PoseInput>(p.input) ? OpKind::kTransformPose : OpKind::kTransformPoint;
+        }
+        OpKind operator()(const core::FramesRequest&) const { return OpKind::kFrames; }
+        OpKind operator()(const core::ConvertRequest&) const { return OpKind::kConvert; }
+      };
+      return std::visit(RequestKind{}, r);
+    }
+    OpKind operator()(const core::WaitOp&) const { return OpKind::kWaitForTransform; }
+    OpKind operator()(const core::GraphOp&) const { return OpKind::kGraph; }
+    OpKind operator()(const core::CreateStreamOp&) const { return OpKind::kCreateStream; }
+    OpKind operator()(const core::DeleteStreamOp&) const { return OpKind::kDeleteStream; }
+    OpKind operator()(const core::StatsOp&) const { return OpKind::kStats; }
+    OpKind operator()(const core::PingOp&) const { return OpKind::kPing; }
+  };
+  return std::visit(Kind{}, op);
+}
+
+core::Status CheckWireLimits(std::span<const core::ServiceOp> ops) {
+  for (const core::ServiceOp& op : ops) {
+    if (core::Status s = CheckLimits(op); !s) return s;
+  }
+  return core::Ok{};
+}
+
+core::Result<core::ServiceOp> FromWire(const framegraph_wire_Op& op) {
+  const auto& u = op._u;
+  // A switch over the contract's numbers: -Wswitch would flag an OpKind left out, and any number
+  // that is no OpKind falls through to the error below.
+  switch (static_cast<OpKind>(op._d)) {
+    case OpKind::kSet: {
+      core::SetRequest s;
+      s.parent = Own(u.set_transform.parent);
+      s.child = Own(u.set_transform.child);
+      s.stamp = FromWire(u.set_transform.stamp);
+      s.is_static = u.set_transform.is_static;
+      s.p_PoCo_P = Vec(u.set_transform.X_parent_child.translation);
+      s.q_PC = Quat(u.set_transform.X_parent_child.rotation);
+      s.authority = Own(u.set_transform.authority);
+      return core::ServiceOp(core::Request(std::move(s)));
+    }
+    case OpKind::kLookup:
+      return core::ServiceOp(core::Request(core::LookupRequest{QueryFromWire(u.lookup)}));
+    case OpKind::kCanTransform:
+      return core::ServiceOp(core::Request(core::CanTransformRequest{QueryFromWire(u.can_transform)}));
+    case OpKind::kTransformPoint:
+      return core::ServiceOp(core::Request(
+          core::TransformPointRequest{QueryFromWire(u.transform_point.query), Vec(u.transform_point.point)}));
+    case OpKind::kTransformPose: {
+      const auto& pose = u.transform_pose.pose;
+      return core::ServiceOp(core::Request(core::TransformPointRequest{
+          QueryFromWire(u.transform_pose.query), core::PoseInput{Vec(pose.translation), Quat(pose.rotation)}}));
+    }
+    case OpKind::kFrames:
+      return core::ServiceOp(core::Request(core::FramesRequest{}));
+    case OpKind::kConvert: {
+      const auto& args = u.convert;
+      core::Result<core::RotationRep> from = RepFromWire(args.from, "convert: 'from'");
+      if (!from) return std::move(from).error();
+      if (args.to_kind >= kRotationKinds) {
+        return core::InvalidArgument("convert: unknown 'to' kind " + std::to_string(args.to_kind));
+      }
+      core::ConvertRequest c;
+      c.from = std::move(*from);
+      c.to = static_cast<core::RotationKind>(args.to_kind);
+      c.sequence = Own(args.euler_sequence);
+      c.degrees = args.degrees;
+      return core::ServiceOp(core::Request(std::move(c)));
+    }
+    case OpKind::kWaitForTransform: {
+      core::WaitOp w;
+      w.query = QueryFromWire(u.wait_for_transform.query);
+      if (w.query.time_travel) return core::InvalidArgument("wait_for_transform: time travel is not supported");
+      w.timeout = std::chrono::milliseconds(u.wait_for_transform.timeout_ms);
+      return core::ServiceOp(std::move(w));
+    }
+    case OpKind::kGraph:
+      return core::ServiceOp(core::GraphOp{});
+    case OpKind::kCreateStream: {
+      const auto& args = u.create_stream;
+      return core::ServiceOp(
+          core::CreateStreamOp{Own(args.stream_name), Own(args.target), Own(args.source), args.rate_hz});
+    }
+    case OpKind::kDeleteStream:
+      return core::ServiceOp(core::DeleteStreamOp{Own(u.delete_stream.stream_name)});
+    case OpKind::kStats:
+      return core::ServiceOp(core::StatsOp{});
+    case OpKind::kPing:
+      return core::ServiceOp(core::PingOp{});
+  }
+  return core::InvalidArgument("unknown op kind " + std::to_string(op._d));
+}
+
+WireRequest::WireRequest(const Guid128& client, std::uint64_t seq, std::span<const core::ServiceOp> ops) {
+  ops_.reserve(ops.size());
+  // Reserved up front: ops_ point into these, so they must never reallocate.
+  time_travel_.reserve(ops.size());
+  for (const core::ServiceOp& sop : ops) {
+    framegraph_wire_Op& op = ops_.emplace_back();
+    op = framegraph_wire_Op{};
+    op._d = static_cast<std::uint32_t>(KindOf(sop));
+    auto& op_union = op._u;
+    const auto fill_query = [this](const core::TransformQuery& q, framegraph_wire_QueryArgs& args) {
+      args.target = Borrow(q.target);
+      args.source = Borrow(q.source);
+      args.time = T(q.time);
+      framegraph_wire_TimeTravelArgs* travel = nullptr;
+      if (q.time_travel) {
+        travel = &time_travel_.emplace_back();
+        travel->source_time = T(q.time_travel->source_time);
+        travel->fixed_frame = Borrow(q.time_travel->fixed);
+      }
+      BorrowOne(args.time_travel, travel);
+    };
+    struct Fill {
+      decltype(op_union)& u;
+      const decltype(fill_query)& query;
+      void operator()(const core::Request& r) const { std::visit(*this, r); }
+      void operator()(const core::SetRequest& r) const {
+        u.set_transform.parent = Borrow(r.parent);
+        u.set_transform.child = Borrow(r.child);
+        u.set_transform.stamp = ToWire(r.stamp);
+        u.set_transform.is_static = r.is_static;
+        u.set_transform.X_parent_child.translation = Vec(r.p_PoCo_P);
+        u.set_transform.X_parent_child.rotation = Quat(r.q_PC);
+        u.set_transform.authority = Borrow(r.authority);
+      }
+      void operator()(const core::LookupRequest& r) const { query(r.query, u.lookup); }
+      void operator()(const core::CanTransformRequest& r) const { query(r.query, u.can_transform); }
+      void operator()(const core::TransformPointRequest& r) const {
+        if (const auto* p = std::get_if<Eigen::Vector3d>(&r.input)) {
+          query(r.query, u.transform_point.query);
+          u.transform_point.point = Vec(*p);
+        } else {
+          const auto& pose = std::get<core::PoseInput>(r.input);
+          query(r.query, u.transform_pose.query);
+          u.transform_pose.pose.translation = Vec(pose.position);
+          u.transform_pose.pose.rotation = Quat(pose.orientation);
+        }
+      }
+      void operator()(const core::FramesRequest&) const {}
+      void operator()(const core::ConvertRequest& r) const {
+        u.convert.from = RepToWire(r.from);
+        u.convert.to_kind = static_cast<std::uint32_t>(r.to);
+        u.convert.euler_sequence = Borrow(r.sequence);
+        u.convert.degrees = r.degrees;
+      }
+      void operator()(const core::WaitOp& w) const {
+        query(w.query, u.wait_for_transform.query);
+        const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(w.timeout).count();
+        u.wait_for_transform.timeout_ms = static_cast<std::uint32_t>(ms);  // CheckWireLimits bounded it
+      }
+      void operator()(const core::GraphOp&) const {}
+      void operator()(const core::CreateStreamOp& c) const {
+        u.create_stream = {Borrow(c.name), Borrow(c.target), Borrow(c.source), c.rate_hz};
+      }
+      void operator()(const core::DeleteStreamOp& d) const { u.delete_stream.stream_name = Borrow(d.name); }
+      void operator()(const core::StatsOp&) const {}
+      void operator()(const core::PingOp&) const {}
+    };
+    std::visit(Fill{op_union, fill_query}, sop);
+  }
+  request_.header = {client.hi, client.lo, seq};
+  BorrowAll(request_.ops, ops_);
+}
+
+// ---- results ---------------------------------------------------------------------------------
+ResultShape ShapeOf(const core::ServiceResult& result) {
+  struct Shape {
+    ResultShape operator()(const core::Reply& reply) const {
+      struct ReplyShape {
+        ResultShape operator()(const core::Error&) const { return ResultShape::kError; }
+        ResultShape operator()(const core::SetReply&) const { return ResultShape::kSet; }
+        ResultShape operator()(const core::LookupReply&) const { return ResultShape::kLookup; }
+        ResultShape operator()(const core::CanTransformReply&) const { return ResultShape::kCanTransform; }
+        ResultShape operator()(const core::TransformPointReply& p) const {
+          return std::holds_alternative<core::PoseOutput>(p.output) ? ResultShape::kPose : ResultShape::kPoint;
+        }
+        ResultShape operator()(const core::FramesReply&) const { return ResultShape::kFrames; }
+        ResultShape operator()(const core::ConvertReply&) const { return ResultShape::kConvert; }
+      };
+      return std::visit(ReplyShape{}, reply);
+    }
+    ResultShape operator()(const core::GraphResult&) const { return ResultShape::kGraph; }
+    ResultShape operator()(const core::StatsResult&) const { return ResultShape::kStats; }
+    ResultShape operator()(const core::StreamResult&) const { return ResultShape::kStream; }
+    ResultShape operator()(const core::PongResult&) const { return ResultShape::kPong; }
+  };
+  return std::visit(Shape{}, result);
+}
+
+core::ServiceResult FromWire(const framegraph_wire_ResultBody& body) {
+  const auto& u = body._u;
+  switch (static_cast<ResultShape>(body._d)) {
+    case ResultShape::kError:
+      return core::Reply(ErrorFromWire(u.error));
+    case ResultShape::kSet:
+      return core::Reply(core::SetReply{});
+    case ResultShape::kLookup:
+      return core::Reply(LookupFromWire(u.lookup));
+    case ResultShape::kCanTransform: {
+      core::CanTransformReply c;
+      if (u.can_transform.reason._length > 0) c.reason = ErrorFromWire(u.can_transform.reason._buffer[0]);
+      return core::Reply(std::move(c));
+    }
+    case ResultShape::kPoint:
+      return core::Reply(core::TransformPointReply{FromWire(u.point.stamp), Vec(u.point.point)});
+    case ResultShape::kPose: {
+      const core::RigidTransform X = TransformFromWire(u.pose.pose);
+      return core::Reply(
+          core::TransformPointReply{FromWire(u.pose.stamp), core::PoseOutput{X.translation(), X.rotation()}});
+    }
+    case ResultShape::kFrames:
+      return core::Reply(FramesFromWire(u.frames));
+    case ResultShape::kConvert: {
+      core::Result<core::RotationRep> rep = RepFromWire(u.convert.result, "convert reply");
+      if (!rep) return core::Reply(ParseError(rep.error().message));
+      return core::Reply(core::ConvertReply{std::move(*rep), u.convert.gimbal_lock});
+    }
+    case ResultShape::kGraph:
+      return core::GraphResult{Own(u.graph.text)};
+    case ResultShape::kStats:
+      return core::StatsResult{FromWire(u.server_stats)};
+    case ResultShape::kStream:
+      return core::StreamResult{};
+    case ResultShape::kPong:
+      return core::PongResult{};
+  }
+  return core::Reply(ParseError("unknown result shape " + std::to_string(body._d)));
+}
+
+std::size_t WireSize(const core::ServiceResult& result) {
+  // Fixed parts are small; only strings and sequences can make a reply large.
+  constexpr std::size_t kFixed = 96;
+  const auto text = [](const std::string& s) { return 8 + s.size(); };
+  struct Size {
+    decltype(text)& t;
+    std::size_t operator()(const core::Reply& reply) const { return std::visit(*this, reply); }
+    std::size_t operator()(const core::Error& e) const { return t(e.message); }
+    std::size_t operator()(const core::SetReply&) const { return 0; }
+    std::size_t operator()(const core::LookupReply&) const { return 0; }
+    std::size_t operator()(const core::CanTransformReply& c) const { return c.reason ? t(c.reason->message) : 0; }
+    std::size_t operator()(const core::TransformPointReply&) const { return 0; }
+    std::size_t operator()(const core::FramesReply& f) const {
+      std::size_t n = 0;
+      for (const core::FrameInfo& info : f.frames) n += 48 + t(info.name) + t(info.parent) + t(info.authority);
+      return n;
+    }
+    std::size_t operator()(const core::ConvertReply&) const { return 0; }
+    std::size_t operator()(const core::GraphResult& g) const { return t(g.dot); }
+    std::size_t operator()(const core::StatsResult& s) const { return t(s.stats.server_id); }
+    std::size_t operator()(const core::StreamResult&) const { return 0; }
+    std::size_t operator()(const core::PongResult&) const { return 0; }
+  };
+  return kFixed + std::visit(Size{text}, result);
+}
+
+WireReply::WireReply(const Guid128& client, std::uint64_t seq, std::span<const core::ServiceResult> results) {
+  results_.reserve(results.size());
+  // Reserved up front: results_ point into these, so they must never reallocate.
+  reasons_.reserve(results.size());
+  frames_.reserve(results.size());
+  for (const core::ServiceResult& res : results) {
+    framegraph_wire_ResultBody& body = results_.emplace_back();
+    body = framegraph_wire_ResultBody{};
+    body._d = static_cast<std::uint32_t>(ShapeOf(res));
+    struct Fill {
+      WireReply& self;
+      framegraph_wire_ResultBody& body;
+      void operator()(const core::Reply& reply) const { std::visit(*this, reply); }
+      void operator()(const core::Error& e) const { body._u.error = ErrorToWire(e); }
+      void operator()(const core::SetReply&) const {}
+      void operator()(const core::LookupReply& l) const {
+        body._u.lookup = {ToWire(l.transform.stamp), Xform(l.transform.X_target_source)};
+      }
+      void operator()(const core::CanTransformReply& c) const {
+        framegraph_wire_ErrorInfo* reason = nullptr;
+        if (c.reason) reason = &self.reasons_.emplace_back(ErrorToWire(*c.reason));
+        BorrowOne(body._u.can_transform.reason, reason);
+      }
+      void operator()(const core::TransformPointReply& p) const {
+        if (const auto* point = std::get_if<Eigen::Vector3d>(&p.output)) {
+          body._u.point = {ToWire(p.stamp), Vec(*point)};
+        } else {
+          const auto& pose = std::get<core::PoseOutput>(p.output);
+          body._u.pose = {ToWire(p.stamp), {Vec(pose.position), Quat(pose.orientation)}};
+        }
+      }
+      void operator()(const core::FramesReply& f) const {
+        auto& entries = self.frames_.emplace_back();
+        entries.reserve(f.frames.size());
+        for (const core::FrameInfo& info : f.frames) {
+          entries.push_back({Borrow(info.name), Borrow(info.parent), info.is_static, ToWire(info.latest_stamp),
+                             ToWire(info.oldest_stamp), static_cast<std::uint32_t>(info.sample_count),
+                             Borrow(info.authority)});
+        }
+        BorrowAll(body._u.frames.frames, entries);
+      }
+      void operator()(const core::ConvertReply& c) const { body._u.convert = {RepToWire(c.result), c.gimbal_lock}; }
+      void operator()(const core::GraphResult& g) const { body._u.graph.text = Borrow(g.dot); }
+      void operator()(const core::StatsResult& s) const { body._u.server_stats = ToWire(s.stats); }
+      void operator()(const core::StreamResult&) const {}
+      void operator()(const core::PongResult&) const {}
+    };
+    std::visit(Fill{*this, body}, res);
+  }
+  reply_.client_hi = client.hi;
+  reply_.client_lo = client.lo;
+  reply_.seq = seq;
+  BorrowAll(reply_.results, results_);
+}
+
+// ---- stats -----------------------------------------------------------------------------------
+core::StatsSnapshot FromWire(const framegraph_wire_Stats& s) {
+  core::StatsSnapshot o;
+  o.server_id = Own(s.server_id);
+  o.stamp = FromWire(s.stamp);
+  CopyStatsCounters(s, o);
+  return o;
+}
+
+framegraph_wire_Stats ToWire(const core::StatsSnapshot& o) {
+  framegraph_wire_Stats s{};
+  s.server_id = Borrow(o.server_id);
+  s.stamp = ToWire(o.stamp);
+  CopyStatsCounters(o, s);
+  return s;
+}
+
+// ---- pose streams ----------------------------------------------------------------------------
+core::PoseStreamSample FromWire(const framegraph_wire_PoseSample& s) {
+  core::PoseStreamSample out;
+  out.stream = Own(s.stream_name);
+  out.target = Own(s.target);
+  out.source = Own(s.source);
+  out.stamp = FromWire(s.stamp);
+  out.X_target_source = TransformFromWire(s.X_target_source);
+  out.seq = s.seq;
+  return out;
+}
+
+framegraph_wire_PoseSample ToWire(const core::PoseStreamSample& s) {
+  framegraph_wire_PoseSample w{};
+  w.stream_name = Borrow(s.stream);
+  w.target = Borrow(s.target);
+  w.source = Borrow(s.source);
+  w.stamp = ToWire(s.stamp);
+  w.X_target_source = Xform(s.X_target_source);
+  w.seq = s.seq;
+  return w;
+}
+
+framegraph_wire_PoseSample PoseStreamKey(const std::string& name) {
+  framegraph_wire_PoseSample key{};
+  key.stream_name = Borrow(name);
+  key.target = key.source = Borrow(name);  // not part of the key, but must not be null
+  return key;
+}
+
+std::string_view StreamNameOf(const framegraph_wire_PoseSample& sample) {
+  return sample.stream_name != nullptr ? std::string_view(sample.stream_name) : std::string_view();
 }
 
 }  // namespace framegraph::transport

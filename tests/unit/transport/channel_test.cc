@@ -1,94 +1,217 @@
-// The request/reply channel on its own: replies reach only the asking client, and a request
-// sent right after start-up is answered even though the server's reply writer may not yet have
-// matched the client's reader (it is parked and flushed).
+// The request/reply channel over real DDS on loopback: replies reach only their client, client
+// state exists only for clients that have shown themselves, is bounded, and goes with its client.
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <mutex>
+#include <random>
+#include <set>
 #include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "framegraph/transport/channel.h"
-#include "framegraph/transport/domain.h"
 #include "framegraph/testing/test_domain.h"
+#include "framegraph/transport/client_channel.h"
+#include "framegraph/transport/domain.h"
+#include "framegraph/transport/server_channel.h"
+#include "framegraph/transport/topics.h"
 
 namespace framegraph::transport {
 namespace {
 
+using namespace std::chrono_literals;
+
 // Claimed for this test process: suites running side by side never share a domain.
-const dds_domainid_t kDomain = static_cast<dds_domainid_t>(testing::TestDomain());
+dds_domainid_t Domain() { return static_cast<dds_domainid_t>(testing::TestDomain()); }
+
+/// A server channel that answers every request with no results, and records departures.
+struct EchoServer {
+  explicit EchoServer(ServerChannel::Options options = {}) : participant(Domain()) {
+    channel = std::make_unique<ServerChannel>(
+        participant.get(), options,
+        [this](IncomingRequest&& request) {
+          handled.fetch_add(1);
+          channel->Reply(request.client, request.seq, {});
+        },
+        [this](const Guid128& client) {
+          std::lock_guard lock(mutex);
+          gone.insert(ToString(client));
+        });
+  }
+  Participant participant;
+  std::unique_ptr<ServerChannel> channel;
+  std::atomic<int> handled{0};
+  std::mutex mutex;
+  std::set<std::string> gone;
+};
+
+/// A client channel on its own participant, recording the sequence numbers it got back.
+struct EchoClient {
+  EchoClient()
+      : participant(std::make_unique<Participant>(Domain())),
+        channel(std::make_unique<ClientChannel>(participant->get(), [this](const framegraph_wire_Reply& r) {
+          std::lock_guard lock(mutex);
+          seqs.push_back(r.seq);
+        })) {}
+  void Send(std::uint64_t seq, Guid128 as) {
+    framegraph_wire_Request request{};
+    request.header.client_hi = as.hi;
+    request.header.client_lo = as.lo;
+    request.header.seq = seq;
+    // Non-blocking writer: retry while Cyclone throttles it (the server acknowledges meanwhile).
+    while (!channel->TrySend(request)) std::this_thread::sleep_for(100us);
+  }
+  void Send(std::uint64_t seq) { Send(seq, channel->id()); }
+  std::size_t received() {
+    std::lock_guard lock(mutex);
+    return seqs.size();
+  }
+  bool WaitReplies(std::size_t n, std::chrono::seconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (received() < n) {
+      if (std::chrono::steady_clock::now() > deadline) return false;
+      std::this_thread::sleep_for(5ms);
+    }
+    return true;
+  }
+  std::unique_ptr<Participant> participant;
+  std::mutex mutex;
+  std::vector<std::uint64_t> seqs;
+  std::unique_ptr<ClientChannel> channel;
+};
+
+template <typename Pred>
+bool Eventually(Pred pred, std::chrono::seconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!pred()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(10ms);
+  }
+  return true;
+}
 
 TEST(ChannelTest, RepliesReachOnlyTheAskingClient) {
-  Participant server_participant(kDomain);
-  std::unique_ptr<ServerChannel> server;
-  server = std::make_unique<ServerChannel>(server_participant.get(), [&](const framegraph_wire_Request& request) {
-    const Guid128 client{request.header.client_hi, request.header.client_lo};
-    const std::uint64_t seq = request.header.seq;
-    server->Deliver(client, [&server, client, seq] {
-      framegraph_wire_Reply reply{};
-      reply.client_hi = client.hi;
-      reply.client_lo = client.lo;
-      reply.seq = seq;
-      server->Write(reply);
-    });
-  });
-
+  EchoServer server;
   constexpr int kClients = 3;
   constexpr std::uint64_t kRequests = 200;
-  struct ClientState {
-    std::unique_ptr<Participant> participant;
-    std::unique_ptr<ClientChannel> channel;
-    std::mutex mutex;
-    std::vector<std::uint64_t> seqs;
-  };
-  std::vector<std::unique_ptr<ClientState>> clients;
-  for (int c = 0; c < kClients; ++c) {
-    auto state = std::make_unique<ClientState>();
-    state->participant = std::make_unique<Participant>(kDomain);
-    ClientState* raw = state.get();
-    state->channel = std::make_unique<ClientChannel>(state->participant->get(), [raw](const framegraph_wire_Reply& r) {
-      std::lock_guard lock(raw->mutex);
-      raw->seqs.push_back(r.seq);
-    });
-    clients.push_back(std::move(state));
-  }
-  for (auto& c : clients) ASSERT_TRUE(c->channel->WaitConnected(std::chrono::seconds(10)));
+  std::vector<std::unique_ptr<EchoClient>> clients;
+  for (int c = 0; c < kClients; ++c) clients.push_back(std::make_unique<EchoClient>());
+  for (auto& c : clients) ASSERT_TRUE(c->channel->WaitConnected(10s));
 
   std::vector<std::thread> threads;
   for (auto& c : clients) {
     threads.emplace_back([&c] {
-      for (std::uint64_t s = 1; s <= kRequests; ++s) {
-        framegraph_wire_Request request{};
-        request.header.client_hi = c->channel->id().hi;
-        request.header.client_lo = c->channel->id().lo;
-        request.header.seq = s;
-        // Non-blocking writer: retry while Cyclone throttles it (the server acknowledges meanwhile).
-        while (!c->channel->TrySend(request)) std::this_thread::sleep_for(std::chrono::microseconds(100));
-      }
+      for (std::uint64_t s = 1; s <= kRequests; ++s) c->Send(s);
     });
   }
   for (auto& t : threads) t.join();
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  for (auto& c : clients) {
-    for (;;) {
-      {
-        std::lock_guard lock(c->mutex);
-        if (c->seqs.size() >= kRequests) break;
-      }
-      ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "replies missing";
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-  }
+  for (auto& c : clients) ASSERT_TRUE(c->WaitReplies(kRequests, 10s)) << "replies missing";
   for (auto& c : clients) {
     std::lock_guard lock(c->mutex);
-    EXPECT_EQ(c->seqs.size(), kRequests);
+    ASSERT_EQ(c->seqs.size(), kRequests);
     for (std::uint64_t s = 1; s <= kRequests; ++s) EXPECT_EQ(c->seqs[s - 1], s);
     EXPECT_EQ(c->channel->foreign_replies(), 0u);
     EXPECT_EQ(c->channel->replies(), kRequests);
   }
-  clients.clear();
-  server.reset();
+  EXPECT_EQ(server.channel->counters().clients, static_cast<std::uint64_t>(kClients));
+}
+
+// Issue 11, defect 2: made-up client ids created reply writers that were never deleted (16,400
+// of them exhausted Cyclone). An id is served only once a reader with exactly that GUID exists.
+TEST(ChannelTest, MadeUpClientIdsCreateNoStateAndRealClientsStillWork) {
+  ServerChannel::Options options;
+  options.verify_timeout = 200ms;
+  options.max_unverified_requests = 256;
+  EchoServer server(options);
+  EchoClient liar;
+  ASSERT_TRUE(liar.channel->WaitConnected(10s));
+  std::mt19937_64 rng(7);
+  constexpr int kMadeUp = 2000;
+  const Guid128 own = liar.channel->id();
+  for (int i = 0; i < kMadeUp; ++i) {
+    // Half keep the liar's own GUID prefix (only the entity id is invented), half invent all.
+    Guid128 id{rng(), rng()};
+    if (i % 2 == 0) id = Guid128{own.hi, (own.lo & 0xFFFFFFFF00000000ull) | (rng() & 0xFFFFFF00u) | 0x07u};
+    liar.Send(static_cast<std::uint64_t>(i + 1), id);
+  }
+  ASSERT_TRUE(Eventually([&] { return server.channel->counters().refused_requests >= kMadeUp; }, 10s))
+      << "refused " << server.channel->counters().refused_requests;
+  const ServerChannel::Counters c = server.channel->counters();
+  EXPECT_EQ(c.clients, 0u) << "a made-up id got reply state";
+  EXPECT_EQ(c.unverified, 0u);
+  EXPECT_EQ(server.handled.load(), 0);
+  EXPECT_EQ(liar.received(), 0u);
+
+  // The liar's own id, and a fresh client, are served as usual.
+  liar.Send(1);
+  EchoClient honest;
+  ASSERT_TRUE(honest.channel->WaitConnected(10s));
+  honest.Send(1);
+  EXPECT_TRUE(liar.WaitReplies(1, 10s));
+  EXPECT_TRUE(honest.WaitReplies(1, 10s));
+  EXPECT_EQ(server.channel->counters().clients, 2u);
+}
+
+// Issue 11, defect 3: with 8 reply readers in partition "*" the server looked only at the first 8
+// matched readers of a client's writer and never saw the client's own.
+TEST(ChannelTest, WildcardReplyReadersDoNotLockClientsOut) {
+  EchoServer server;
+  Participant snoop(Domain());
+  Entity topic = CreateTopic(snoop.get(), &framegraph_wire_Reply_desc, kReplyTopic);
+  Entity subscriber(dds_create_subscriber(snoop.get(), Qos().Partition("*").get(), nullptr), "dds_create_subscriber");
+  std::vector<Entity> wildcard;
+  for (int i = 0; i < 20; ++i) {
+    wildcard.emplace_back(dds_create_reader(subscriber.get(), topic.get(), ReplyReaderQos().get(), nullptr),
+                          "dds_create_reader(wildcard)");
+  }
+  std::vector<std::unique_ptr<EchoClient>> clients;
+  for (int c = 0; c < 8; ++c) clients.push_back(std::make_unique<EchoClient>());
+  for (auto& c : clients) ASSERT_TRUE(c->channel->WaitConnected(10s));
+  for (auto& c : clients) c->Send(1);
+  for (std::size_t i = 0; i < clients.size(); ++i) EXPECT_TRUE(clients[i]->WaitReplies(1, 10s)) << "client " << i;
+}
+
+// A client's state goes when its reply reader does; a late reply to it is dropped, not a reason
+// to create a writer again.
+TEST(ChannelTest, AClientsStateGoesWithItAndLateRepliesAreDropped) {
+  EchoServer server;
+  auto client = std::make_unique<EchoClient>();
+  ASSERT_TRUE(client->channel->WaitConnected(10s));
+  client->Send(1);
+  ASSERT_TRUE(client->WaitReplies(1, 10s));
+  const Guid128 id = client->channel->id();
+  ASSERT_EQ(server.channel->counters().clients, 1u);
+  client.reset();
+  ASSERT_TRUE(Eventually([&] { return server.channel->counters().clients == 0; }, 15s));
+  {
+    std::lock_guard lock(server.mutex);
+    EXPECT_EQ(server.gone.count(ToString(id)), 1u);
+  }
+  const std::uint64_t dropped = server.channel->counters().dropped_replies;
+  server.channel->Reply(id, 99, {});
+  EXPECT_EQ(server.channel->counters().dropped_replies, dropped + 1);
+  EXPECT_EQ(server.channel->counters().clients, 0u);
+}
+
+// Over max_clients, idle clients are evicted to make room: state stays bounded and every client
+// that asks is still answered (an evicted one is re-admitted when it asks again).
+TEST(ChannelTest, ClientStateIsCappedByEvictingIdleClients) {
+  ServerChannel::Options options;
+  options.max_clients = 3;
+  EchoServer server(options);
+  std::vector<std::unique_ptr<EchoClient>> clients;
+  for (int c = 0; c < 6; ++c) clients.push_back(std::make_unique<EchoClient>());
+  for (auto& c : clients) ASSERT_TRUE(c->channel->WaitConnected(10s));
+  for (std::size_t i = 0; i < clients.size(); ++i) {
+    clients[i]->Send(1);
+    ASSERT_TRUE(clients[i]->WaitReplies(1, 10s)) << "client " << i;
+    EXPECT_LE(server.channel->counters().clients, 3u);
+  }
+  clients.front()->Send(2);  // evicted by now: admitted again
+  EXPECT_TRUE(clients.front()->WaitReplies(2, 10s));
+  EXPECT_LE(server.channel->counters().clients, 3u);
+  EXPECT_GE(server.channel->counters().evicted_clients, 3u);
 }
 
 }  // namespace

@@ -29,11 +29,11 @@
 #include <vector>
 
 #include "framegraph/core/requests.h"
+#include "framegraph/core/service.h"
 #include "framegraph/core/result.h"
 #include "framegraph/core/rigid_transform.h"
 #include "framegraph/core/time.h"
 #include "framegraph/transport/domain.h"
-#include "framegraph/transport/wire_mapping.h"
 
 namespace framegraph {
 
@@ -52,14 +52,7 @@ struct ClientOptions {
 };
 
 /// One sample of a pose stream: X_target_source at stamp, `seq` counting the stream's samples.
-struct PoseUpdate {
-  std::string stream;
-  std::string target;
-  std::string source;
-  core::TimePoint stamp{};
-  core::RigidTransform X_target_source;
-  std::uint64_t seq = 0;
-};
+using PoseUpdate = core::PoseStreamSample;
 
 class PoseSubscription;
 
@@ -70,7 +63,7 @@ class Client {
   /// Completion of a callback-style async call; called exactly once, never from inside the call
   /// that started it (except for a call started while the Client is being destroyed, which
   /// completes at once with kTimeout "client destroyed").
-  using ResultsCallback = std::function<void(std::vector<transport::ServiceResult>)>;
+  using ResultsCallback = std::function<void(std::vector<core::ServiceResult>)>;
 
   /// Creates the client's own DDS participant and endpoints. Throws transport::DdsError.
   explicit Client(ClientOptions options = {});
@@ -121,7 +114,7 @@ class Client {
   core::Result<std::vector<core::FrameInfo>> ListFrames(Duration timeout);
   /// The frame tree as Graphviz text.
   core::Result<std::string> Graph(Duration timeout);
-  core::Result<transport::StatsSnapshot> Stats(Duration timeout);
+  core::Result<core::StatsSnapshot> Stats(Duration timeout);
 
   /// Any core request, answered by the server's core::Execute: the same Reply `batch --local` gives.
   core::Reply Execute(const core::Request& request, Duration timeout);
@@ -138,10 +131,10 @@ class Client {
   std::unique_ptr<PoseSubscription> SubscribePose(const std::string& name, std::function<void(const PoseUpdate&)> callback);
 
   /// The lowest-level call: ops out, results back, in order. Never throws.
-  std::vector<transport::ServiceResult> Call(std::vector<transport::ServiceOp> ops, Duration timeout);
-  std::future<std::vector<transport::ServiceResult>> CallAsync(std::vector<transport::ServiceOp> ops, Duration timeout);
+  std::vector<core::ServiceResult> Call(std::vector<core::ServiceOp> ops, Duration timeout);
+  std::future<std::vector<core::ServiceResult>> CallAsync(std::vector<core::ServiceOp> ops, Duration timeout);
   /// The same, completing through `done`: no thread blocks, and `done` may start the next call.
-  void CallAsync(std::vector<transport::ServiceOp> ops, Duration timeout, ResultsCallback done);
+  void CallAsync(std::vector<core::ServiceOp> ops, Duration timeout, ResultsCallback done);
 
   /// This client's id on the wire (its reply reader's GUID).
   transport::Guid128 id() const;

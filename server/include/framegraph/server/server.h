@@ -12,17 +12,22 @@ namespace framegraph::server {
 /// framegraphd's service: a core::FrameGraph fed from the transform topics and queried over the
 /// request/reply channel, plus pose streams and 1 Hz stats.
 ///
+/// The parts (each its own file, each testable alone): Dispatcher (what every op means),
+/// Ingest (transforms in), PoseStreams, StatsCollector, Scheduler (timers), WorkQueue (fair
+/// queued work) and transport::ServerChannel (requests in, replies out, per-client state).
+///
 /// Threading model:
 ///  - Ingest: Cyclone's listener threads take transform samples and Set them into the graph
 ///    (the graph serialises writers internally; readers never wait for them).
 ///  - Requests: a single-op request is answered on the Cyclone listener thread that delivered
-///    it (no thread hand-off, ~12 µs each on the target VM). Batches of several ops go to a small
-///    worker pool so that the listener stays responsive.
+///    it (no thread hand-off, ~12 µs each on the target VM). Batches, big replies (frames, graph)
+///    and the requests of a client far over its share of the receive thread go to the WorkQueue,
+///    whose low-priority workers give clients turns round-robin.
 ///  - wait_for_transform registers FrameGraph::AddTransformableRequest; the answer is written by
 ///    whichever thread's Set made it possible. Timeouts, rate-based pose streams, frame expiry
 ///    and stats run on one scheduler thread.
-///  - Replies to a client whose reply reader the server has not matched yet are parked and
-///    flushed on match (transport::ServerChannel).
+///  - Reply writers are created and deleted only on the channel's owner thread, never in a
+///    listener (transport/server_channel.h says why).
 ///
 /// Construction starts everything; the destructor (or Stop) stops it. Non-copyable.
 class Server {

@@ -4,6 +4,10 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <mutex>
+#include <string>
+
+#include "framegraph/core/service.h"
 
 namespace framegraph::server {
 
@@ -54,16 +58,51 @@ class LatencyHistogram {
   std::array<std::atomic<std::uint64_t>, kBuckets> buckets_{};
 };
 
-/// Counters the server publishes on framegraph/stats. Relaxed atomics: each is independent.
-struct ServerCounters {
-  std::atomic<std::uint64_t> transforms{0};        ///< accepted into the graph from topics
-  std::atomic<std::uint64_t> dropped_samples{0};   ///< topic data rejected (bad values, oversize)
-  std::atomic<std::uint64_t> requests{0};          ///< request samples answered
+/// Counters of the request path. Relaxed atomics: each is independent.
+struct RequestCounters {
+  std::atomic<std::uint64_t> requests{0};  ///< request samples of verified clients
   std::atomic<std::uint64_t> ops{0};
-  std::atomic<std::uint64_t> errors{0};            ///< error results sent
-  std::atomic<std::uint64_t> pose_failures{0};     ///< pose-stream ticks whose lookup failed
-  std::atomic<std::uint64_t> poses_published{0};
-  std::atomic<std::uint64_t> parked_expired{0};    ///< replies dropped: client never matched
+  std::atomic<std::uint64_t> errors{0};    ///< error results sent
+  std::atomic<std::uint64_t> busy{0};      ///< requests refused because a queue was full
+  std::atomic<std::uint64_t> queued{0};    ///< requests answered by the workers, not inline
+};
+
+/// The numbers a snapshot takes from the rest of the server at the moment it is made.
+struct LiveNumbers {
+  std::string server_id;
+  std::uint64_t frames = 0;
+  std::uint64_t transforms_total = 0;
+  std::uint64_t dropped_samples = 0;
+  std::uint64_t pose_streams = 0;
+  std::uint64_t pose_failures = 0;
+  std::uint64_t parked_requests = 0;
+  std::uint64_t clients = 0;
+  std::uint64_t refused_requests = 0;
+  std::uint64_t dropped_replies = 0;
+  std::uint64_t pending_waits = 0;
+};
+
+/// framegraph/stats: counters, the latency histogram, and the rates of the last period.
+/// Thread-safety: Roll and Snapshot may be called from any thread.
+class StatsCollector {
+ public:
+  using Clock = std::chrono::steady_clock;
+  RequestCounters requests;
+  LatencyHistogram latency;
+
+  /// Ends a period at `now`: rates and percentiles since the previous Roll.
+  void Roll(Clock::time_point now, std::uint64_t transforms_total);
+  core::StatsSnapshot Snapshot(const LiveNumbers& live) const;
+
+ private:
+  mutable std::mutex mutex_;
+  Clock::time_point last_roll_ = Clock::now();
+  std::uint64_t last_transforms_ = 0;
+  std::uint64_t last_requests_ = 0;
+  double transforms_per_s_ = 0;
+  double requests_per_s_ = 0;
+  double p50_us_ = 0;
+  double p99_us_ = 0;
 };
 
 }  // namespace framegraph::server

@@ -47,4 +47,38 @@ std::size_t TakeEach(dds_entity_t reader, OnSample&& on_sample, OnBatch&& on_bat
   return handled;
 }
 
+/// As TakeEach, but `on_sample(const Sample&, const dds_sample_info_t&)` also gets the sample's
+/// info (e.g. its publication handle), and samples without data (disposals, unregistrations) are
+/// passed to `on_invalid(const dds_sample_info_t&)`. Returns the number of valid samples.
+template <typename Sample, std::uint32_t Batch = 16, typename OnSample, typename OnInvalid>
+std::size_t TakeEachWithInfo(dds_entity_t reader, OnSample&& on_sample, OnInvalid&& on_invalid) {
+  static_assert(Batch > 0);
+  std::size_t handled = 0;
+  void* samples[Batch] = {};
+  dds_sample_info_t infos[Batch];
+  for (;;) {
+    const dds_return_t n = dds_take(reader, samples, infos, Batch, Batch);
+    if (n <= 0) break;
+    struct LoanGuard {
+      dds_entity_t reader;
+      void** samples;
+      dds_return_t n;
+      ~LoanGuard() { dds_return_loan(reader, samples, n); }
+    };
+    {
+      const LoanGuard guard{reader, samples, n};
+      for (dds_return_t i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) {
+          on_invalid(infos[i]);
+          continue;
+        }
+        on_sample(*static_cast<const Sample*>(samples[i]), infos[i]);
+        ++handled;
+      }
+    }
+    if (static_cast<std::uint32_t>(n) < Batch) break;
+  }
+  return handled;
+}
+
 }  // namespace framegraph::transport

@@ -1,9 +1,11 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include <dds/dds.h>
 
+#include "framegraph/transport/domain.h"
 #include "framegraph/transport/entity.h"
 
 namespace framegraph::transport {
@@ -24,6 +26,9 @@ inline constexpr std::uint32_t kMaxBatchOps = 4096;
 /// Largest number of transforms in one TransformBatch sample; more is a counted drop.
 inline constexpr std::uint32_t kMaxTransformsPerSample = 65536;
 
+/// Depth of a client's request writer history (see RequestWriterQos in topics.cc).
+inline constexpr std::int32_t kRequestHistory = 64;
+
 /// QoS of each endpoint kind, in one place so that both sides always agree.
 Qos TfWriterQos();          // RELIABLE, VOLATILE, KEEP_LAST 100
 Qos TfReaderQos();          // RELIABLE, VOLATILE, KEEP_ALL (ingest must not lose samples)
@@ -33,7 +38,7 @@ Qos RosTfWriterQos();       // ROS 2 TransformBroadcaster: KEEP_LAST 100, RELIAB
 Qos RosTfReaderQos();       // ROS 2 TransformListener
 Qos RosTfStaticWriterQos();  // KEEP_LAST 1, RELIABLE, TRANSIENT_LOCAL, XCDR1
 Qos RosTfStaticReaderQos();  // KEEP_LAST 100, RELIABLE, TRANSIENT_LOCAL, XCDR1
-Qos RequestWriterQos();
+Qos RequestWriterQos();  // RELIABLE (max_blocking 0), VOLATILE, KEEP_LAST kRequestHistory
 Qos RequestReaderQos();
 Qos ReplyWriterQos();
 Qos ReplyReaderQos();
@@ -41,6 +46,12 @@ Qos PoseWriterQos();
 Qos PoseReaderQos();
 Qos StatsWriterQos();
 Qos StatsReaderQos();
+
+/// The partition of the reply writer and reader of the client whose id (reply reader GUID) is
+/// `client`: "framegraph.reply." and the 12-byte GUID prefix in hex, i.e. one partition per
+/// participant, which both sides can compute (the client from its participant before its reader
+/// exists, the server from the request header).
+std::string ReplyPartition(const Guid128& client);
 
 /// dds_create_topic with the descriptor and name; throws DdsError.
 Entity CreateTopic(dds_entity_t participant, const dds_topic_descriptor_t* descriptor, const char* name);

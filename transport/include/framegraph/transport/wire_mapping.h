@@ -1,21 +1,29 @@
 #pragma once
 
-// The one place that maps between the DDS wire structs (idl/framegraph.idl, idl/ros2_tf.idl) and
-// core types. Requests get their meaning only from core::Execute; this file just carries them.
+// The one place where the DDS wire structs (idl/framegraph.idl, idl/ros2_tf.idl) meet core types:
+// ops, results, stats, pose samples and transform batches. Nothing else in framegraph reads or
+// fills a framegraph_wire_* or ROS 2 struct field by field. Requests get their meaning only from
+// the server's dispatcher; this file just carries them.
 //
-// Wire → C++ functions copy (they own their result). C++ → wire builders *borrow*: the wire
-// struct points into the C++ objects' strings, so those must outlive the dds_write.
+// Wire → C++ functions copy (they own their result). C++ → wire builders *borrow*: the wire struct
+// points into the C++ objects' strings, so those must outlive the dds_write.
+//
+// What the wire cannot carry (a stamp beyond int32 seconds, a string holding a NUL byte, a timeout
+// beyond uint32 milliseconds) is refused by CheckWireLimits before anything is built, with
+// kInvalidArgument naming the field; builders assume it passed, and never wrap or cut a value.
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <string>
-#include <variant>
+#include <string_view>
 #include <vector>
 
 #include "framegraph.h"
 #include "ros2_tf.h"
 #include "framegraph/core/requests.h"
 #include "framegraph/core/result.h"
+#include "framegraph/core/service.h"
 #include "framegraph/core/time.h"
 #include "framegraph/transport/domain.h"
 
@@ -24,152 +32,21 @@ namespace framegraph::transport {
 // ---- time ----
 /// {sec, nanosec} with nanosec in [0, 1e9) (ROS 2 rule: −1.7 s is {−2, 3e8}).
 core::TimePoint FromWire(const framegraph_wire_TimeValue& t);
+/// Precondition: FitsWire(t).
 framegraph_wire_TimeValue ToWire(core::TimePoint t);
 core::TimePoint FromRos(const builtin_interfaces_msg_dds__Time_& t);
 builtin_interfaces_msg_dds__Time_ ToRos(core::TimePoint t);
+/// Whether `t` has an int32 seconds field: [−2^31, 2^31) s.
+bool FitsWire(core::TimePoint t);
 
-// ---- ingest ----
+// ---- ingest (framegraph/tf, framegraph/tf_static, rt/tf, rt/tf_static) ----
 /// One framegraph/tf(_static) transform as a core set request (raw quaternion; Execute validates).
 core::SetRequest FromWire(const framegraph_wire_StampedTransform& t, bool is_static, std::string_view authority);
 /// One ROS 2 TransformStamped: header.frame_id is the parent, child_frame_id the child.
 core::SetRequest FromRos(const geometry_msgs_msg_dds__TransformStamped_& t, bool is_static,
                          std::string_view authority);
-
-// ---- ops ----
-enum class OpKind : std::uint32_t {
-  kSet = 1,
-  kLookup = 2,
-  kCanTransform = 3,
-  kTransformPoint = 4,
-  kTransformPose = 5,
-  kFrames = 6,
-  kConvert = 7,
-  kWaitForTransform = 8,
-  kGraph = 9,
-  kCreateStream = 10,
-  kDeleteStream = 11,
-  kStats = 12,
-  kPing = 13,
-};
-
-/// Waits until the lookup (target, source, time) is possible, up to `timeout`; replies as lookup.
-struct WaitOp {
-  core::TransformQuery query;  // no time travel
-  core::Duration timeout{};
-};
-struct GraphOp {};
-/// Publishes X_target_source on framegraph/pose under `name`, at rate_hz (> 0) or on change (0).
-struct CreateStreamOp {
-  std::string name;
-  std::string target;
-  std::string source;
-  double rate_hz = 0;
-};
-struct DeleteStreamOp {
-  std::string name;
-};
-struct StatsOp {};
-struct PingOp {};
-
-/// Everything a request can hold: a core request (meaning given by core::Execute) or one of the
-/// service's own ops.
-using ServiceOp = std::variant<core::Request, WaitOp, GraphOp, CreateStreamOp, DeleteStreamOp, StatsOp, PingOp>;
-/// Service-only ops are not allowed in a batch of more than one op.
-bool IsBatchable(const ServiceOp& op);
-
-/// Unknown kinds and malformed values are kInvalidArgument naming them.
-core::Result<ServiceOp> FromWire(const framegraph_wire_Op& op);
-
-// ---- results ----
-/// The server's 1 Hz statistics (framegraph/stats and the stats op).
-struct StatsSnapshot {
-  std::string server_id;
-  core::TimePoint stamp{};
-  std::uint64_t frames = 0;
-  std::uint64_t transforms_total = 0;
-  double transforms_per_s = 0;
-  std::uint64_t requests_total = 0;
-  double requests_per_s = 0;
-  double reply_latency_p50_us = 0;
-  double reply_latency_p99_us = 0;
-  std::uint64_t errors = 0;
-  std::uint64_t dropped_samples = 0;
-  std::uint64_t pose_streams = 0;
-  std::uint64_t pose_failures = 0;
-  std::uint64_t parked_requests = 0;
-};
-
-/// Which op a result answers (OpResult.kind on the wire).
-enum class ResultKind : std::uint32_t {
-  kCore = 0,  ///< a core::Request: `reply` holds its answer
-  kWait = 7,  ///< `reply` holds a LookupReply or an Error
-  kGraph = 8,
-  kStream = 9,
-  kStats = 10,
-  kPong = 11,
-};
-
-/// One op's outcome. For kCore and kWait, `reply` is the answer (or its Error); for the other
-/// kinds `reply` is SetReply on success or the Error.
-/// The wire result's payload shape (the ResultBody union's discriminator).
-enum class ResultShape : std::uint32_t {
-  kError = 0,
-  kDone = 1,  ///< no payload: set, stream created/deleted, pong
-  kLookup = 2,
-  kCanTransform = 3,
-  kPoint = 4,
-  kPose = 5,
-  kFrames = 6,
-  kConvert = 7,
-  kGraph = 8,
-  kStats = 9,
-};
-
-struct ServiceResult {
-  ResultKind kind = ResultKind::kCore;
-  core::Reply reply;
-  std::string text;     ///< kGraph: Graphviz
-  StatsSnapshot stats;  ///< kStats
-};
-
-ServiceResult FromWire(const framegraph_wire_OpResult& result);
-StatsSnapshot FromWire(const framegraph_wire_Stats& stats);
-
-/// core::ErrorCode + 1 on the wire (0 = none).
-std::uint32_t ToWire(core::ErrorCode code);
-
-// ---- builders (borrowing) ----
-/// A wire Request pointing into `ops`. Keep `ops` alive and unchanged while it is used.
-class WireRequest {
- public:
-  WireRequest(const Guid128& client, std::uint64_t seq, std::span<const ServiceOp> ops);
-  WireRequest(const WireRequest&) = delete;
-  WireRequest& operator=(const WireRequest&) = delete;
-  const framegraph_wire_Request& get() const { return request_; }
-
- private:
-  std::vector<framegraph_wire_Op> ops_;
-  std::vector<framegraph_wire_TimeTravelArgs> time_travel_;  // the ops' optional time travel
-  framegraph_wire_Request request_{};
-};
-
-/// A wire Reply pointing into `results`. Keep `results` alive and unchanged while it is used.
-class WireReply {
- public:
-  WireReply(const Guid128& client, std::uint64_t seq, std::span<const ServiceResult> results);
-  WireReply(const WireReply&) = delete;
-  WireReply& operator=(const WireReply&) = delete;
-  const framegraph_wire_Reply& get() const { return reply_; }
-
- private:
-  std::vector<framegraph_wire_OpResult> results_;
-  std::vector<framegraph_wire_ErrorInfo> reasons_;  // can_transform's optional reason
-  std::vector<std::vector<framegraph_wire_FrameEntry>> frames_;
-  framegraph_wire_Reply reply_{};
-};
-
-/// Fills a wire Stats pointing into `stats`.
-framegraph_wire_Stats ToWire(const StatsSnapshot& stats);
+/// The batch's authority (free text; "" when absent).
+std::string_view AuthorityOf(const framegraph_wire_TransformBatch& batch);
 
 /// A wire TransformBatch pointing into `transforms` (parents/children borrowed).
 class WireTransformBatch {
@@ -197,5 +74,105 @@ class RosTfMessage {
   std::vector<geometry_msgs_msg_dds__TransformStamped_> items_;
   tf2_msgs_msg_dds__TFMessage_ message_{};
 };
+
+// ---- ops ----
+/// The Op union's discriminator. Kept apart from ServiceOp's variant index on purpose: the wire
+/// numbers are a contract (idl/framegraph.idl), the variant order is not; wire_mapping.cc ties the
+/// two with static_asserts and exhaustive visits.
+enum class OpKind : std::uint32_t {
+  kSet = 1,
+  kLookup = 2,
+  kCanTransform = 3,
+  kTransformPoint = 4,
+  kTransformPose = 5,
+  kFrames = 6,
+  kConvert = 7,
+  kWaitForTransform = 8,
+  kGraph = 9,
+  kCreateStream = 10,
+  kDeleteStream = 11,
+  kStats = 12,
+  kPing = 13,
+};
+OpKind KindOf(const core::ServiceOp& op);
+
+/// kOk, or kInvalidArgument naming the first value of `ops` that the wire cannot carry: a stamp
+/// or time outside int32 seconds, a string holding a NUL byte, a wait timeout beyond uint32 ms.
+core::Status CheckWireLimits(std::span<const core::ServiceOp> ops);
+
+/// Unknown kinds and malformed values are kInvalidArgument naming them.
+core::Result<core::ServiceOp> FromWire(const framegraph_wire_Op& op);
+
+/// A wire Request pointing into `ops`. Keep `ops` alive and unchanged while it is used.
+/// Precondition: CheckWireLimits(ops) passed.
+class WireRequest {
+ public:
+  WireRequest(const Guid128& client, std::uint64_t seq, std::span<const core::ServiceOp> ops);
+  WireRequest(const WireRequest&) = delete;
+  WireRequest& operator=(const WireRequest&) = delete;
+  const framegraph_wire_Request& get() const { return request_; }
+
+ private:
+  std::vector<framegraph_wire_Op> ops_;
+  std::vector<framegraph_wire_TimeTravelArgs> time_travel_;  // the ops' optional time travel
+  framegraph_wire_Request request_{};
+};
+
+// ---- results ----
+/// The ResultBody union's discriminator (idl/framegraph.idl).
+enum class ResultShape : std::uint32_t {
+  kError = 0,
+  kSet = 1,
+  kLookup = 2,  ///< lookup and wait_for_transform
+  kCanTransform = 3,
+  kPoint = 4,
+  kPose = 5,
+  kFrames = 6,
+  kConvert = 7,
+  kGraph = 8,
+  kStats = 9,
+  kStream = 10,  ///< stream created or deleted
+  kPong = 11,
+};
+ResultShape ShapeOf(const core::ServiceResult& result);
+
+/// An unknown shape or a malformed value is a kParse Error result.
+core::ServiceResult FromWire(const framegraph_wire_ResultBody& body);
+
+/// About how many bytes `result` takes serialized (strings and sequences counted; a few bytes of
+/// alignment not). The server refuses a reply that would exceed its limit before building it.
+std::size_t WireSize(const core::ServiceResult& result);
+
+/// A wire Reply pointing into `results`. Keep `results` alive and unchanged while it is used.
+class WireReply {
+ public:
+  WireReply(const Guid128& client, std::uint64_t seq, std::span<const core::ServiceResult> results);
+  WireReply(const WireReply&) = delete;
+  WireReply& operator=(const WireReply&) = delete;
+  const framegraph_wire_Reply& get() const { return reply_; }
+
+ private:
+  std::vector<framegraph_wire_ResultBody> results_;
+  std::vector<framegraph_wire_ErrorInfo> reasons_;  // can_transform's optional reason
+  std::vector<std::vector<framegraph_wire_FrameEntry>> frames_;
+  framegraph_wire_Reply reply_{};
+};
+
+/// core::ErrorCode + 1 on the wire (0 = none).
+std::uint32_t ToWire(core::ErrorCode code);
+
+// ---- stats (framegraph/stats and the stats op) ----
+core::StatsSnapshot FromWire(const framegraph_wire_Stats& stats);
+/// Borrows `stats.server_id`.
+framegraph_wire_Stats ToWire(const core::StatsSnapshot& stats);
+
+// ---- pose streams (framegraph/pose) ----
+core::PoseStreamSample FromWire(const framegraph_wire_PoseSample& sample);
+/// Borrows the sample's strings.
+framegraph_wire_PoseSample ToWire(const core::PoseStreamSample& sample);
+/// The key-only sample of stream `name` (for dds_unregister_instance); borrows `name`.
+framegraph_wire_PoseSample PoseStreamKey(const std::string& name);
+/// The stream name of a wire pose sample ("" when absent), for reader-side filters.
+std::string_view StreamNameOf(const framegraph_wire_PoseSample& sample);
 
 }  // namespace framegraph::transport

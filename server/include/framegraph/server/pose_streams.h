@@ -1,0 +1,68 @@
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "framegraph/core/frame_graph.h"
+#include "framegraph/core/service.h"
+#include "framegraph/server/dispatcher.h"
+#include "framegraph/server/scheduler.h"
+
+namespace framegraph::server {
+
+/// Where pose samples go: the framegraph/pose DDS writer in the server, a recorder in tests.
+class PoseSink {
+ public:
+  virtual ~PoseSink() = default;
+  virtual void Publish(const core::PoseStreamSample& sample) = 0;
+  /// The stream was deleted: subscribers should see it end.
+  virtual void End(const std::string& stream) = 0;
+};
+
+/// The server's pose streams: each publishes X_target_source under its name, at a rate (a timer
+/// tick) or on every change of the graph (rate 0). A sample is published only when its stamp is
+/// new, so subscribers never see the same pose twice; `seq` counts a stream's samples from 1.
+///
+/// Thread-safety: every method may be called from any thread; a stream's evaluations are
+/// serialised by its own lock (a tick and an on-change evaluation may race). Non-copyable.
+class PoseStreams final : public PoseStreamRegistry {
+ public:
+  PoseStreams(const core::FrameGraph& graph, PoseSink& sink, Timers& timers, std::size_t max_streams);
+  ~PoseStreams() override;
+  PoseStreams(const PoseStreams&) = delete;
+  PoseStreams& operator=(const PoseStreams&) = delete;
+
+  core::Status Create(const core::CreateStreamOp& op) override;
+  core::Status Delete(const core::DeleteStreamOp& op) override;
+  void GraphChanged() override;
+
+  std::size_t size() const;
+  std::uint64_t published() const { return published_.load(std::memory_order_relaxed); }
+  /// Evaluations whose lookup failed (an on-change stream counts a failure once per outage).
+  std::uint64_t failures() const { return failures_.load(std::memory_order_relaxed); }
+
+ private:
+  struct Stream;
+  void ScheduleTick(const std::shared_ptr<Stream>& stream, Timers::Clock::time_point at);
+  /// Looks the stream's pose up and publishes it if it is new. Caller holds the stream's lock.
+  void EvaluateLocked(Stream& stream, bool on_change);
+
+  const core::FrameGraph& graph_;
+  PoseSink& sink_;
+  Timers& timers_;
+  const std::size_t max_streams_;
+  mutable std::mutex mutex_;
+  std::map<std::string, std::shared_ptr<Stream>> streams_;
+  std::atomic<int> on_change_streams_{0};
+  std::atomic<std::uint64_t> published_{0};
+  std::atomic<std::uint64_t> failures_{0};
+};
+
+/// Checks a pose stream name: not empty, at most 256 bytes, no control characters.
+core::Status ValidateStreamName(const std::string& name);
+
+}  // namespace framegraph::server

@@ -1,0 +1,190 @@
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <array>
+#include <deque>
+#include <string>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <unordered_map>
+#include <vector>
+
+#include <dds/dds.h>
+
+#include "framegraph.h"
+#include "framegraph/core/result.h"
+#include "framegraph/core/service.h"
+#include "framegraph/transport/domain.h"
+#include "framegraph/transport/entity.h"
+
+namespace framegraph::transport {
+
+/// One request, decoded, from a client the channel has verified (see ServerChannel).
+struct IncomingRequest {
+  Guid128 client;
+  std::uint64_t seq = 0;
+  std::chrono::steady_clock::time_point received;
+  /// How many ops the sample declared. When it is 0 or above kMaxBatchOps, `ops` is empty: the
+  /// request is answered with one INVALID_ARGUMENT result and nothing is decoded.
+  std::uint32_t declared_ops = 0;
+  /// The decoded ops; an op that could not be decoded is its Error.
+  std::vector<core::Result<core::ServiceOp>> ops;
+};
+
+/// The server side of the request/reply channel: the request reader, and one reply writer per
+/// verified client, in that client's own reply partition (ReplyPartition(), topics.h).
+///
+/// Why a writer per client: a DDS writer sends every sample to every matched reader, and a
+/// reader-side filter drops it only after receiving and deserialising it, so one shared reply
+/// writer made each reply cost O(clients) sends (16 client processes served 1.3k req/s instead of
+/// 8k). With a partition per client a reply reaches only its client.
+///
+/// Who gets state. A request names its client by the GUID of the client's reply reader. The
+/// channel serves a client only once it has *shown itself*: the builtin DCPSSubscription topic
+/// lists a reader with exactly that GUID, on framegraph/reply, in the client's reply partition, and
+/// the request's writer belongs to the same participant (same GUID prefix). Until then its
+/// requests wait, bounded (Options::max_unverified_requests, verify_timeout), and a made-up id is
+/// never given a writer: 20,000 invented ids cost the server nothing but a bounded queue.
+/// Client state is capped (max_clients: the least recently used idle client is evicted) and is
+/// reclaimed when the client's reader goes away. A reply for a client that has gone is dropped and
+/// counted, never a reason to create anything.
+///
+/// The rule for entities: no DDS entity is created or deleted from a listener callback. Cyclone
+/// runs listeners on its own threads (the receive thread among them), and dds_delete of a writer
+/// waits for that writer's listeners and may linger waiting for acknowledgements that only the
+/// receive thread can deliver: deleting a reply writer from the request listener deadlocked the
+/// server (issue 11, defect 1). Every reply writer is therefore created and deleted on one owner
+/// thread of this class; listeners only record facts and enqueue commands for it. A writer that a
+/// concurrent Reply() still holds is retired and deleted by the owner thread once it is free, so
+/// the last reference is never dropped on a listener thread either.
+///
+/// Discovery race: a reply written before the writer has matched the client's reader would be
+/// lost, so Reply() parks it until the writer has matched that very reader (checked by the
+/// reader's instance handle, so any number of other readers in the partition, e.g. wildcard "*"
+/// tools, changes nothing).
+///
+/// Thread-safety: Reply() and the accessors may be called from any thread. The request handler
+/// runs on a Cyclone listener thread (or, for a request that waited for verification, on the
+/// owner thread). Non-copyable, non-movable (Cyclone holds pointers to it).
+class ServerChannel {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  struct Options {
+    /// Clients with reply state (one DDS writer each) at most; beyond it the least recently used
+    /// client with nothing in flight is evicted (it is re-admitted if it comes back).
+    std::size_t max_clients = 4096;
+    /// Replies parked per client while its writer has not matched yet; beyond, they are dropped.
+    std::size_t max_parked_replies_per_client = 1024;
+    /// Requests waiting for their client id to be verified, over all ids; beyond, refused.
+    std::size_t max_unverified_requests = 1024;
+    /// How long a request may wait for its client's reply reader to be discovered.
+    std::chrono::milliseconds verify_timeout{3000};
+    /// How long replies may stay parked waiting for a client's writer to match its reader.
+    std::chrono::milliseconds match_timeout{10000};
+  };
+
+  /// Called for each request of a verified client; the request is the handler's to keep.
+  using RequestHandler = std::function<void(IncomingRequest&& request)>;
+  /// Called on the owner thread when a client's reply reader has gone (or the client was
+  /// evicted): whatever the server keeps for it (waits, queued work) should go too.
+  using ClientGoneHandler = std::function<void(const Guid128& client)>;
+
+  struct Counters {
+    std::uint64_t clients = 0;            ///< with reply state now
+    std::uint64_t parked_replies = 0;     ///< waiting for their writer to match
+    std::uint64_t unverified = 0;         ///< requests waiting for verification now
+    std::uint64_t refused_requests = 0;   ///< unverified and expired, over the cap, or undecodable
+    std::uint64_t dropped_replies = 0;    ///< client gone, parked too long, or over the cap
+    std::uint64_t evicted_clients = 0;
+  };
+
+  ServerChannel(dds_entity_t participant, Options options, RequestHandler on_request, ClientGoneHandler on_gone);
+  ~ServerChannel();
+  ServerChannel(const ServerChannel&) = delete;
+  ServerChannel& operator=(const ServerChannel&) = delete;
+
+  /// Sends the results of request `seq` to `client`: now if its writer has matched its reader,
+  /// else parked until it has. Dropped (and counted) if the client is unknown or gone.
+  void Reply(const Guid128& client, std::uint64_t seq, std::vector<core::ServiceResult> results);
+
+  Counters counters() const;
+
+ private:
+  struct ClientState;
+  struct WriterContext;
+  struct Parked {
+    std::uint64_t seq;
+    std::vector<core::ServiceResult> results;
+  };
+  struct UnverifiedRequest {
+    IncomingRequest request;
+    std::array<std::uint8_t, 12> writer_prefix;
+  };
+  /// What the owner thread is asked to do.
+  struct Command {
+    enum class Kind { kCreateWriter, kMatched, kReaderGone, kVerify } kind;
+    Guid128 client;
+  };
+  /// A reply reader seen on the builtin DCPSSubscription topic.
+  struct KnownReader {
+    dds_instance_handle_t handle = 0;
+    bool in_own_partition = false;
+  };
+
+  static void OnRequestData(dds_entity_t reader, void* arg);
+  static void OnSubscriptionData(dds_entity_t reader, void* arg);
+  static void OnWriterMatched(dds_entity_t writer, dds_publication_matched_status_t status, void* arg);
+  void TakeRequests(dds_entity_t reader);
+  void TakeSubscriptions(dds_entity_t reader);
+  /// The GUID prefix of the writer of a request sample (cached by publication handle).
+  bool WriterPrefix(dds_instance_handle_t publication, std::array<std::uint8_t, 12>* prefix);
+  /// Admits `request` if its client is verified; parks or refuses it otherwise. Takes mutex_.
+  void Admit(IncomingRequest&& request, const std::array<std::uint8_t, 12>& writer_prefix);
+  void Enqueue(Command command);
+
+  // ---- owner thread ----
+  void OwnerLoop();
+  void CreateWriter(const Guid128& client);
+  void CheckMatched(const Guid128& client);
+  void RemoveClient(const Guid128& client, bool notify);
+  void Housekeeping();
+  /// Writes one reply through `writer`; false on a DDS error (logged).
+  bool WriteReply(dds_entity_t writer, const Guid128& client, std::uint64_t seq,
+                  const std::vector<core::ServiceResult>& results);
+
+  const Options options_;
+  RequestHandler on_request_;
+  ClientGoneHandler on_gone_;
+  dds_entity_t participant_;
+
+  mutable std::mutex mutex_;  // guards everything down to the owner queue
+  std::unordered_map<Guid128, std::shared_ptr<ClientState>, Guid128Hash> clients_;
+  std::unordered_map<Guid128, KnownReader, Guid128Hash> readers_;        // reply readers by GUID
+  std::unordered_map<dds_instance_handle_t, Guid128> reader_by_handle_;  // for disposals
+  std::deque<UnverifiedRequest> unverified_;
+  std::unordered_map<dds_instance_handle_t, std::array<std::uint8_t, 12>> writer_prefixes_;
+  std::uint64_t refused_ = 0;
+  std::uint64_t dropped_replies_ = 0;
+  std::uint64_t evicted_ = 0;
+  std::uint64_t parked_count_ = 0;
+
+  std::mutex queue_mutex_;  // guards the owner's command queue (never held during DDS calls)
+  std::condition_variable queue_cv_;
+  std::deque<Command> queue_;
+  bool stopping_ = false;
+  /// Writers removed while a Reply() still held them: deleted by the owner once free.
+  std::vector<std::shared_ptr<ClientState>> retired_;
+
+  Entity request_topic_;
+  Entity reply_topic_;
+  Entity subscription_reader_;  // builtin DCPSSubscription
+  Entity request_reader_;
+  std::thread owner_;
+};
+
+}  // namespace framegraph::transport

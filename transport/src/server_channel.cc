@@ -1,0 +1,503 @@
+#include "framegraph/transport/server_channel.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "framegraph/transport/take.h"
+#include "framegraph/transport/topics.h"
+#include "framegraph/transport/wire_mapping.h"
+
+namespace framegraph::transport {
+namespace {
+
+using Prefix = std::array<std::uint8_t, 12>;
+
+Prefix PrefixOf(const dds_guid_t& guid) {
+  Prefix p;
+  std::memcpy(p.data(), guid.v, p.size());
+  return p;
+}
+Prefix PrefixOf(const Guid128& id) {
+  Prefix p;
+  for (int i = 0; i < 8; ++i) p[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(id.hi >> (56 - 8 * i));
+  for (int i = 0; i < 4; ++i) p[static_cast<std::size_t>(8 + i)] = static_cast<std::uint8_t>(id.lo >> (56 - 8 * i));
+  return p;
+}
+
+/// Whether the endpoint's QoS lists `partition` (the reply reader must be in its own partition).
+bool HasPartition(const dds_qos_t* qos, const std::string& partition) {
+  if (qos == nullptr) return false;
+  uint32_t n = 0;
+  char** names = nullptr;
+  if (!dds_qget_partition(qos, &n, &names)) return false;
+  bool found = false;
+  for (uint32_t i = 0; i < n; ++i) {
+    if (names[i] != nullptr && partition == names[i]) found = true;
+    dds_free(names[i]);
+  }
+  dds_free(names);
+  return found;
+}
+
+template <typename Fn>
+void Guarded(const char* what, Fn&& fn) {
+  try {
+    fn();
+  } catch (const std::exception& e) {
+    Logger()->error("{}: {}", what, e.what());
+  } catch (...) {
+    Logger()->error("{}: unknown exception", what);
+  }
+}
+
+}  // namespace
+
+/// The listener argument of one client's reply writer. Owned by the client's state, which
+/// outlives the writer (members are destroyed after the entities that point at them).
+struct ServerChannel::WriterContext {
+  ServerChannel* channel;
+  Guid128 client;
+};
+
+/// Everything the channel keeps per verified client. Guarded by mutex_, except the entities,
+/// which only the owner thread sets and deletes (Reply() reads the writer handle under mutex_ and
+/// holds the shared_ptr while it writes, so the entity cannot go meanwhile).
+struct ServerChannel::ClientState {
+  Guid128 id;
+  dds_instance_handle_t reader_handle = 0;  ///< the client's reply reader (builtin topic handle)
+  bool creating = true;                     ///< the owner thread has not made the writer yet
+  bool ready = false;                       ///< the writer has matched the client's reader
+  Clock::time_point since;
+  Clock::time_point last_used;
+  std::vector<Parked> parked;
+  // Declaration order is destruction order reversed: the writer goes first, its context last.
+  std::unique_ptr<WriterContext> context;
+  Entity publisher;
+  Entity writer;
+};
+
+ServerChannel::ServerChannel(dds_entity_t participant, Options options, RequestHandler on_request,
+                             ClientGoneHandler on_gone)
+    : options_(options), on_request_(std::move(on_request)), on_gone_(std::move(on_gone)), participant_(participant) {
+  request_topic_ = CreateTopic(participant, &framegraph_wire_Request_desc, kRequestTopic);
+  reply_topic_ = CreateTopic(participant, &framegraph_wire_Reply_desc, kReplyTopic);
+  owner_ = std::thread([this] { OwnerLoop(); });
+  try {
+    {
+      Listener listener(this);
+      dds_lset_data_available_arg(listener.get(), &ServerChannel::OnSubscriptionData, this, true);
+      subscription_reader_ = Entity(
+          dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, listener.get()),
+          "dds_create_reader(DCPSSubscription)");
+    }
+    // Readers discovered before the listener could see them.
+    TakeSubscriptions(subscription_reader_.get());
+    Listener listener(this);
+    dds_lset_data_available_arg(listener.get(), &ServerChannel::OnRequestData, this, true);
+    request_reader_ = Entity(
+        dds_create_reader(participant, request_topic_.get(), RequestReaderQos().get(), listener.get()),
+        "dds_create_reader(request)");
+  } catch (...) {
+    {
+      std::lock_guard lock(queue_mutex_);
+      stopping_ = true;
+    }
+    queue_cv_.notify_all();
+    owner_.join();
+    throw;
+  }
+}
+
+ServerChannel::~ServerChannel() {
+  // Readers first: dds_delete waits for a running listener, so none outlives what it uses.
+  request_reader_.reset();
+  subscription_reader_.reset();
+  {
+    std::lock_guard lock(queue_mutex_);
+    stopping_ = true;
+  }
+  queue_cv_.notify_all();
+  if (owner_.joinable()) owner_.join();
+  // Writers are deleted here, on the destroying thread (never a listener).
+  std::unordered_map<Guid128, std::shared_ptr<ClientState>, Guid128Hash> clients;
+  {
+    std::lock_guard lock(mutex_);
+    clients.swap(clients_);
+  }
+  clients.clear();
+  retired_.clear();
+}
+
+// ---- listeners (record and enqueue only) ----------------------------------------------------
+void ServerChannel::OnRequestData(dds_entity_t reader, void* arg) {
+  auto* self = static_cast<ServerChannel*>(arg);
+  Guarded("request listener", [&] { self->TakeRequests(reader); });
+}
+
+void ServerChannel::OnSubscriptionData(dds_entity_t reader, void* arg) {
+  auto* self = static_cast<ServerChannel*>(arg);
+  Guarded("subscription listener", [&] { self->TakeSubscriptions(reader); });
+}
+
+void ServerChannel::OnWriterMatched(dds_entity_t, dds_publication_matched_status_t, void* arg) {
+  const auto* context = static_cast<const WriterContext*>(arg);
+  Guarded("reply writer listener",
+          [&] { context->channel->Enqueue(Command{Command::Kind::kMatched, context->client}); });
+}
+
+void ServerChannel::TakeRequests(dds_entity_t reader) {
+  TakeEachWithInfo<framegraph_wire_Request>(
+      reader,
+      [this](const framegraph_wire_Request& sample, const dds_sample_info_t& info) {
+        IncomingRequest request;
+        request.client = Guid128{sample.header.client_hi, sample.header.client_lo};
+        request.seq = sample.header.seq;
+        request.received = Clock::now();
+        request.declared_ops = sample.ops._length;
+        Prefix writer_prefix;
+        if (!WriterPrefix(info.publication_handle, &writer_prefix)) {
+          std::lock_guard lock(mutex_);
+          ++refused_;
+          return;
+        }
+        if (request.declared_ops >= 1 && request.declared_ops <= kMaxBatchOps) {
+          request.ops.reserve(request.declared_ops);
+          for (std::uint32_t i = 0; i < request.declared_ops; ++i) request.ops.push_back(FromWire(sample.ops._buffer[i]));
+        }
+        Admit(std::move(request), writer_prefix);
+      },
+      [](const dds_sample_info_t&) {});
+}
+
+bool ServerChannel::WriterPrefix(dds_instance_handle_t publication, Prefix* prefix) {
+  {
+    std::lock_guard lock(mutex_);
+    auto it = writer_prefixes_.find(publication);
+    if (it != writer_prefixes_.end()) {
+      *prefix = it->second;
+      return true;
+    }
+  }
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(request_reader_.get(), publication);
+  if (ep == nullptr) return false;
+  *prefix = PrefixOf(ep->key);
+  dds_builtintopic_free_endpoint(ep);
+  std::lock_guard lock(mutex_);
+  // Bounded: writers come and go; refilling a cleared cache costs one lookup per writer.
+  if (writer_prefixes_.size() >= 4 * options_.max_clients) writer_prefixes_.clear();
+  writer_prefixes_.emplace(publication, *prefix);
+  return true;
+}
+
+void ServerChannel::Admit(IncomingRequest&& request, const Prefix& writer_prefix) {
+  bool run = false;
+  {
+    std::lock_guard lock(mutex_);
+    // A client id is its reply reader's GUID, so its prefix is the writing participant's. Anything
+    // else is another participant's id (or made up): never served.
+    if (PrefixOf(request.client) != writer_prefix) {
+      ++refused_;
+      return;
+    }
+    const auto now = Clock::now();
+    if (auto it = clients_.find(request.client); it != clients_.end()) {
+      it->second->last_used = now;
+      run = true;
+    } else if (auto r = readers_.find(request.client); r != readers_.end() && r->second.in_own_partition) {
+      auto state = std::make_shared<ClientState>();
+      state->id = request.client;
+      state->reader_handle = r->second.handle;
+      state->since = state->last_used = now;
+      clients_.emplace(request.client, std::move(state));
+      Enqueue(Command{Command::Kind::kCreateWriter, request.client});
+      run = true;
+    } else if (unverified_.size() >= options_.max_unverified_requests) {
+      ++refused_;
+    } else {
+      // Most likely its reply reader's discovery is still on its way: wait for it, bounded.
+      unverified_.push_back(UnverifiedRequest{std::move(request), writer_prefix});
+    }
+  }
+  if (run) on_request_(std::move(request));
+}
+
+void ServerChannel::TakeSubscriptions(dds_entity_t reader) {
+  TakeEachWithInfo<dds_builtintopic_endpoint_t>(
+      reader,
+      [this](const dds_builtintopic_endpoint_t& ep, const dds_sample_info_t& info) {
+        const bool alive = info.instance_state == DDS_IST_ALIVE;
+        const bool reply_reader = ep.topic_name != nullptr && std::strcmp(ep.topic_name, kReplyTopic) == 0;
+        if (!reply_reader) return;
+        const Guid128 id = ToGuid128(ep.key);
+        std::lock_guard lock(mutex_);
+        if (!alive) {
+          readers_.erase(id);
+          reader_by_handle_.erase(info.instance_handle);
+          if (clients_.count(id) != 0) Enqueue(Command{Command::Kind::kReaderGone, id});
+          return;
+        }
+        readers_[id] = KnownReader{info.instance_handle, HasPartition(ep.qos, ReplyPartition(id))};
+        reader_by_handle_[info.instance_handle] = id;
+        Enqueue(Command{Command::Kind::kVerify, id});
+      },
+      [this](const dds_sample_info_t& info) {
+        // A disposal or unregistration: the reader is gone.
+        std::lock_guard lock(mutex_);
+        auto it = reader_by_handle_.find(info.instance_handle);
+        if (it == reader_by_handle_.end()) return;
+        const Guid128 id = it->second;
+        reader_by_handle_.erase(it);
+        readers_.erase(id);
+        if (clients_.count(id) != 0) Enqueue(Command{Command::Kind::kReaderGone, id});
+      });
+}
+
+void ServerChannel::Enqueue(Command command) {
+  {
+    std::lock_guard lock(queue_mutex_);
+    queue_.push_back(command);
+  }
+  queue_cv_.notify_one();
+}
+
+// ---- replies --------------------------------------------------------------------------------
+void ServerChannel::Reply(const Guid128& client, std::uint64_t seq, std::vector<core::ServiceResult> results) {
+  std::shared_ptr<ClientState> state;
+  dds_entity_t writer = 0;
+  {
+    std::lock_guard lock(mutex_);
+    auto it = clients_.find(client);
+    if (it == clients_.end()) {
+      ++dropped_replies_;  // gone (or never verified): nothing is created for it
+      return;
+    }
+    state = it->second;
+    if (!state->ready) {
+      if (state->parked.size() >= options_.max_parked_replies_per_client) {
+        ++dropped_replies_;
+      } else {
+        state->parked.push_back(Parked{seq, std::move(results)});
+        ++parked_count_;
+      }
+      return;
+    }
+    writer = state->writer.get();
+  }
+  WriteReply(writer, client, seq, results);
+}
+
+bool ServerChannel::WriteReply(dds_entity_t writer, const Guid128& client, std::uint64_t seq,
+                               const std::vector<core::ServiceResult>& results) {
+  const WireReply wire(client, seq, results);
+  const dds_return_t rc = dds_write(writer, &wire.get());
+  if (rc < 0) {
+    Logger()->warn("dds_write(reply) failed: {}", dds_strretcode(rc));
+    std::lock_guard lock(mutex_);
+    ++dropped_replies_;
+    return false;
+  }
+  return true;
+}
+
+ServerChannel::Counters ServerChannel::counters() const {
+  std::lock_guard lock(mutex_);
+  Counters c;
+  c.clients = clients_.size();
+  c.parked_replies = parked_count_;
+  c.unverified = unverified_.size();
+  c.refused_requests = refused_;
+  c.dropped_replies = dropped_replies_;
+  c.evicted_clients = evicted_;
+  return c;
+}
+
+// ---- owner thread: the only place reply writers are created and deleted ----------------------
+void ServerChannel::OwnerLoop() {
+  constexpr auto kHousekeepingPeriod = std::chrono::milliseconds(50);
+  auto next_housekeeping = Clock::now() + kHousekeepingPeriod;
+  for (;;) {
+    std::deque<Command> commands;
+    {
+      std::unique_lock lock(queue_mutex_);
+      queue_cv_.wait_until(lock, next_housekeeping, [this] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      commands.swap(queue_);
+    }
+    for (const Command& c : commands) {
+      Guarded("reply channel", [&] {
+        switch (c.kind) {
+          case Command::Kind::kCreateWriter: CreateWriter(c.client); break;
+          case Command::Kind::kMatched: CheckMatched(c.client); break;
+          case Command::Kind::kReaderGone: RemoveClient(c.client, true); break;
+          case Command::Kind::kVerify: {
+            // Admit what waited for this reader (Admit creates the state on the first one).
+            std::vector<UnverifiedRequest> ready;
+            {
+              std::lock_guard lock(mutex_);
+              for (auto it = unverified_.begin(); it != unverified_.end();) {
+                if (it->request.client == c.client) {
+                  ready.push_back(std::move(*it));
+                  it = unverified_.erase(it);
+                } else {
+                  ++it;
+                }
+              }
+            }
+            for (auto& u : ready) Admit(std::move(u.request), u.writer_prefix);
+            // A known client whose reader came back (or changed) may now match.
+            CheckMatched(c.client);
+            break;
+          }
+        }
+      });
+    }
+    if (Clock::now() >= next_housekeeping) {
+      Guarded("reply channel housekeeping", [&] { Housekeeping(); });
+      next_housekeeping = Clock::now() + kHousekeepingPeriod;
+    }
+  }
+}
+
+void ServerChannel::CreateWriter(const Guid128& client) {
+  std::shared_ptr<ClientState> state;
+  std::vector<Guid128> evict;
+  {
+    std::lock_guard lock(mutex_);
+    auto it = clients_.find(client);
+    if (it == clients_.end() || !it->second->creating) return;
+    state = it->second;
+    // Over the cap: the least recently used clients with nothing parked make room.
+    if (clients_.size() > options_.max_clients) {
+      std::vector<std::pair<Clock::time_point, Guid128>> idle;
+      for (const auto& [id, s] : clients_) {
+        if (id != client && s->ready && s->parked.empty()) idle.emplace_back(s->last_used, id);
+      }
+      const std::size_t excess = clients_.size() - options_.max_clients;
+      const std::size_t n = std::min(excess, idle.size());
+      std::partial_sort(idle.begin(), idle.begin() + static_cast<std::ptrdiff_t>(n), idle.end(),
+                        [](const auto& a, const auto& b) { return a.first < b.first; });
+      for (std::size_t i = 0; i < n; ++i) evict.push_back(idle[i].second);
+      evicted_ += n;
+    }
+  }
+  for (const Guid128& id : evict) RemoveClient(id, true);
+  {
+    std::lock_guard lock(mutex_);
+    if (clients_.size() > options_.max_clients) {
+      // Nobody could make room: this client is refused rather than exceeding the cap.
+      dropped_replies_ += state->parked.size();
+      parked_count_ -= state->parked.size();
+      ++refused_;
+      clients_.erase(client);
+      Logger()->warn("client {} refused: {} clients with replies in flight (maxClients)", ToString(client),
+                     options_.max_clients);
+      return;
+    }
+  }
+  auto context = std::make_unique<WriterContext>(WriterContext{this, client});
+  Entity publisher;
+  Entity writer;
+  try {
+    const std::string partition = ReplyPartition(client);
+    publisher = Entity(dds_create_publisher(participant_, Qos().Partition(partition.c_str()).get(), nullptr),
+                       "dds_create_publisher(reply)");
+    Listener listener(context.get());
+    dds_lset_publication_matched_arg(listener.get(), &ServerChannel::OnWriterMatched, context.get(), true);
+    writer = Entity(dds_create_writer(publisher.get(), reply_topic_.get(), ReplyWriterQos().get(), listener.get()),
+                    "dds_create_writer(reply)");
+  } catch (const DdsError& e) {
+    Logger()->error("reply writer for client {}: {}", ToString(client), e.what());
+    RemoveClient(client, true);
+    return;
+  }
+  {
+    std::lock_guard lock(mutex_);
+    state->context = std::move(context);
+    state->publisher = std::move(publisher);
+    state->writer = std::move(writer);
+    state->creating = false;
+  }
+  CheckMatched(client);
+}
+
+void ServerChannel::CheckMatched(const Guid128& client) {
+  std::shared_ptr<ClientState> state;
+  dds_entity_t writer = 0;
+  dds_instance_handle_t reader = 0;
+  {
+    std::lock_guard lock(mutex_);
+    auto it = clients_.find(client);
+    if (it == clients_.end() || it->second->creating || it->second->ready) return;
+    state = it->second;
+    writer = state->writer.get();
+    // The reader may have been rediscovered under a new handle.
+    if (auto r = readers_.find(client); r != readers_.end()) state->reader_handle = r->second.handle;
+    reader = state->reader_handle;
+  }
+  // By handle: one lookup however many other readers (e.g. wildcard "*" tools) matched.
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_subscription_data(writer, reader);
+  if (ep == nullptr) return;
+  dds_builtintopic_free_endpoint(ep);
+  std::vector<Parked> parked;
+  {
+    std::lock_guard lock(mutex_);
+    state->ready = true;
+    parked.swap(state->parked);
+    parked_count_ -= parked.size();
+  }
+  for (const Parked& p : parked) WriteReply(writer, client, p.seq, p.results);
+}
+
+void ServerChannel::RemoveClient(const Guid128& client, bool notify) {
+  std::shared_ptr<ClientState> state;
+  {
+    std::lock_guard lock(mutex_);
+    auto it = clients_.find(client);
+    if (it == clients_.end()) return;
+    state = std::move(it->second);
+    clients_.erase(it);
+    dropped_replies_ += state->parked.size();
+    parked_count_ -= state->parked.size();
+    state->parked.clear();
+  }
+  if (notify && on_gone_) on_gone_(client);
+  // A Reply() may still hold it while writing: then it is deleted later, still on this thread.
+  if (state.use_count() > 1) {
+    retired_.push_back(std::move(state));
+  } else {
+    state.reset();  // dds_delete of the writer and its publisher, here on the owner thread
+  }
+}
+
+void ServerChannel::Housekeeping() {
+  const auto now = Clock::now();
+  std::vector<Guid128> unmatched_too_long;
+  std::vector<Guid128> waiting_for_match;
+  {
+    std::lock_guard lock(mutex_);
+    const auto verify_cutoff = now - options_.verify_timeout;
+    const auto before = unverified_.size();
+    std::erase_if(unverified_, [&](const UnverifiedRequest& u) { return u.request.received < verify_cutoff; });
+    refused_ += before - unverified_.size();
+    const auto match_cutoff = now - options_.match_timeout;
+    for (const auto& [id, s] : clients_) {
+      if (s->ready || s->creating) continue;
+      if (s->since < match_cutoff) {
+        unmatched_too_long.push_back(id);
+      } else {
+        waiting_for_match.push_back(id);  // in case a matched event raced with its creation
+      }
+    }
+  }
+  for (const Guid128& id : waiting_for_match) CheckMatched(id);
+  for (const Guid128& id : unmatched_too_long) {
+    Logger()->warn("client {}: its reply reader never matched within {} ms; its replies are dropped",
+                   ToString(id), options_.match_timeout.count());
+    RemoveClient(id, true);
+  }
+  std::erase_if(retired_, [](const std::shared_ptr<ClientState>& s) { return s.use_count() == 1; });
+}
+
+}  // namespace framegraph::transport
