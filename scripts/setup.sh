@@ -18,6 +18,7 @@ packages=(
   libbenchmark-dev
   libtf2-dev python3-scipy
   graphviz gnuplot-nox
+  fastddsgen  # tests/idl: another vendor's generator must take the wire contract verbatim
 )
 # Extra sets, named on the command line (e.g. `setup.sh containers`).
 for extra in "$@"; do

@@ -107,3 +107,8 @@ endif()
 
 # Load generator, consumer-cost and scale probes, and the ctest load tests (label load).
 add_subdirectory(load)
+
+# The wire contract is portable: another vendor's IDL generator takes every .idl verbatim.
+add_test(NAME idl.fastddsgen_accepts_the_contract
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/idl/fastddsgen_test.sh ${PROJECT_SOURCE_DIR}/idl)
+set_tests_properties(idl.fastddsgen_accepts_the_contract PROPERTIES LABELS unit TIMEOUT 120 SKIP_RETURN_CODE 77)
