@@ -58,8 +58,14 @@ if(integration_test_sources)
   add_executable(framegraph_integration_test ${integration_test_sources})
   target_link_libraries(framegraph_integration_test PRIVATE framegraph::client framegraph::testing GTest::gtest
                                                             GTest::gtest_main)
-  target_compile_definitions(framegraph_integration_test PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>")
-  add_dependencies(framegraph_integration_test framegraphd)
+  # framegraph-abuse-client: the flooding, lying and vanishing peers of abuse_test.cc and
+  # tests/bench/abuse.sh, as a process of its own.
+  add_executable(framegraph-abuse-client ${CMAKE_CURRENT_SOURCE_DIR}/integration/abuse_client.cc)
+  target_link_libraries(framegraph-abuse-client PRIVATE framegraph::client)
+  framegraph_set_warnings(framegraph-abuse-client)
+  target_compile_definitions(framegraph_integration_test PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>"
+                             FRAMEGRAPH_ABUSE_CLIENT_PATH="$<TARGET_FILE:framegraph-abuse-client>")
+  add_dependencies(framegraph_integration_test framegraphd framegraph-abuse-client)
   framegraph_set_warnings(framegraph_integration_test)
   gtest_discover_tests(framegraph_integration_test PROPERTIES LABELS integration TIMEOUT 60 DISCOVERY_TIMEOUT 60)
 endif()

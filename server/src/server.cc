@@ -248,11 +248,12 @@ void Server::Impl::Queue(const RequestContext& ctx, std::vector<core::Result<cor
 
 void Server::Impl::Respond(const RequestContext& request, std::vector<core::ServiceResult> results) {
   // The reply size cap: results past it become errors that say so, in place, so a batch keeps
-  // one result per op and the client learns what to split.
+  // one result per op and the client learns what to split. Errors do not count: a reply always
+  // carries one result per op, and an error's size is bounded by its text (names are capped).
   std::size_t bytes = 0;
   std::uint64_t errors = 0;
   for (auto& r : results) {
-    bytes += transport::WireSize(r);
+    if (!core::IsError(r)) bytes += transport::WireSize(r);
     if (bytes > limits_.max_reply_bytes) {
       r = core::Reply(core::InvalidArgument("reply of more than " + std::to_string(limits_.max_reply_bytes) +
                                             " bytes (maxReplyBytes): ask for less, or split the batch"));

@@ -1,6 +1,7 @@
 #include "framegraph/transport/server_channel.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -120,14 +121,28 @@ ServerChannel::~ServerChannel() {
   }
   queue_cv_.notify_all();
   if (owner_.joinable()) owner_.join();
-  // Writers are deleted here, on the destroying thread (never a listener).
-  std::unordered_map<Guid128, std::shared_ptr<ClientState>, Guid128Hash> clients;
+  // Writers are deleted here, on the destroying thread and helpers of its own (never a listener).
+  // dds_delete of a writer blocks while Cyclone lets it linger (up to Internal/WriterLingerDuration,
+  // 1 s by default) for readers that have not acknowledged: a client killed with -9 stays matched
+  // until its lease expires. One at a time, a dozen such clients made shutdown take a dozen
+  // seconds; in parallel it takes about one linger.
+  std::vector<std::shared_ptr<ClientState>> states;
   {
     std::lock_guard lock(mutex_);
-    clients.swap(clients_);
+    for (auto& [id, s] : clients_) states.push_back(std::move(s));
+    clients_.clear();
   }
-  clients.clear();
+  for (auto& s : retired_) states.push_back(std::move(s));
   retired_.clear();
+  std::atomic<std::size_t> next{0};
+  const std::size_t helpers = std::min<std::size_t>(states.size(), 32);
+  std::vector<std::thread> deleters;
+  for (std::size_t t = 0; t < helpers; ++t) {
+    deleters.emplace_back([&] {
+      for (std::size_t i = next.fetch_add(1); i < states.size(); i = next.fetch_add(1)) states[i].reset();
+    });
+  }
+  for (auto& t : deleters) t.join();
 }
 
 // ---- listeners (record and enqueue only) ----------------------------------------------------

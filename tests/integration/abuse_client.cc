@@ -1,0 +1,131 @@
+// framegraph-abuse-client: the unlucky and hostile peers of issue 11, as a separate process so
+// that tests and tests/bench/abuse.sh can start, kill and repeat them.
+//
+//   flood  --domain D [--ms 500] [--depth 64]   pipelined lookups for MS ms, then _exit with
+//                                                calls still in flight (no clean-up at all)
+//   madeup --domain D [--count 20000]           requests naming made-up client ids
+//   waits  --domain D [--count 1100]            wait_for_transform requests that never finish,
+//                                                then a normal exit (the waits must die with it)
+//   once   --domain D                           one ping, exit 0 when answered
+//
+// Exit codes: 0 done, 1 failed, 2 usage.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <string>
+#include <thread>
+
+#include "framegraph/client/client.h"
+#include "framegraph/transport/client_channel.h"
+#include "framegraph/transport/domain.h"
+
+namespace {
+
+using namespace std::chrono_literals;
+using framegraph::core::kTimeZero;
+
+int Usage() {
+  std::fprintf(stderr, "usage: framegraph-abuse-client flood|madeup|waits|once --domain D [--ms N] [--depth N] [--count N]\n");
+  return 2;
+}
+
+int Flood(int domain, int ms, int depth) {
+  framegraph::ClientOptions options;
+  options.domain_id = domain;
+  auto* client = new framegraph::Client(options);  // never deleted: the process dies mid-flight
+  if (!client->WaitForServer(10s)) return 1;
+  std::atomic<bool> running{true};
+  std::function<void()> next;
+  next = [&] {
+    if (!running.load()) return;
+    client->LookupAsync("world", "base", kTimeZero, 5s, [&](framegraph::Client::StampedResult) { next(); });
+  };
+  for (int i = 0; i < depth; ++i) next();
+  std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+  // Requests still queued in the server and in flight: the client vanishes without a goodbye.
+  std::fflush(stdout);
+  _exit(0);
+}
+
+int MadeUp(int domain, int count) {
+  framegraph::transport::Participant participant(static_cast<dds_domainid_t>(domain));
+  framegraph::transport::ClientChannel channel(participant.get(), [](const framegraph_wire_Reply&) {});
+  if (!channel.WaitConnected(10s)) return 1;
+  std::mt19937_64 rng(std::random_device{}());
+  for (int i = 0; i < count; ++i) {
+    framegraph_wire_Request request{};
+    request.header.client_hi = rng();
+    request.header.client_lo = rng();
+    request.header.seq = static_cast<std::uint64_t>(i) + 1;
+    while (!channel.TrySend(request)) std::this_thread::sleep_for(100us);
+  }
+  std::this_thread::sleep_for(200ms);  // let the last samples go out before the participant does
+  return 0;
+}
+
+int Waits(int domain, int count) {
+  framegraph::ClientOptions options;
+  options.domain_id = domain;
+  framegraph::Client client(options);
+  if (!client.WaitForServer(10s)) return 1;
+  std::atomic<int> refused{0};
+  for (int i = 0; i < count; ++i) {
+    std::vector<framegraph::core::ServiceOp> ops;
+    ops.emplace_back(framegraph::core::WaitOp{
+        framegraph::core::TransformQuery{"never", "appears", kTimeZero, std::nullopt}, std::chrono::hours(1)});
+    client.CallAsync(std::move(ops), std::chrono::hours(2), [&refused](std::vector<framegraph::core::ServiceResult> r) {
+      if (r.size() == 1 && framegraph::core::IsError(r[0])) refused.fetch_add(1);
+    });
+  }
+  // Long enough for the server to have registered them all (the refused ones come back at once).
+  std::this_thread::sleep_for(1500ms);
+  std::printf("refused %d of %d\n", refused.load(), count);
+  std::fflush(stdout);
+  _exit(0);  // without waiting for the futures: the server must drop the rest by itself
+}
+
+int Once(int domain) {
+  framegraph::ClientOptions options;
+  options.domain_id = domain;
+  framegraph::Client client(options);
+  return client.WaitForServer(10s) ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) return Usage();
+  const std::string mode = argv[1];
+  int domain = -1, ms = 500, depth = 64, count = -1;
+  for (int i = 2; i + 1 < argc; i += 2) {
+    const std::string flag = argv[i];
+    const int value = std::atoi(argv[i + 1]);
+    if (flag == "--domain") {
+      domain = value;
+    } else if (flag == "--ms") {
+      ms = value;
+    } else if (flag == "--depth") {
+      depth = value;
+    } else if (flag == "--count") {
+      count = value;
+    } else {
+      return Usage();
+    }
+  }
+  if (domain < 0) return Usage();
+  try {
+    if (mode == "flood") return Flood(domain, ms, depth);
+    if (mode == "madeup") return MadeUp(domain, count < 0 ? 20000 : count);
+    if (mode == "waits") return Waits(domain, count < 0 ? 1100 : count);
+    if (mode == "once") return Once(domain);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "framegraph-abuse-client: %s\n", e.what());
+    return 1;
+  }
+  return Usage();
+}
