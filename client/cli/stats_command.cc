@@ -36,7 +36,11 @@ int StatsCommand::Run() {
                              {"dropped_samples", s.dropped_samples},
                              {"pose_streams", s.pose_streams},
                              {"pose_failures", s.pose_failures},
-                             {"parked_requests", s.parked_requests}};
+                             {"parked_requests", s.parked_requests},
+                             {"clients", s.clients},
+                             {"refused_requests", s.refused_requests},
+                             {"dropped_replies", s.dropped_replies},
+                             {"pending_waits", s.pending_waits}};
     std::cout << j.dump() << '\n';
     return 0;
   }
@@ -50,7 +54,11 @@ int StatsCommand::Run() {
             << "errors               " << s.errors << '\n'
             << "dropped samples      " << s.dropped_samples << '\n'
             << "pose streams         " << s.pose_streams << " (" << s.pose_failures << " failed ticks)\n"
-            << "parked requests      " << s.parked_requests << '\n';
+            << "parked requests      " << s.parked_requests << '\n'
+            << "clients              " << s.clients << '\n'
+            << "refused requests     " << s.refused_requests << '\n'
+            << "dropped replies      " << s.dropped_replies << '\n'
+            << "pending waits        " << s.pending_waits << '\n';
   return 0;
 }
 

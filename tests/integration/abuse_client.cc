@@ -6,6 +6,8 @@
 //   madeup --domain D [--count 20000]           requests naming made-up client ids
 //   waits  --domain D [--count 1100]            wait_for_transform requests that never finish,
 //                                                then a normal exit (the waits must die with it)
+//   batches --domain D [--ms 8000] [--depth 8] [--count 4096]
+//                                                pipelined batches of COUNT lookups for MS ms
 //   once   --domain D                           one ping, exit 0 when answered
 //
 // Exit codes: 0 done, 1 failed, 2 usage.
@@ -30,7 +32,9 @@ using namespace std::chrono_literals;
 using framegraph::core::kTimeZero;
 
 int Usage() {
-  std::fprintf(stderr, "usage: framegraph-abuse-client flood|madeup|waits|once --domain D [--ms N] [--depth N] [--count N]\n");
+  std::fprintf(stderr,
+               "usage: framegraph-abuse-client flood|madeup|waits|batches|once --domain D [--ms N] [--depth N] "
+               "[--count N]\n");
   return 2;
 }
 
@@ -89,6 +93,35 @@ int Waits(int domain, int count) {
   _exit(0);  // without waiting for the futures: the server must drop the rest by itself
 }
 
+int Batches(int domain, int ms, int depth, int size) {
+  framegraph::ClientOptions options;
+  options.domain_id = domain;
+  framegraph::Client client(options);
+  if (!client.WaitForServer(10s)) return 1;
+  std::vector<framegraph::core::ServiceOp> batch;
+  for (int i = 0; i < size; ++i) {
+    batch.emplace_back(framegraph::core::Request(
+        framegraph::core::LookupRequest{framegraph::core::TransformQuery{"world", "base", kTimeZero, std::nullopt}}));
+  }
+  std::atomic<bool> running{true};
+  std::atomic<long> sent{0}, busy{0};
+  std::function<void()> next;
+  next = [&] {
+    if (!running.load()) return;
+    sent.fetch_add(1);
+    client.CallAsync(batch, 10s, [&](std::vector<framegraph::core::ServiceResult> r) {
+      if (!r.empty() && framegraph::core::IsError(r[0])) busy.fetch_add(1);
+      next();
+    });
+  };
+  for (int i = 0; i < depth; ++i) next();
+  std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+  running.store(false);
+  std::this_thread::sleep_for(1s);  // let the last ones land before the client goes
+  std::printf("batches sent %ld, refused as busy (or failed) %ld\n", sent.load(), busy.load());
+  return 0;
+}
+
 int Once(int domain) {
   framegraph::ClientOptions options;
   options.domain_id = domain;
@@ -122,6 +155,7 @@ int main(int argc, char** argv) {
     if (mode == "flood") return Flood(domain, ms, depth);
     if (mode == "madeup") return MadeUp(domain, count < 0 ? 20000 : count);
     if (mode == "waits") return Waits(domain, count < 0 ? 1100 : count);
+    if (mode == "batches") return Batches(domain, ms == 500 ? 8000 : ms, depth == 64 ? 8 : depth, count < 0 ? 4096 : count);
     if (mode == "once") return Once(domain);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "framegraph-abuse-client: %s\n", e.what());
