@@ -1,6 +1,6 @@
-# framegraph::proto — configuration schema. protobuf_generate runs here so that includes read
+# framegraph::proto — configuration and snapshot schemas. protobuf_generate runs here so that includes read
 # "framegraph/config.pb.h" (STYLE.md §9).
-add_library(framegraph_proto STATIC framegraph/config.proto)
+add_library(framegraph_proto STATIC framegraph/config.proto framegraph/snapshot.proto)
 protobuf_generate(TARGET framegraph_proto LANGUAGE cpp)
 target_include_directories(framegraph_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(framegraph_proto PUBLIC protobuf::libprotobuf)

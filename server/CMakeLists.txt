@@ -4,7 +4,9 @@ list(REMOVE_ITEM server_lib_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cc)
 add_library(framegraph_server_lib STATIC ${server_lib_sources})
 add_library(framegraph::server_lib ALIAS framegraph_server_lib)
 target_include_directories(framegraph_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(framegraph_server_lib PUBLIC framegraph::transport framegraph::proto spdlog::spdlog)
+find_package(ZLIB REQUIRED)  # crc32 of the snapshot file
+target_link_libraries(framegraph_server_lib PUBLIC framegraph::transport framegraph::proto spdlog::spdlog
+                                            PRIVATE ZLIB::ZLIB)
 framegraph_set_warnings(framegraph_server_lib)
 
 add_executable(framegraphd src/main.cc)

@@ -82,8 +82,10 @@ config::ServerConfig ParseConfig(const std::string& json) {
     CheckFinite(t.translation().y(), f + ".translation.y");
     CheckFinite(t.translation().z(), f + ".translation.z");
   }
-  if (!cfg.request_dispatch().empty() && cfg.request_dispatch() != "listener" && cfg.request_dispatch() != "waitset") {
-    throw std::invalid_argument("config: request_dispatch must be \"listener\" or \"waitset\", got \"" +
+  // "waitset" (a dedicated thread blocked on a WaitSet, one hand-off per request) was kept for
+  // measurement only; it lost to the listener on every figure and went with the channel rebuild.
+  if (!cfg.request_dispatch().empty() && cfg.request_dispatch() != "listener") {
+    throw std::invalid_argument("config: request_dispatch must be \"listener\" (\"waitset\" was removed), got \"" +
                                 cfg.request_dispatch() + "\"");
   }
   std::unordered_set<std::string> names;

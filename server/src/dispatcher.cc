@@ -37,7 +37,8 @@ struct Dispatcher::Wait {
 };
 
 Dispatcher::Dispatcher(core::FrameGraph& graph, PoseStreamRegistry& streams, StatsSource& stats, Timers& timers,
-                       Responder& responder, DispatchLimits limits, WallClock wall_clock)
+                       Responder& responder, DispatchLimits limits, WallClock wall_clock,
+                       AcceptedChanges* accepted)
     : graph_(graph),
       streams_(streams),
       stats_(stats),
@@ -46,7 +47,8 @@ Dispatcher::Dispatcher(core::FrameGraph& graph, PoseStreamRegistry& streams, Sta
       limits_(limits),
       wall_clock_(wall_clock ? std::move(wall_clock) : WallClock([] {
         return std::chrono::time_point_cast<core::Duration>(std::chrono::system_clock::now());
-      })) {}
+      })),
+      accepted_(accepted) {}
 
 Dispatcher::~Dispatcher() { CancelAllWaits(); }
 
@@ -62,11 +64,13 @@ std::optional<core::ServiceResult> Dispatcher::Dispatch(const core::ServiceOp& o
     }
     std::optional<core::ServiceResult> operator()(const core::CreateStreamOp& c) const {
       core::Status s = self.streams_.Create(c);
+      if (s && self.accepted_ != nullptr) s = self.accepted_->StreamCreated(c);
       if (!s) return ErrorResult(std::move(s).error());
       return core::StreamResult{};
     }
     std::optional<core::ServiceResult> operator()(const core::DeleteStreamOp& d) const {
       core::Status s = self.streams_.Delete(d);
+      if (s && self.accepted_ != nullptr) s = self.accepted_->StreamDeleted(d);
       if (!s) return ErrorResult(std::move(s).error());
       return core::StreamResult{};
     }
@@ -101,7 +105,13 @@ core::ServiceResult Dispatcher::Run(const core::Request& request) {
     }
   }
   core::Reply reply = core::Execute(graph_, request);
-  if (set != nullptr && !core::IsError(reply)) streams_.GraphChanged();
+  if (set != nullptr && !core::IsError(reply)) {
+    streams_.GraphChanged();
+    if (accepted_ != nullptr) {
+      // Acknowledged only once durable (and replicated): otherwise the client hears why not.
+      if (core::Status s = accepted_->SetAccepted(*set); !s) return ErrorResult(std::move(s).error());
+    }
+  }
   return reply;
 }
 

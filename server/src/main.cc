@@ -38,13 +38,18 @@ int main(int argc, char** argv) {
   std::string cyclone_config;
   bool no_ros2 = false;
   std::string dispatch;
+  std::string snapshot;
+  bool discard_snapshot = false;
   app.add_option("--config", config_path, "JSON configuration (proto/framegraph/config.proto)");
   app.add_option("--domain", domain, "DDS domain id (overrides the config)")->check(CLI::Range(0, 232));
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off (overrides the config)");
   app.add_option("--cyclone-config", cyclone_config, "Cyclone DDS XML file (overrides config and CYCLONEDDS_URI)");
   app.add_flag("--no-ros2", no_ros2, "do not subscribe to ROS 2 rt/tf and rt/tf_static");
-  app.add_option("--dispatch", dispatch, "request dispatch: listener (default) or waitset")
-      ->check(CLI::IsMember({"listener", "waitset"}));
+  app.add_option("--dispatch", dispatch, "request dispatch: listener (the only one; waitset was removed)")
+      ->check(CLI::IsMember({"listener"}));
+  app.add_option("--snapshot", snapshot, "file of the durable state (overrides the config's snapshotPath)");
+  app.add_flag("--discard-snapshot", discard_snapshot,
+               "start without the snapshot even if one exists (the next save replaces it)");
   CLI11_PARSE(app, argc, argv);
 
   // Block the stop signals before any thread exists, so every thread (Cyclone's too) inherits the
@@ -65,6 +70,8 @@ int main(int argc, char** argv) {
     if (!cyclone_config.empty()) cfg.set_cyclone_config_file(cyclone_config);
     if (no_ros2) cfg.set_ros2_interop(false);
     if (!dispatch.empty()) cfg.set_request_dispatch(dispatch);
+    if (!snapshot.empty()) cfg.set_snapshot_path(snapshot);
+    if (discard_snapshot) cfg.set_discard_snapshot(true);
     spdlog::level::level_enum level = ToSpdlog(cfg.log_level());
     if (!log_level.empty()) {
       level = spdlog::level::from_str(log_level);

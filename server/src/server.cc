@@ -19,6 +19,7 @@
 #include "framegraph/server/limits.h"
 #include "framegraph/server/pose_streams.h"
 #include "framegraph/server/scheduler.h"
+#include "framegraph/server/snapshot.h"
 #include "framegraph/server/stats.h"
 #include "framegraph/server/work_queue.h"
 #include "framegraph/transport/domain.h"
@@ -42,16 +43,22 @@ core::FrameGraphOptions GraphOptions(const ServerLimits& limits) {
 }
 
 /// Whether a single op is answered on the receive thread (cheap and bounded) or queued for a
-/// worker (its reply can be large: every frame, the whole tree as text).
-bool AnsweredInline(const core::ServiceOp& op) {
+/// worker: its reply can be large (every frame, the whole tree as text), or, with a snapshot, it
+/// waits for a disk write (a set, a stream change), which must never hold the receive thread.
+bool AnsweredInline(const core::ServiceOp& op, bool durable) {
   if (std::holds_alternative<core::GraphOp>(op)) return false;
+  if (durable && (std::holds_alternative<core::CreateStreamOp>(op) || std::holds_alternative<core::DeleteStreamOp>(op))) {
+    return false;
+  }
   const auto* request = std::get_if<core::Request>(&op);
-  return request == nullptr || !std::holds_alternative<core::FramesRequest>(*request);
+  if (request == nullptr) return true;
+  if (durable && std::holds_alternative<core::SetRequest>(*request)) return false;
+  return !std::holds_alternative<core::FramesRequest>(*request);
 }
 
 }  // namespace
 
-class Server::Impl final : public Responder, public StatsSource, public PoseSink {
+class Server::Impl final : public Responder, public StatsSource, public PoseSink, public AcceptedChanges {
  public:
   Impl(const config::ServerConfig& cfg, Loggers loggers);
   ~Impl() override { Stop(); }
@@ -64,6 +71,10 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   // PoseSink: framegraph/pose.
   void Publish(const core::PoseStreamSample& sample) override;
   void End(const std::string& stream) override;
+  // AcceptedChanges: durable before acknowledged.
+  core::Status SetAccepted(const core::SetRequest& set) override;
+  core::Status StreamCreated(const core::CreateStreamOp& op) override;
+  core::Status StreamDeleted(const core::DeleteStreamOp& op) override;
 
  private:
   void OnRequest(transport::IncomingRequest&& request);
@@ -72,6 +83,8 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   void Queue(const RequestContext& ctx, std::vector<core::Result<core::ServiceOp>> ops);
   void PublishStats();
   void ExpireFrames();
+  /// The snapshot's transforms and pose streams back into the graph (before anything can ask).
+  void Restore();
 
   const config::ServerConfig cfg_;
   const ServerLimits limits_;
@@ -83,6 +96,7 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   // DDS and threads last: they call into everything above. Stop() tears them down first.
   transport::Participant participant_;
   std::string server_id_;
+  DurableState durable_;
   transport::Entity pose_topic_;
   transport::Entity pose_writer_;
   transport::Entity stats_topic_;
@@ -103,9 +117,10 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers)
       graph_(GraphOptions(limits_)),
       participant_(static_cast<dds_domainid_t>(cfg.domain_id()), cfg.cyclone_config_file()),
       server_id_(transport::ToString(transport::EntityGuid(participant_.get()))),
+      durable_(cfg.snapshot_path(), server_id_, log_),
       scheduler_(log_),
       streams_(graph_, *this, scheduler_, limits_.max_pose_streams),
-      dispatcher_(graph_, streams_, *this, scheduler_, *this, limits_.dispatch),
+      dispatcher_(graph_, streams_, *this, scheduler_, *this, limits_.dispatch, {}, this),
       work_(limits_.work, log_) {
   // Static transforms from the config, before anything can ask.
   for (const auto& t : cfg_.static_transforms()) {
@@ -135,6 +150,7 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers)
     core::Status st = streams_.Create(core::CreateStreamOp{s.name(), s.target(), s.source(), s.rate_hz()});
     if (!st) throw std::invalid_argument("config: pose stream '" + s.name() + "': " + st.error().message);
   }
+  Restore();
 
   channel_ = std::make_unique<transport::ServerChannel>(
       participant_.get(), limits_.channel, [this](transport::IncomingRequest&& r) { OnRequest(std::move(r)); },
@@ -192,7 +208,7 @@ void Server::Impl::OnRequest(transport::IncomingRequest&& request) {
     // about a whole DDS round trip on the target machine). A client that has work queued, or
     // that sends far more than its share while others wait, queues instead: its requests then
     // take turns with everybody else's on the low-priority workers.
-    if (AnsweredInline(*op) && !work_.HasWork(ctx.client) && shares_.Count(ctx.client, Clock::now())) {
+    if (AnsweredInline(*op, durable_.durable()) && !work_.HasWork(ctx.client) && shares_.Count(ctx.client, Clock::now())) {
       if (std::optional<core::ServiceResult> r = dispatcher_.Dispatch(*op, ctx)) Respond(ctx, {std::move(*r)});
       return;
     }
@@ -273,6 +289,56 @@ void Server::Impl::OnClientGone(const transport::Guid128& client) {
   dispatcher_.ForgetClient(id);
   work_.Forget(id);
   shares_.Forget(id);
+}
+
+// ---- durable state ---------------------------------------------------------------------------
+void Server::Impl::Restore() {
+  if (!durable_.durable()) return;
+  if (cfg_.discard_snapshot()) {
+    log_->warn("snapshot {} discarded (--discard-snapshot): starting without it; the next save replaces it",
+               durable_.path());
+    return;
+  }
+  const std::optional<snapshot::Snapshot> s = LoadSnapshot(durable_.path());  // throws naming the file
+  if (!s) {
+    log_->info("no snapshot at {} yet: starting empty", durable_.path());
+    return;
+  }
+  std::size_t transforms = 0, streams = 0;
+  for (const core::SetRequest& set : TransformsOf(*s)) {
+    core::Reply r = core::Execute(graph_, core::Request(set));
+    if (const auto* e = std::get_if<core::Error>(&r)) {
+      throw std::runtime_error("snapshot '" + durable_.path() + "': transform " + set.parent + " -> " + set.child +
+                               ": " + e->message);
+    }
+    durable_.RecordSet(set);
+    ++transforms;
+  }
+  for (const core::CreateStreamOp& op : StreamsOf(*s)) {
+    if (core::Status st = streams_.Create(op); !st) {
+      log_->warn("snapshot: pose stream '{}' not restored: {}", op.name, st.error().message);
+      continue;
+    }
+    durable_.RecordStreamCreated(op);
+    ++streams;
+  }
+  log_->info("restored {} transforms and {} pose streams from {} (written by {})", transforms, streams,
+             durable_.path(), s->server_id());
+}
+
+core::Status Server::Impl::SetAccepted(const core::SetRequest& set) {
+  durable_.RecordSet(set);
+  return durable_.Flush();
+}
+
+core::Status Server::Impl::StreamCreated(const core::CreateStreamOp& op) {
+  durable_.RecordStreamCreated(op);
+  return durable_.Flush();
+}
+
+core::Status Server::Impl::StreamDeleted(const core::DeleteStreamOp& op) {
+  durable_.RecordStreamDeleted(op.name);
+  return durable_.Flush();
 }
 
 // ---- pose streams --------------------------------------------------------------------------

@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
     } else if (a == "--ddsperf" && has_value) {
       ddsperf_s = std::atoi(argv[++i]);
     } else {
-      std::fprintf(stderr, "usage: %s [--domain N] [--spawn] [--requests K] [--spin-us US] [--fresh N] [--ddsperf SECONDS] [--dispatch listener|waitset]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--domain N] [--spawn] [--requests K] [--spin-us US] [--fresh N] [--ddsperf SECONDS] [--dispatch listener]\n", argv[0]);
       return 2;
     }
   }

@@ -45,6 +45,17 @@ class PoseStreamRegistry {
   virtual void GraphChanged() = 0;
 };
 
+/// Where what the service accepted (a set, a stream created or deleted) becomes durable, and with
+/// replicas replicated, before it is acknowledged (server/snapshot.h; a recorder in tests). An
+/// error becomes the op's reply: the change is then not acknowledged.
+class AcceptedChanges {
+ public:
+  virtual ~AcceptedChanges() = default;
+  virtual core::Status SetAccepted(const core::SetRequest& set) = 0;
+  virtual core::Status StreamCreated(const core::CreateStreamOp& op) = 0;
+  virtual core::Status StreamDeleted(const core::DeleteStreamOp& op) = 0;
+};
+
 /// What the stats op answers (server/stats.h; a fake in tests).
 class StatsSource {
  public:
@@ -77,8 +88,10 @@ class Dispatcher {
  public:
   using WallClock = std::function<core::TimePoint()>;
 
+  /// `accepted` may be null (nothing to make durable).
   Dispatcher(core::FrameGraph& graph, PoseStreamRegistry& streams, StatsSource& stats, Timers& timers,
-             Responder& responder, DispatchLimits limits, WallClock wall_clock = {});
+             Responder& responder, DispatchLimits limits, WallClock wall_clock = {},
+             AcceptedChanges* accepted = nullptr);
   ~Dispatcher();
   Dispatcher(const Dispatcher&) = delete;
   Dispatcher& operator=(const Dispatcher&) = delete;
@@ -113,6 +126,7 @@ class Dispatcher {
   Responder& responder_;
   const DispatchLimits limits_;
   WallClock wall_clock_;
+  AcceptedChanges* accepted_;
 
   mutable std::mutex waits_mutex_;
   std::map<std::uint64_t, std::shared_ptr<Wait>> waits_;  // by id
