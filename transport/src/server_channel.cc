@@ -476,6 +476,9 @@ void ServerChannel::RemoveClient(const Guid128& client, bool notify) {
     dropped_replies_ += state->parked.size();
     parked_count_ -= state->parked.size();
     state->parked.clear();
+    // The client's request writer is (or will be) gone with it: forget its cached prefix.
+    const Prefix gone = PrefixOf(client);
+    std::erase_if(writer_prefixes_, [&gone](const auto& entry) { return entry.second == gone; });
   }
   if (notify && on_gone_) on_gone_(client);
   // A Reply() may still hold it while writing: then it is deleted later, still on this thread.
