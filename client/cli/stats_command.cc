@@ -40,7 +40,8 @@ int StatsCommand::Run() {
                              {"clients", s.clients},
                              {"refused_requests", s.refused_requests},
                              {"dropped_replies", s.dropped_replies},
-                             {"pending_waits", s.pending_waits}};
+                             {"pending_waits", s.pending_waits},
+                             {"reply_writers", s.reply_writers}};
     std::cout << j.dump() << '\n';
     return 0;
   }
@@ -58,7 +59,8 @@ int StatsCommand::Run() {
             << "clients              " << s.clients << '\n'
             << "refused requests     " << s.refused_requests << '\n'
             << "dropped replies      " << s.dropped_replies << '\n'
-            << "pending waits        " << s.pending_waits << '\n';
+            << "pending waits        " << s.pending_waits << '\n'
+            << "reply writers        " << s.reply_writers << '\n';
   return 0;
 }
 

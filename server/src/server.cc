@@ -371,6 +371,7 @@ core::StatsSnapshot Server::Impl::Snapshot() {
     live.clients = c.clients;
     live.refused_requests = c.refused_requests;
     live.dropped_replies = c.dropped_replies;
+    live.reply_writers = c.reply_writers;
   }
   live.pending_waits = dispatcher_.pending_waits();
   return stats_.Snapshot(live);

@@ -46,6 +46,7 @@ core::StatsSnapshot StatsCollector::Snapshot(const LiveNumbers& live) const {
   s.refused_requests = live.refused_requests + requests.busy.load(std::memory_order_relaxed);
   s.dropped_replies = live.dropped_replies;
   s.pending_waits = live.pending_waits;
+  s.reply_writers = live.reply_writers;
   return s;
 }
 

@@ -27,7 +27,7 @@ report() {
   stats=$("$bin/framegraph" stats --domain "$D" --json --timeout 5)
   printf '%-34s RSS %7s kB  threads %3s  fds %3s  %s\n' "$label" "$(rss_kb)" \
     "$(ls /proc/$server/task | wc -l)" "$(ls /proc/$server/fd | wc -l)" \
-    "$(python3 -c 'import json,sys; s=json.loads(sys.argv[1]); print("clients %d refused %d dropped_replies %d" % (s["clients"], s["refused_requests"], s["dropped_replies"]))' "$stats")"
+    "$(python3 -c 'import json,sys; s=json.loads(sys.argv[1]); print("clients %d reply_writers %d refused %d dropped_replies %d" % (s["clients"], s["reply_writers"], s["refused_requests"], s["dropped_replies"]))' "$stats")"
 }
 
 report "start"

@@ -55,28 +55,25 @@ void Guarded(const char* what, Fn&& fn) {
 
 }  // namespace
 
-/// The listener argument of one client's reply writer. Owned by the client's state, which
-/// outlives the writer (members are destroyed after the entities that point at them).
-struct ServerChannel::WriterContext {
-  ServerChannel* channel;
-  Guid128 client;
+/// One reply partition's writer. The listener argument points at this object, which lives until
+/// the destructor has deleted the writer.
+struct ServerChannel::BucketWriter {
+  ServerChannel* channel = nullptr;
+  std::uint32_t bucket = 0;
+  // Declaration order is destruction order reversed: the writer goes before its publisher.
+  Entity publisher;
+  Entity writer;
 };
 
-/// Everything the channel keeps per verified client. Guarded by mutex_, except the entities,
-/// which only the owner thread sets and deletes (Reply() reads the writer handle under mutex_ and
-/// holds the shared_ptr while it writes, so the entity cannot go meanwhile).
+/// What the channel keeps per verified client (guarded by mutex_): no entity of its own.
 struct ServerChannel::ClientState {
   Guid128 id;
+  std::uint32_t bucket = 0;
   dds_instance_handle_t reader_handle = 0;  ///< the client's reply reader (builtin topic handle)
-  bool creating = true;                     ///< the owner thread has not made the writer yet
-  bool ready = false;                       ///< the writer has matched the client's reader
+  bool ready = false;                       ///< its bucket's writer has matched its reader
   Clock::time_point since;
   Clock::time_point last_used;
   std::vector<Parked> parked;
-  // Declaration order is destruction order reversed: the writer goes first, its context last.
-  std::unique_ptr<WriterContext> context;
-  Entity publisher;
-  Entity writer;
 };
 
 ServerChannel::ServerChannel(dds_entity_t participant, Options options, RequestHandler on_request,
@@ -121,25 +118,20 @@ ServerChannel::~ServerChannel() {
   }
   queue_cv_.notify_all();
   if (owner_.joinable()) owner_.join();
-  // Writers are deleted here, on the destroying thread and helpers of its own (never a listener).
-  // dds_delete of a writer blocks while Cyclone lets it linger (up to Internal/WriterLingerDuration,
-  // 1 s by default) for readers that have not acknowledged: a client killed with -9 stays matched
-  // until its lease expires. One at a time, a dozen such clients made shutdown take a dozen
-  // seconds; in parallel it takes about one linger.
-  std::vector<std::shared_ptr<ClientState>> states;
+  // The reply writers are deleted here, on the destroying thread and helpers of its own (never a
+  // listener). dds_delete of a writer blocks while Cyclone lets it linger (up to
+  // Internal/WriterLingerDuration, 1 s by default) for readers that have not acknowledged: a client
+  // killed with -9 stays matched until its lease expires. In parallel, shutdown takes about one
+  // linger however many buckets are in use.
   {
     std::lock_guard lock(mutex_);
-    for (auto& [id, s] : clients_) states.push_back(std::move(s));
     clients_.clear();
   }
-  for (auto& s : retired_) states.push_back(std::move(s));
-  retired_.clear();
   std::atomic<std::size_t> next{0};
-  const std::size_t helpers = std::min<std::size_t>(states.size(), 32);
   std::vector<std::thread> deleters;
-  for (std::size_t t = 0; t < helpers; ++t) {
-    deleters.emplace_back([&] {
-      for (std::size_t i = next.fetch_add(1); i < states.size(); i = next.fetch_add(1)) states[i].reset();
+  for (int t = 0; t < 16; ++t) {
+    deleters.emplace_back([this, &next] {
+      for (std::size_t i = next.fetch_add(1); i < writers_.size(); i = next.fetch_add(1)) writers_[i].reset();
     });
   }
   for (auto& t : deleters) t.join();
@@ -157,9 +149,9 @@ void ServerChannel::OnSubscriptionData(dds_entity_t reader, void* arg) {
 }
 
 void ServerChannel::OnWriterMatched(dds_entity_t, dds_publication_matched_status_t, void* arg) {
-  const auto* context = static_cast<const WriterContext*>(arg);
+  const auto* bucket = static_cast<const BucketWriter*>(arg);
   Guarded("reply writer listener",
-          [&] { context->channel->Enqueue(Command{Command::Kind::kMatched, context->client}); });
+          [&] { bucket->channel->Enqueue(Command{Command::Kind::kMatched, Guid128{0, bucket->bucket}}); });
 }
 
 void ServerChannel::TakeRequests(dds_entity_t reader) {
@@ -223,6 +215,7 @@ void ServerChannel::Admit(IncomingRequest&& request, const Prefix& writer_prefix
     } else if (auto r = readers_.find(request.client); r != readers_.end() && r->second.in_own_partition) {
       auto state = std::make_shared<ClientState>();
       state->id = request.client;
+      state->bucket = ReplyBucket(request.client);
       state->reader_handle = r->second.handle;
       state->since = state->last_used = now;
       clients_.emplace(request.client, std::move(state));
@@ -279,7 +272,6 @@ void ServerChannel::Enqueue(Command command) {
 
 // ---- replies --------------------------------------------------------------------------------
 void ServerChannel::Reply(const Guid128& client, std::uint64_t seq, std::vector<core::ServiceResult> results) {
-  std::shared_ptr<ClientState> state;
   dds_entity_t writer = 0;
   {
     std::lock_guard lock(mutex_);
@@ -288,17 +280,18 @@ void ServerChannel::Reply(const Guid128& client, std::uint64_t seq, std::vector<
       ++dropped_replies_;  // gone (or never verified): nothing is created for it
       return;
     }
-    state = it->second;
-    if (!state->ready) {
-      if (state->parked.size() >= options_.max_parked_replies_per_client) {
+    ClientState& state = *it->second;
+    if (!state.ready) {
+      if (state.parked.size() >= options_.max_parked_replies_per_client) {
         ++dropped_replies_;
       } else {
-        state->parked.push_back(Parked{seq, std::move(results)});
+        state.parked.push_back(Parked{seq, std::move(results)});
         ++parked_count_;
       }
       return;
     }
-    writer = state->writer.get();
+    // Bucket writers are never deleted while the channel serves: the handle stays valid.
+    writer = writers_[state.bucket]->writer.get();
   }
   WriteReply(writer, client, seq, results);
 }
@@ -320,6 +313,7 @@ ServerChannel::Counters ServerChannel::counters() const {
   std::lock_guard lock(mutex_);
   Counters c;
   c.clients = clients_.size();
+  for (const auto& w : writers_) c.reply_writers += w ? 1u : 0u;
   c.parked_replies = parked_count_;
   c.unverified = unverified_.size();
   c.refused_requests = refused_;
@@ -344,7 +338,7 @@ void ServerChannel::OwnerLoop() {
       Guarded("reply channel", [&] {
         switch (c.kind) {
           case Command::Kind::kCreateWriter: CreateWriter(c.client); break;
-          case Command::Kind::kMatched: CheckMatched(c.client); break;
+          case Command::Kind::kMatched: CheckBucket(static_cast<std::uint32_t>(c.client.lo)); break;
           case Command::Kind::kReaderGone: RemoveClient(c.client, true); break;
           case Command::Kind::kVerify: {
             // Admit what waited for this reader (Admit creates the state on the first one).
@@ -376,13 +370,15 @@ void ServerChannel::OwnerLoop() {
 }
 
 void ServerChannel::CreateWriter(const Guid128& client) {
-  std::shared_ptr<ClientState> state;
   std::vector<Guid128> evict;
+  std::uint32_t bucket = 0;
+  bool have_writer = false;
   {
     std::lock_guard lock(mutex_);
     auto it = clients_.find(client);
-    if (it == clients_.end() || !it->second->creating) return;
-    state = it->second;
+    if (it == clients_.end()) return;
+    bucket = it->second->bucket;
+    have_writer = writers_[bucket] != nullptr;
     // Over the cap: the least recently used clients with nothing parked make room.
     if (clients_.size() > options_.max_clients) {
       std::vector<std::pair<Clock::time_point, Guid128>> idle;
@@ -402,67 +398,80 @@ void ServerChannel::CreateWriter(const Guid128& client) {
     std::lock_guard lock(mutex_);
     if (clients_.size() > options_.max_clients) {
       // Nobody could make room: this client is refused rather than exceeding the cap.
-      dropped_replies_ += state->parked.size();
-      parked_count_ -= state->parked.size();
+      if (auto it = clients_.find(client); it != clients_.end()) {
+        dropped_replies_ += it->second->parked.size();
+        parked_count_ -= it->second->parked.size();
+        clients_.erase(it);
+      }
       ++refused_;
-      clients_.erase(client);
       Logger()->warn("client {} refused: {} clients with replies in flight (maxClients)", ToString(client),
                      options_.max_clients);
       return;
     }
   }
-  auto context = std::make_unique<WriterContext>(WriterContext{this, client});
-  Entity publisher;
-  Entity writer;
-  try {
-    const std::string partition = ReplyPartition(client);
-    publisher = Entity(dds_create_publisher(participant_, Qos().Partition(partition.c_str()).get(), nullptr),
-                       "dds_create_publisher(reply)");
-    Listener listener(context.get());
-    dds_lset_publication_matched_arg(listener.get(), &ServerChannel::OnWriterMatched, context.get(), true);
-    writer = Entity(dds_create_writer(publisher.get(), reply_topic_.get(), ReplyWriterQos().get(), listener.get()),
-                    "dds_create_writer(reply)");
-  } catch (const DdsError& e) {
-    Logger()->error("reply writer for client {}: {}", ToString(client), e.what());
-    RemoveClient(client, true);
-    return;
-  }
-  {
+  if (!have_writer) {
+    auto w = std::make_shared<BucketWriter>();
+    w->channel = this;
+    w->bucket = bucket;
+    try {
+      const std::string partition = ReplyPartition(client);
+      w->publisher = Entity(dds_create_publisher(participant_, Qos().Partition(partition.c_str()).get(), nullptr),
+                            "dds_create_publisher(reply)");
+      Listener listener(w.get());
+      dds_lset_publication_matched_arg(listener.get(), &ServerChannel::OnWriterMatched, w.get(), true);
+      w->writer = Entity(
+          dds_create_writer(w->publisher.get(), reply_topic_.get(), ReplyWriterQos().get(), listener.get()),
+          "dds_create_writer(reply)");
+    } catch (const DdsError& e) {
+      Logger()->error("reply writer for partition {}: {}", ReplyPartition(client), e.what());
+      RemoveClient(client, true);
+      return;
+    }
     std::lock_guard lock(mutex_);
-    state->context = std::move(context);
-    state->publisher = std::move(publisher);
-    state->writer = std::move(writer);
-    state->creating = false;
+    writers_[bucket] = std::move(w);
   }
   CheckMatched(client);
 }
 
 void ServerChannel::CheckMatched(const Guid128& client) {
-  std::shared_ptr<ClientState> state;
   dds_entity_t writer = 0;
   dds_instance_handle_t reader = 0;
   {
     std::lock_guard lock(mutex_);
     auto it = clients_.find(client);
-    if (it == clients_.end() || it->second->creating || it->second->ready) return;
-    state = it->second;
-    writer = state->writer.get();
+    if (it == clients_.end() || it->second->ready || !writers_[it->second->bucket]) return;
+    ClientState& state = *it->second;
+    writer = writers_[state.bucket]->writer.get();
     // The reader may have been rediscovered under a new handle.
-    if (auto r = readers_.find(client); r != readers_.end()) state->reader_handle = r->second.handle;
-    reader = state->reader_handle;
+    if (auto r = readers_.find(client); r != readers_.end()) state.reader_handle = r->second.handle;
+    reader = state.reader_handle;
   }
-  // By handle: one lookup however many other readers (e.g. wildcard "*" tools) matched.
+  // By handle: one lookup however many other readers (the bucket's other clients, wildcard "*"
+  // tools) the writer has matched.
   dds_builtintopic_endpoint_t* ep = dds_get_matched_subscription_data(writer, reader);
   if (ep == nullptr) return;
   dds_builtintopic_free_endpoint(ep);
   std::vector<Parked> parked;
   {
     std::lock_guard lock(mutex_);
-    state->ready = true;
-    parked.swap(state->parked);
+    auto it = clients_.find(client);
+    if (it == clients_.end()) return;
+    it->second->ready = true;
+    parked.swap(it->second->parked);
     parked_count_ -= parked.size();
   }
   for (const Parked& p : parked) WriteReply(writer, client, p.seq, p.results);
+}
+
+void ServerChannel::CheckBucket(std::uint32_t bucket) {
+  std::vector<Guid128> waiting;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& [id, s] : clients_) {
+      if (!s->ready && s->bucket == bucket) waiting.push_back(id);
+    }
+  }
+  for (const Guid128& id : waiting) CheckMatched(id);
 }
 
 void ServerChannel::RemoveClient(const Guid128& client, bool notify) {
@@ -481,12 +490,6 @@ void ServerChannel::RemoveClient(const Guid128& client, bool notify) {
     std::erase_if(writer_prefixes_, [&gone](const auto& entry) { return entry.second == gone; });
   }
   if (notify && on_gone_) on_gone_(client);
-  // A Reply() may still hold it while writing: then it is deleted later, still on this thread.
-  if (state.use_count() > 1) {
-    retired_.push_back(std::move(state));
-  } else {
-    state.reset();  // dds_delete of the writer and its publisher, here on the owner thread
-  }
 }
 
 void ServerChannel::Housekeeping() {
@@ -501,7 +504,7 @@ void ServerChannel::Housekeeping() {
     refused_ += before - unverified_.size();
     const auto match_cutoff = now - options_.match_timeout;
     for (const auto& [id, s] : clients_) {
-      if (s->ready || s->creating) continue;
+      if (s->ready) continue;
       if (s->since < match_cutoff) {
         unmatched_too_long.push_back(id);
       } else {
@@ -515,7 +518,6 @@ void ServerChannel::Housekeeping() {
                    ToString(id), options_.match_timeout.count());
     RemoveClient(id, true);
   }
-  std::erase_if(retired_, [](const std::shared_ptr<ClientState>& s) { return s.use_count() == 1; });
 }
 
 }  // namespace framegraph::transport

@@ -35,10 +35,20 @@ Qos PoseReaderQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepLa
 Qos StatsWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1)); }
 Qos StatsReaderQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1)); }
 
+std::uint32_t ReplyBucket(const Guid128& client) {
+  std::uint32_t h = 2166136261u;
+  const auto mix = [&h](std::uint8_t byte) {
+    h ^= byte;
+    h *= 16777619u;
+  };
+  for (int i = 7; i >= 0; --i) mix(static_cast<std::uint8_t>(client.hi >> (8 * i)));
+  for (int i = 7; i >= 4; --i) mix(static_cast<std::uint8_t>(client.lo >> (8 * i)));
+  return h % kReplyBuckets;
+}
+
 std::string ReplyPartition(const Guid128& client) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "framegraph.reply.%016llx%08llx", static_cast<unsigned long long>(client.hi),
-                static_cast<unsigned long long>(client.lo >> 32));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "framegraph.reply.%02x", static_cast<unsigned>(ReplyBucket(client)));
   return buf;
 }
 

@@ -300,6 +300,7 @@ void CopyStatsCounters(const From& from, To& to) {
   to.refused_requests = from.refused_requests;
   to.dropped_replies = from.dropped_replies;
   to.pending_waits = from.pending_waits;
+  to.reply_writers = from.reply_writers;
 }
 
 }  // namespace

@@ -114,7 +114,7 @@ std::string Str(const core::StatsSnapshot& s) {
          std::to_string(s.dropped_samples) + " " + std::to_string(s.pose_streams) + " " +
          std::to_string(s.pose_failures) + " " + std::to_string(s.parked_requests) + " " + std::to_string(s.clients) +
          " " + std::to_string(s.refused_requests) + " " + std::to_string(s.dropped_replies) + " " +
-         std::to_string(s.pending_waits);
+         std::to_string(s.pending_waits) + " " + std::to_string(s.reply_writers);
 }
 std::string Str(const core::ServiceResult& result) {
   struct V {
@@ -225,6 +225,7 @@ std::vector<core::ServiceResult> EveryResult() {
   stats.refused_requests = 14;
   stats.dropped_replies = 15;
   stats.pending_waits = 16;
+  stats.reply_writers = 17;
   core::MatrixRep m;
   m.rows = {{{0, -1, 0}, {1, 0, 0}, {0, 0, 1}}};
   return {

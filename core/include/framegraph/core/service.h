@@ -82,6 +82,8 @@ struct StatsSnapshot {
   std::uint64_t dropped_replies = 0;
   /// wait_for_transform requests pending now.
   std::uint64_t pending_waits = 0;
+  /// Reply writers (DDS entities) the server has: one per reply partition in use, at most 256.
+  std::uint64_t reply_writers = 0;
 };
 
 struct GraphResult {

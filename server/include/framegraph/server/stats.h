@@ -80,6 +80,7 @@ struct LiveNumbers {
   std::uint64_t refused_requests = 0;
   std::uint64_t dropped_replies = 0;
   std::uint64_t pending_waits = 0;
+  std::uint64_t reply_writers = 0;
 };
 
 /// framegraph/stats: counters, the latency histogram, and the rates of the last period.

@@ -20,6 +20,7 @@
 #include "framegraph/core/service.h"
 #include "framegraph/transport/domain.h"
 #include "framegraph/transport/entity.h"
+#include "framegraph/transport/topics.h"
 
 namespace framegraph::transport {
 
@@ -36,20 +37,23 @@ struct IncomingRequest {
 };
 
 /// The server side of the request/reply channel: the request reader, and one reply writer per
-/// verified client, in that client's own reply partition (ReplyPartition(), topics.h).
+/// reply partition (ReplyPartition(), topics.h: 256 buckets of clients), each created the first
+/// time a client of its bucket is served and kept for the life of the channel.
 ///
-/// Why a writer per client: a DDS writer sends every sample to every matched reader, and a
-/// reader-side filter drops it only after receiving and deserialising it, so one shared reply
-/// writer made each reply cost O(clients) sends (16 client processes served 1.3k req/s instead of
-/// 8k). With a partition per client a reply reaches only its client.
+/// Why partitions: a DDS writer sends every sample to every matched reader, and a reader-side
+/// filter drops it only after receiving and deserialising it, so one shared reply writer made each
+/// reply cost O(clients) sends (16 client processes served 1.3k req/s instead of 8k). Why a fixed
+/// set of them: Cyclone 0.10.2 keeps ~1.4 kB for every endpoint ever created, and deleting a writer
+/// blocks while it lingers for unacknowledged data, so per-client writers made the server grow
+/// with every client that came and went and made shutdown (and eviction) wait.
 ///
 /// Who gets state. A request names its client by the GUID of the client's reply reader. The
 /// channel serves a client only once it has *shown itself*: the builtin DCPSSubscription topic
 /// lists a reader with exactly that GUID, on framegraph/reply, in the client's reply partition, and
 /// the request's writer belongs to the same participant (same GUID prefix). Until then its
-/// requests wait, bounded (Options::max_unverified_requests, verify_timeout), and a made-up id is
-/// never given a writer: 20,000 invented ids cost the server nothing but a bounded queue.
-/// Client state is capped (max_clients: the least recently used idle client is evicted) and is
+/// requests wait, bounded (Options::max_unverified_requests, verify_timeout), and a made-up id
+/// costs nothing but a slot in that bounded queue. Client state (a few words: the reader's handle,
+/// parked replies) is capped (max_clients: the least recently used idle client is evicted) and is
 /// reclaimed when the client's reader goes away. A reply for a client that has gone is dropped and
 /// counted, never a reason to create anything.
 ///
@@ -57,10 +61,9 @@ struct IncomingRequest {
 /// runs listeners on its own threads (the receive thread among them), and dds_delete of a writer
 /// waits for that writer's listeners and may linger waiting for acknowledgements that only the
 /// receive thread can deliver: deleting a reply writer from the request listener deadlocked the
-/// server (issue 11, defect 1). Every reply writer is therefore created and deleted on one owner
-/// thread of this class; listeners only record facts and enqueue commands for it. A writer that a
-/// concurrent Reply() still holds is retired and deleted by the owner thread once it is free, so
-/// the last reference is never dropped on a listener thread either.
+/// server (issue 11, defect 1). Reply writers are therefore created only on one owner thread of
+/// this class (listeners record facts and enqueue commands for it) and deleted only by the
+/// destructor; none is deleted while the channel serves.
 ///
 /// Discovery race: a reply written before the writer has matched the client's reader would be
 /// lost, so Reply() parks it until the writer has matched that very reader (checked by the
@@ -96,6 +99,7 @@ class ServerChannel {
 
   struct Counters {
     std::uint64_t clients = 0;            ///< with reply state now
+    std::uint64_t reply_writers = 0;      ///< reply partitions in use (at most kReplyBuckets)
     std::uint64_t parked_replies = 0;     ///< waiting for their writer to match
     std::uint64_t unverified = 0;         ///< requests waiting for verification now
     std::uint64_t refused_requests = 0;   ///< unverified and expired, over the cap, or undecodable
@@ -116,7 +120,7 @@ class ServerChannel {
 
  private:
   struct ClientState;
-  struct WriterContext;
+  struct BucketWriter;
   struct Parked {
     std::uint64_t seq;
     std::vector<core::ServiceResult> results;
@@ -125,7 +129,7 @@ class ServerChannel {
     IncomingRequest request;
     std::array<std::uint8_t, 12> writer_prefix;
   };
-  /// What the owner thread is asked to do.
+  /// What the owner thread is asked to do. kMatched names a bucket's writer (client.lo = bucket).
   struct Command {
     enum class Kind { kCreateWriter, kMatched, kReaderGone, kVerify } kind;
     Guid128 client;
@@ -149,8 +153,11 @@ class ServerChannel {
 
   // ---- owner thread ----
   void OwnerLoop();
+  /// Makes sure the client's bucket has its writer, then checks the match.
   void CreateWriter(const Guid128& client);
   void CheckMatched(const Guid128& client);
+  /// Every waiting client of `bucket` (its writer matched something new).
+  void CheckBucket(std::uint32_t bucket);
   void RemoveClient(const Guid128& client, bool notify);
   void Housekeeping();
   /// Writes one reply through `writer`; false on a DDS error (logged).
@@ -172,13 +179,14 @@ class ServerChannel {
   std::uint64_t dropped_replies_ = 0;
   std::uint64_t evicted_ = 0;
   std::uint64_t parked_count_ = 0;
+  /// Reply writers by bucket; created by the owner thread (under mutex_ only to publish them),
+  /// deleted by the destructor. Never shrinks while serving.
+  std::array<std::shared_ptr<BucketWriter>, kReplyBuckets> writers_{};
 
   std::mutex queue_mutex_;  // guards the owner's command queue (never held during DDS calls)
   std::condition_variable queue_cv_;
   std::deque<Command> queue_;
   bool stopping_ = false;
-  /// Writers removed while a Reply() still held them: deleted by the owner once free.
-  std::vector<std::shared_ptr<ClientState>> retired_;
 
   Entity request_topic_;
   Entity reply_topic_;

@@ -47,10 +47,22 @@ Qos PoseReaderQos();
 Qos StatsWriterQos();
 Qos StatsReaderQos();
 
-/// The partition of the reply writer and reader of the client whose id (reply reader GUID) is
-/// `client`: "framegraph.reply." and the 12-byte GUID prefix in hex, i.e. one partition per
-/// participant, which both sides can compute (the client from its participant before its reader
-/// exists, the server from the request header).
+/// Reply partitions: the server writes each client's replies into one of kReplyBuckets partitions,
+/// "framegraph.reply.00" to "framegraph.reply.ff", chosen by ReplyBucket(); a client's reply reader
+/// subscribes to its own. Both sides compute it from the client's GUID prefix (the client from its
+/// participant before its reader exists, the server from the request header).
+///
+/// Why buckets and not a partition per client: a reply must reach only (about) its client — one
+/// shared writer made every reply cost O(clients) sends and deserialisations — but Cyclone 0.10.2
+/// keeps ~1.4 kB for every reader or writer ever created, so a writer per client grew the server
+/// by that much per client that came and went. With 256 buckets the server creates at most 256
+/// reply writers in its life, and a reply reaches the other clients of its bucket only (with 16
+/// clients, rarely any), whose reader-side filter drops it unread.
+inline constexpr std::uint32_t kReplyBuckets = 256;
+/// FNV-1a (32 bit) of the 12-byte GUID prefix (client_hi's 8 bytes, then client_lo's upper 4, each
+/// most significant first), modulo kReplyBuckets.
+std::uint32_t ReplyBucket(const Guid128& client);
+/// "framegraph.reply." and ReplyBucket(client) as two lowercase hex digits.
 std::string ReplyPartition(const Guid128& client);
 
 /// dds_create_topic with the descriptor and name; throws DdsError.
