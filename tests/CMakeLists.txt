@@ -18,12 +18,16 @@ if(core_test_sources)
   gtest_discover_tests(framegraph_core_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
 
-# Unit tests of the client libraries (the JSON-lines codec): tests/unit/client/*_test.cc.
+# Unit tests of the client libraries (the JSON-lines codec, the call engine and its executor):
+# tests/unit/client/*_test.cc. The engine's tests run a scripted server over DDS on loopback, on a
+# domain this process claims; the executor's read its internal header from client/src.
 file(GLOB client_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/client/*_test.cc)
 if(client_test_sources)
   add_executable(framegraph_client_test ${client_test_sources})
-  target_link_libraries(framegraph_client_test PRIVATE framegraph::json framegraph::core GTest::gtest GTest::gmock
+  target_link_libraries(framegraph_client_test PRIVATE framegraph::json framegraph::client framegraph::transport
+                                                       framegraph::core framegraph::testing GTest::gtest GTest::gmock
                                                        GTest::gtest_main)
+  target_include_directories(framegraph_client_test PRIVATE ${PROJECT_SOURCE_DIR}/client/src)
   framegraph_set_warnings(framegraph_client_test)
   gtest_discover_tests(framegraph_client_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
@@ -56,8 +60,8 @@ endif()
 file(GLOB integration_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cc)
 if(integration_test_sources)
   add_executable(framegraph_integration_test ${integration_test_sources})
-  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client framegraph::testing GTest::gtest
-                                                            GTest::gtest_main)
+  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client framegraph::transport framegraph::testing
+                                                            GTest::gtest GTest::gtest_main)
   target_compile_definitions(framegraph_integration_test PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>")
   add_dependencies(framegraph_integration_test framegraphd)
   framegraph_set_warnings(framegraph_integration_test)
@@ -66,7 +70,7 @@ endif()
 
 # framegraph-service-bench: client round trip against framegraphd (compare with ddsperf ping/pong).
 add_executable(framegraph-service-bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/service_latency.cc)
-target_link_libraries(framegraph-service-bench PRIVATE framegraph::client)
+target_link_libraries(framegraph-service-bench PRIVATE framegraph::client framegraph::transport)
 target_compile_definitions(framegraph-service-bench PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>")
 add_dependencies(framegraph-service-bench framegraphd)
 framegraph_set_warnings(framegraph-service-bench)

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <thread>
 
+#include "framegraph/client/broadcaster.h"
+
 namespace framegraph::cli {
 namespace {
 
@@ -32,18 +34,18 @@ CLI::App* DemoCommand::Register(CLI::App& parent) {
 
 int DemoCommand::Run() {
   InstallStopHandler();
-  std::unique_ptr<Client> client = MakeClient(flags_, "demo");
+  std::unique_ptr<client::Client> client = MakeClient(flags_, "demo");
   if (client == nullptr) return 1;
   try {
-    StaticBroadcaster statics(*client, "framegraph demo");
-    Broadcaster dynamic(*client, "framegraph demo");
+    client::StaticBroadcaster statics(*client, "framegraph demo");
+    client::Broadcaster dynamic(*client, "framegraph demo");
     const double pi = std::numbers::pi;
     const core::TimePoint now = Now();
     statics.SendTransforms({
-        MakeSet("map", "odom", now, Pose(0.5, -0.25, 0, 0, 0, 0.05), true),
-        MakeSet("base_link", "laser", now, Pose(0.20, 0, 0.15, 0, 0, 0), true),
+        client::MakeSet("map", "odom", now, Pose(0.5, -0.25, 0, 0, 0, 0.05), true),
+        client::MakeSet("base_link", "laser", now, Pose(0.20, 0, 0.15, 0, 0, 0), true),
         // Camera looking forward and slightly down (pitch +10°: z axis tilts toward the floor).
-        MakeSet("base_link", "camera", now, Pose(0.25, 0, 0.30, 0, 10 * pi / 180, 0), true),
+        client::MakeSet("base_link", "camera", now, Pose(0.25, 0, 0.30, 0, 10 * pi / 180, 0), true),
     });
     std::cerr << "framegraph demo: map->odom, base_link->laser, base_link->camera static; odom->base_link at "
               << rate_hz_ << " Hz on a circle of radius " << radius_m_ << " m (domain " << flags_.domain << ")\n";

@@ -132,7 +132,7 @@ CLI::App* FramesCommand::Register(CLI::App& parent) {
 }
 
 int FramesCommand::Run() {
-  std::unique_ptr<Client> client = ConnectToServer(flags_, "frames");
+  std::unique_ptr<client::Client> client = ConnectToServer(flags_, "frames");
   if (client == nullptr) return 1;
   core::Result<std::vector<core::FrameInfo>> frames = client->ListFrames(flags_.timeout());
   if (!frames) {

@@ -84,7 +84,7 @@ int LookupCommand::Run() {
     return 2;
   }
   InstallStopHandler();
-  std::unique_ptr<Client> client = ConnectToServer(flags_, "lookup");
+  std::unique_ptr<client::Client> client = ConnectToServer(flags_, "lookup");
   if (client == nullptr) return 1;
   const core::TimePoint time = time_s_ == 0 ? core::kTimeZero : core::FromSeconds(time_s_);
   const core::TimePoint source_time = source_time_s_ == 0 ? core::kTimeZero : core::FromSeconds(source_time_s_);
@@ -95,7 +95,7 @@ int LookupCommand::Run() {
 
   // First answer: wait on the server until the frames are connected (no polling here), then the
   // real lookup (for time travel the wait only covers connectivity).
-  Client::StampedResult first =
+  client::Client::StampedResult first =
       time_travel ? client->WaitForTransform(target_, source_, core::kTimeZero, flags_.timeout())
                   : client->WaitForTransform(target_, source_, time, flags_.timeout());
   if (first && time_travel) first = lookup(flags_.timeout());
@@ -116,7 +116,7 @@ int LookupCommand::Run() {
   auto next = start + period;
   while ((count_ == 0 || printed < count_) && SleepUntil(std::min(next, end)) && std::chrono::steady_clock::now() < end) {
     next += period;
-    const Client::StampedResult r = lookup(flags_.timeout());
+    const client::Client::StampedResult r = lookup(flags_.timeout());
     std::cout << '\n';
     if (r) {
       PrintPose(target_, source_, *r, Now(), std::cout);

@@ -4,15 +4,11 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <mutex>
 #include <string>
+#include <vector>
 
-#include <dds/dds.h>
-
-#include "framegraph.h"
-#include "framegraph/transport/entity.h"
-#include "framegraph/transport/take.h"
-#include "framegraph/transport/topics.h"
-#include "framegraph/transport/wire_mapping.h"
+#include "framegraph/client/transform_subscription.h"
 
 namespace framegraph::cli {
 namespace {
@@ -29,32 +25,27 @@ struct FrameStats {
   double delay_max_s = 0;
 };
 
-void Drain(dds_entity_t reader, bool is_static, std::map<std::string, FrameStats>& stats) {
-  transport::TakeEach<framegraph_wire_TransformBatch, 64>(reader, [&](const framegraph_wire_TransformBatch& batch) {
-    const core::TimePoint now = Now();
-    const auto rx = std::chrono::steady_clock::now();
-    for (std::uint32_t k = 0; k < batch.transforms._length; ++k) {
-      const framegraph_wire_StampedTransform& t = batch.transforms._buffer[k];
-      FrameStats& s = stats[t.child_frame != nullptr ? t.child_frame : ""];
-      s.parent = t.parent_frame != nullptr ? t.parent_frame : "";
-      s.authority = batch.authority != nullptr ? batch.authority : "";
-      s.is_static = is_static;
-      if (s.messages == 0) s.first_rx = rx;
-      s.last_rx = rx;
-      ++s.messages;
-      // A static transform's stamp is when it was set, so its "delay" is its age: not shown.
-      if (!is_static) {
-        const double delay_s = core::ToSeconds(now - transport::FromWire(t.stamp));
-        s.delay_sum_s += delay_s;
-        s.delay_max_s = s.messages == 1 ? delay_s : std::max(s.delay_max_s, delay_s);
-      }
-    }
-  });
+/// Counts one arrived transform, received at `now` (wall clock, the stamps' clock) and `rx` (steady).
+void Record(const core::SetRequest& t, core::TimePoint now, std::chrono::steady_clock::time_point rx,
+            std::map<std::string, FrameStats>& stats) {
+  FrameStats& s = stats[t.child];
+  s.parent = t.parent;
+  s.authority = t.authority;
+  s.is_static = t.is_static;
+  if (s.messages == 0) s.first_rx = rx;
+  s.last_rx = rx;
+  ++s.messages;
+  // A static transform's stamp is when it was set, so its "delay" is its age: not shown.
+  if (!t.is_static) {
+    const double delay_s = core::ToSeconds(now - t.stamp);
+    s.delay_sum_s += delay_s;
+    s.delay_max_s = s.messages == 1 ? delay_s : std::max(s.delay_max_s, delay_s);
+  }
 }
 
 void Print(const std::map<std::string, FrameStats>& stats, double elapsed_s) {
-  std::printf("\nframegraph monitor: %.1f s, %zu frames (subscribed to %s and %s)\n", elapsed_s, stats.size(),
-              transport::kTfTopic, transport::kTfStaticTopic);
+  std::printf("\nframegraph monitor: %.1f s, %zu frames (subscribed to framegraph/tf and framegraph/tf_static)\n",
+              elapsed_s, stats.size());
   std::printf("%-24s %-20s %10s %10s %12s %12s  %s\n", "FRAME", "PARENT", "MESSAGES", "RATE [Hz]", "DELAY AVG [s]",
               "DELAY MAX [s]", "AUTHORITY");
   for (const auto& [child, s] : stats) {
@@ -99,46 +90,34 @@ int MonitorCommand::Run() {
     return 2;
   }
   InstallStopHandler();
-  std::unique_ptr<Client> client = MakeClient(flags_, "monitor");
+  std::unique_ptr<client::Client> client = MakeClient(flags_, "monitor");
   if (client == nullptr) return 1;
   try {
-    const dds_entity_t participant = client->participant();
-    transport::Entity tf_topic =
-        transport::CreateTopic(participant, &framegraph_wire_TransformBatch_desc, transport::kTfTopic);
-    transport::Entity static_topic =
-        transport::CreateTopic(participant, &framegraph_wire_TransformBatch_desc, transport::kTfStaticTopic);
-    transport::Qos tf_qos = transport::TfReaderQos();
-    transport::Qos static_qos = transport::TfStaticReaderQos();
-    transport::Entity tf_reader(dds_create_reader(participant, tf_topic.get(), tf_qos.get(), nullptr),
-                                "dds_create_reader(framegraph/tf)");
-    transport::Entity static_reader(dds_create_reader(participant, static_topic.get(), static_qos.get(), nullptr),
-                                    "dds_create_reader(framegraph/tf_static)");
-    transport::Entity waitset(dds_create_waitset(participant), "dds_create_waitset");
-    transport::Entity tf_cond(dds_create_readcondition(tf_reader.get(), DDS_ANY_STATE), "dds_create_readcondition");
-    transport::Entity static_cond(dds_create_readcondition(static_reader.get(), DDS_ANY_STATE),
-                                  "dds_create_readcondition");
-    transport::CheckDds(dds_waitset_attach(waitset.get(), tf_cond.get(), 0), "dds_waitset_attach");
-    transport::CheckDds(dds_waitset_attach(waitset.get(), static_cond.get(), 1), "dds_waitset_attach");
-
+    std::mutex mutex;  // stats: the subscription's callbacks run on Cyclone's threads
     std::map<std::string, FrameStats> stats;
+    // Delay is measured in the callback, as each sample arrives.
+    client::TransformSubscription subscription(*client, [&](const std::vector<core::SetRequest>& transforms) {
+      const core::TimePoint now = Now();
+      const auto rx = std::chrono::steady_clock::now();
+      std::lock_guard lock(mutex);
+      for (const core::SetRequest& t : transforms) Record(t, now, rx, stats);
+    });
+    auto snapshot = [&] {
+      std::lock_guard lock(mutex);
+      return stats;
+    };
     const auto start = std::chrono::steady_clock::now();
     const auto end = duration_s_ > 0 ? start + std::chrono::nanoseconds(static_cast<std::int64_t>(duration_s_ * 1e9))
                                      : std::chrono::steady_clock::time_point::max();
     const auto interval = std::chrono::nanoseconds(static_cast<std::int64_t>(interval_s_ * 1e9));
-    auto next_report = start + interval;
-    while (!StopRequested()) {
-      const auto now = std::chrono::steady_clock::now();
-      if (now >= end) break;
-      // Short waits so Ctrl-C and the report clock are honoured promptly.
-      dds_waitset_wait(waitset.get(), nullptr, 0, DDS_MSECS(50));
-      Drain(tf_reader.get(), false, stats);
-      Drain(static_reader.get(), true, stats);
-      if (!once_ && std::chrono::steady_clock::now() >= next_report) {
-        Print(stats, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-        next_report += interval;
-      }
+    auto elapsed_s = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+    for (auto next_report = start + interval;; next_report += interval) {
+      // Ctrl-C or the end of --duration ends the loop; SleepUntil honours both promptly.
+      const bool last = next_report >= end;
+      if (!SleepUntil(last ? end : next_report) || last) break;
+      if (!once_) Print(snapshot(), elapsed_s());
     }
-    Print(stats, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    Print(snapshot(), elapsed_s());
   } catch (const std::exception& e) {
     std::cerr << "framegraph monitor: " << e.what() << '\n';
     return 1;

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <thread>
 
+#include "framegraph/client/broadcaster.h"
+
 namespace framegraph::cli {
 
 core::Result<core::RigidTransform> BuildTransform(const PublishFlags& f) {
@@ -80,21 +82,21 @@ int PublishCommand::Run() {
     return 2;
   }
   InstallStopHandler();
-  std::unique_ptr<Client> client = MakeClient(flags_, "publish");
+  std::unique_ptr<client::Client> client = MakeClient(flags_, "publish");
   if (client == nullptr) return 1;
   const auto start = std::chrono::steady_clock::now();
   const auto end = duration_s_ > 0 ? start + std::chrono::nanoseconds(static_cast<std::int64_t>(duration_s_ * 1e9))
                                    : std::chrono::steady_clock::time_point::max();
   try {
     if (static_) {
-      StaticBroadcaster broadcaster(*client, "framegraph publish");
+      client::StaticBroadcaster broadcaster(*client, "framegraph publish");
       broadcaster.SendTransform(pose_.parent, pose_.child, *X_PC);
       std::cerr << "framegraph publish: static " << pose_.parent << " -> " << pose_.child
                 << " sent; kept available until " << (duration_s_ > 0 ? "--duration ends" : "Ctrl-C") << '\n';
       SleepUntil(end);
       return 0;
     }
-    Broadcaster broadcaster(*client, "framegraph publish");
+    client::Broadcaster broadcaster(*client, "framegraph publish");
     // Give discovery a moment so the first samples are not sent into the void (bounded).
     const auto match_deadline = std::min(end, start + flags_.timeout());
     while (!broadcaster.Matched() && std::chrono::steady_clock::now() < match_deadline && !StopRequested()) {

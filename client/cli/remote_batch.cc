@@ -7,7 +7,7 @@
 namespace framegraph::cli {
 
 int RunRemoteBatch(const ServiceFlags& flags, std::istream& in, std::ostream& out) {
-  std::unique_ptr<Client> client = ConnectToServer(flags, "batch");
+  std::unique_ptr<client::Client> client = ConnectToServer(flags, "batch");
   if (client == nullptr) return 1;
   const auto timeout = flags.timeout();
   // One round trip per line, in order: a request may depend on the set acknowledged just before

@@ -34,17 +34,17 @@ std::chrono::nanoseconds ServiceFlags::timeout() const {
   return std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(timeout_s * 1e9)));
 }
 
-ClientOptions ServiceFlags::ClientOptionsFor() const {
-  ClientOptions options;
+client::ClientOptions ServiceFlags::ClientOptionsFor() const {
+  client::ClientOptions options;
   options.domain_id = domain;
   options.cyclone_config = cyclone_config;
   options.default_timeout = std::chrono::duration_cast<std::chrono::milliseconds>(timeout());
   return options;
 }
 
-std::unique_ptr<Client> MakeClient(const ServiceFlags& flags, std::string_view command) {
+std::unique_ptr<client::Client> MakeClient(const ServiceFlags& flags, std::string_view command) {
   try {
-    return std::make_unique<Client>(flags.ClientOptionsFor());
+    return std::make_unique<client::Client>(flags.ClientOptionsFor());
   } catch (const std::exception& e) {
     std::cerr << "framegraph " << command << ": cannot join DDS domain " << flags.domain << ": " << e.what()
               << '\n';
@@ -52,12 +52,13 @@ std::unique_ptr<Client> MakeClient(const ServiceFlags& flags, std::string_view c
   }
 }
 
-std::unique_ptr<Client> ConnectToServer(const ServiceFlags& flags, std::string_view command) {
-  std::unique_ptr<Client> client = MakeClient(flags, command);
+std::unique_ptr<client::Client> ConnectToServer(const ServiceFlags& flags, std::string_view command) {
+  std::unique_ptr<client::Client> client = MakeClient(flags, command);
   if (client == nullptr) return nullptr;
-  if (!client->WaitForServer(flags.timeout())) {
-    std::cerr << "framegraph " << command << ": no framegraphd answered on DDS domain " << flags.domain
-              << " within " << Fixed(flags.timeout_s, 3) << " s\n";
+  if (const core::Status s = client->Ping(flags.timeout()); !s) {
+    // The client's message says what it found (no server, or a silent one) and the likely causes.
+    std::cerr << "framegraph " << command << ": no framegraphd answered on DDS domain " << flags.domain << " within "
+              << Fixed(flags.timeout_s, 3) << " s: " << s.error().message << '\n';
     return nullptr;
   }
   return client;

@@ -25,16 +25,16 @@ struct ServiceFlags {
   /// Adds --domain, --cyclone-config and --timeout (help text `timeout_help`, default `timeout_s`).
   void Add(CLI::App* app, std::string_view timeout_help);
   std::chrono::nanoseconds timeout() const;
-  ClientOptions ClientOptionsFor() const;
+  client::ClientOptions ClientOptionsFor() const;
 };
 
 /// Creates a Client for `flags`. Returns nullptr after printing "framegraph NAME: ..." on stderr
 /// when the DDS participant cannot be created. Does not wait for the server.
-std::unique_ptr<Client> MakeClient(const ServiceFlags& flags, std::string_view command);
+std::unique_ptr<client::Client> MakeClient(const ServiceFlags& flags, std::string_view command);
 
-/// MakeClient, then WaitForServer(flags.timeout()); nullptr (with a message naming the domain and
-/// the timeout) if no framegraphd answered.
-std::unique_ptr<Client> ConnectToServer(const ServiceFlags& flags, std::string_view command);
+/// MakeClient, then Ping(flags.timeout()); nullptr (with the client's message: the domain, the
+/// time waited and the likely causes) if no framegraphd answered.
+std::unique_ptr<client::Client> ConnectToServer(const ServiceFlags& flags, std::string_view command);
 
 /// Installs SIGINT/SIGTERM handlers that only set a flag (idempotent). Long-running subcommands
 /// poll StopRequested() so that Ctrl-C ends them cleanly: endpoints deleted, exit 0.

@@ -14,7 +14,7 @@ CLI::App* StatsCommand::Register(CLI::App& parent) {
 }
 
 int StatsCommand::Run() {
-  std::unique_ptr<Client> client = ConnectToServer(flags_, "stats");
+  std::unique_ptr<client::Client> client = ConnectToServer(flags_, "stats");
   if (client == nullptr) return 1;
   const core::Result<core::StatsSnapshot> stats = client->Stats(flags_.timeout());
   if (!stats) {
@@ -64,13 +64,13 @@ CLI::App* HealthCommand::Register(CLI::App& parent) {
 
 int HealthCommand::Run() {
   const auto start = std::chrono::steady_clock::now();
-  std::unique_ptr<Client> client = MakeClient(flags_, "health");
+  std::unique_ptr<client::Client> client = MakeClient(flags_, "health");
   if (client == nullptr) return 1;
-  const bool answered = client->WaitForServer(flags_.timeout());
+  const core::Status answered = client->Ping(flags_.timeout());
   const double elapsed_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   if (!answered) {
     std::cerr << "unhealthy: no framegraphd answered on DDS domain " << flags_.domain << " within "
-              << Fixed(flags_.timeout_s, 3) << " s\n";
+              << Fixed(flags_.timeout_s, 3) << " s: " << answered.error().message << "\n";
     return 1;
   }
   std::cout << "healthy: framegraphd answered on DDS domain " << flags_.domain << " in " << Fixed(elapsed_ms, 1)

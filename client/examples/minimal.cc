@@ -7,11 +7,12 @@
 #include "framegraph/client/client.h"
 
 int main(int argc, char** argv) {
-  framegraph::ClientOptions options;
+  framegraph::client::ClientOptions options;
   if (argc == 3 && std::string(argv[1]) == "--domain") options.domain_id = std::atoi(argv[2]);
-  framegraph::Client client(options);
-  if (!client.WaitForServer(std::chrono::seconds(5))) {
-    std::fputs("no framegraphd answered within 5 s\n", stderr);
+  framegraph::client::Client client(options);
+  if (auto s = client.Ping(std::chrono::seconds(5)); !s) {
+    // The message says what was found (no server, or a silent one) and names the likely causes.
+    std::fprintf(stderr, "no framegraphd answered within 5 s: %s\n", s.error().message.c_str());
     return 1;
   }
   using framegraph::core::RigidTransform;

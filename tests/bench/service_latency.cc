@@ -144,10 +144,10 @@ int main(int argc, char** argv) {
     server = std::make_unique<framegraph::testing::ServerProcess>(domain, extra);
   }
 
-  framegraph::ClientOptions options;
+  framegraph::client::ClientOptions options;
   options.domain_id = domain;
   options.spin = std::chrono::microseconds(spin_us);
-  framegraph::Client client(options);
+  framegraph::client::Client client(options);
   if (!client.WaitForServer(std::chrono::seconds(10))) {
     std::fputs("no server\n", stderr);
     return 1;
@@ -207,7 +207,7 @@ int main(int argc, char** argv) {
     std::vector<double> first;
     for (int i = 0; i < fresh; ++i) {
       const auto t0 = Clock::now();
-      framegraph::Client c(options);
+      framegraph::client::Client c(options);
       auto r = c.Lookup("world", "base", framegraph::core::kTimeZero, std::chrono::seconds(5));
       first.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count() * 1000.0);
       if (!r.ok()) std::printf("fresh client %d failed: %s\n", i, r.error().message.c_str());

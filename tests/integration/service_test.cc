@@ -10,6 +10,7 @@
 #include <future>
 #include <mutex>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <string>
 #include <thread>
@@ -17,6 +18,7 @@
 
 #include <gtest/gtest.h>
 
+#include "framegraph/client/broadcaster.h"
 #include "framegraph/client/client.h"
 #include "framegraph/core/frame_graph.h"
 #include "framegraph/core/requests.h"
@@ -32,6 +34,12 @@ namespace framegraph {
 namespace {
 
 using namespace std::chrono_literals;
+using client::Broadcaster;
+using client::Client;
+using client::ClientOptions;
+using client::MakeSet;
+using client::PoseUpdate;
+using client::StaticBroadcaster;
 using core::ErrorCode;
 using core::RigidTransform;
 using core::Rotation;
@@ -863,8 +871,9 @@ TEST(ServiceTest, StatsArePublishedAtOneHertz) {
   ServerProcess server(TestDomain());
   Client client(Options(TestDomain()));
   ASSERT_TRUE(client.WaitForServer(10s));
-  transport::Entity topic = transport::CreateTopic(client.participant(), &framegraph_wire_Stats_desc, transport::kStatsTopic);
-  transport::Entity reader(dds_create_reader(client.participant(), topic.get(), transport::StatsReaderQos().get(), nullptr),
+  transport::Participant participant(static_cast<dds_domainid_t>(TestDomain()));
+  transport::Entity topic = transport::CreateTopic(participant.get(), &framegraph_wire_Stats_desc, transport::kStatsTopic);
+  transport::Entity reader(dds_create_reader(participant.get(), topic.get(), transport::StatsReaderQos().get(), nullptr),
                            "dds_create_reader(stats)");
   ASSERT_OK(client.Set("world", "a", Sec(1), Tr(1, 0, 0), false, kTimeout));
   for (int i = 0; i < 50; ++i) (void)client.Lookup("world", "a", core::kTimeZero, kTimeout);
@@ -903,6 +912,80 @@ TEST(ServiceTest, BadConfigStopsStartUpNamingTheField) {
   const int status = pclose(pipe);
   EXPECT_NE(status, 0);
   EXPECT_NE(output.find("poseStreamz"), std::string::npos) << output;
+}
+
+// Issue 11, defect 4: after kill -9 a client stayed locked out of the *new* server for up to the
+// old one's 10 s lease ("the request writer stayed throttled"). A killed server stays matched,
+// acknowledging nothing, until its lease expires; a client with calls in flight sends them into it.
+// With a KEEP_ALL request writer those piled up past Cyclone's WHC limit (500 kB at most) and every
+// later write was refused until the lease ran out, new server or not. What makes it work now: the
+// KEEP_LAST request writer (transport/src/topics.cc), whose history cannot hold that much, and the
+// client's probe, which finds the new server within a ping (client/src/call_engine.cc). Fails with
+// RequestWriterQos set back to KeepAll(): throttled sends, and the first answer ~9 s after the
+// restart.
+TEST(ServiceTest, ANewServerIsAnsweredSoonAfterAKill) {
+  using Clock = std::chrono::steady_clock;
+  ServerProcess server(TestDomain());
+  Client client(Options(TestDomain()));
+  ASSERT_TRUE(client.WaitForServer(10s));
+  // Names long enough that the burst below is about a megabyte, short enough that a full request
+  // history (kRequestHistory samples) stays under Cyclone's initial WHC mark (30 kB).
+  const std::string target(150, 't');
+  const std::string source(150, 's');
+
+  // Back-to-back lookups the whole time; every answer (an error reply counts: the new server has
+  // no frames) is timed.
+  std::atomic<bool> stop{false};
+  std::mutex mutex;
+  std::vector<Clock::time_point> answers;
+  std::thread looker([&] {
+    while (!stop.load()) {
+      auto r = client.Lookup(target, source, core::kTimeZero, 100ms);
+      if (r.ok() || r.error().code != ErrorCode::kTimeout) {
+        std::lock_guard lock(mutex);
+        answers.push_back(Clock::now());
+      }
+    }
+  });
+  auto answered_since = [&](Clock::time_point t) -> std::optional<Clock::time_point> {
+    std::lock_guard lock(mutex);
+    for (auto a : answers) {
+      if (a >= t) return a;
+    }
+    return std::nullopt;
+  };
+  const auto warm = Clock::now();
+  while (!answered_since(warm) && Clock::now() < warm + 5s) std::this_thread::sleep_for(5ms);
+  ASSERT_TRUE(answered_since(warm)) << "no answers before the kill";
+
+  server.Kill();
+  // Calls in flight when the server died: 3000 async lookups, sent at once into the dead server
+  // (nothing has timed out yet, so the client still takes the path for confirmed).
+  constexpr int kBurst = 3000;
+  std::atomic<int> burst_done{0};
+  for (int i = 0; i < kBurst; ++i) {
+    client.LookupAsync(target, source, core::kTimeZero, 3s, [&](Client::StampedResult) { burst_done.fetch_add(1); });
+  }
+  std::this_thread::sleep_for(1s);  // the outage
+  const auto restarted = Clock::now();
+  server.Start();
+  while (!answered_since(restarted) && Clock::now() < restarted + 15s) std::this_thread::sleep_for(5ms);
+  const std::optional<Clock::time_point> first = answered_since(restarted);
+  stop.store(true);
+  looker.join();
+  const auto burst_deadline = Clock::now() + 10s;
+  while (burst_done.load() < kBurst && Clock::now() < burst_deadline) std::this_thread::sleep_for(10ms);
+
+  ASSERT_TRUE(first.has_value()) << "the new server was not answered within 15 s";
+  const double took_ms = std::chrono::duration<double, std::milli>(*first - restarted).count();
+  RecordProperty("restart_to_first_answer_ms", std::to_string(took_ms));
+  std::printf("new server start to first answer: %.0f ms (throttled sends %llu)\n", took_ms,
+              static_cast<unsigned long long>(client.throttled_sends()));
+  // Far below the old server's 10 s lease; the figure itself is reported, not asserted.
+  EXPECT_LT(*first - restarted, 5s);
+  // With KEEP_LAST the writer never refused a write here (with KEEP_ALL: thousands).
+  EXPECT_EQ(client.throttled_sends(), 0u);
+  EXPECT_EQ(burst_done.load(), kBurst);  // every call of the burst completed (timed out), none lost
 }
 
 }  // namespace

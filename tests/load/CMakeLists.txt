@@ -1,7 +1,7 @@
 # framegraph-load (the load generator), its consumer-cost companion framegraph-tf2-listener, the
 # in-process scale/memory probe framegraph-scale, and the ctest load test (label `load`).
 add_executable(framegraph-load load_main.cc)
-target_link_libraries(framegraph-load PRIVATE framegraph::client CLI11::CLI11 Threads::Threads)
+target_link_libraries(framegraph-load PRIVATE framegraph::client framegraph::transport CLI11::CLI11 Threads::Threads)
 framegraph_set_warnings(framegraph-load)
 # --server spawn starts the framegraphd next to this binary.
 add_dependencies(framegraph-load framegraphd)

@@ -47,7 +47,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "framegraph/client/broadcaster.h"
 #include "framegraph/client/client.h"
+#include "framegraph/transport/domain.h"
 #include "framegraph/core/requests.h"
 #include "framegraph/transport/entity.h"
 #include "framegraph/transport/topics.h"
@@ -62,6 +64,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
+using client::Client;
+using client::ClientOptions;
+using client::MakeSet;
 
 std::int64_t SteadyNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
@@ -653,9 +658,11 @@ class Publisher {
   /// Writes framegraph/tf through its own writer on `client`'s participant: RELIABLE and, by
   /// default, KEEP_ALL, so that a server that falls behind flow-controls the publisher instead
   /// of the writer history silently overwriting unacknowledged samples (with tf2_ros's
-  /// KEEP_LAST 100, --publisher-history 100, that is what a slow reader sees as loss).
-  Publisher(const Options& o, Client& client) : o_(o) {
-    topic_ = transport::CreateTopic(client.participant(), &framegraph_wire_TransformBatch_desc, transport::kTfTopic);
+  /// KEEP_LAST 100, --publisher-history 100, that is what a slow reader sees as loss). Its own
+  /// participant: a Client does not hand out its own.
+  explicit Publisher(const Options& o)
+      : o_(o), participant_(static_cast<dds_domainid_t>(o.domain), o.cyclone_config) {
+    topic_ = transport::CreateTopic(participant_.get(), &framegraph_wire_TransformBatch_desc, transport::kTfTopic);
     transport::Qos qos;
     qos.Reliable(DDS_SECS(10)).Volatile();
     if (o.publisher_history > 0) {
@@ -663,7 +670,7 @@ class Publisher {
     } else {
       qos.KeepAll();
     }
-    writer_ = transport::Entity(dds_create_writer(client.participant(), topic_.get(), qos.get(), nullptr),
+    writer_ = transport::Entity(dds_create_writer(participant_.get(), topic_.get(), qos.get(), nullptr),
                                 "dds_create_writer(tf)");
   }
   ~Publisher() { Stop(); }
@@ -724,6 +731,7 @@ class Publisher {
   }
 
   const Options& o_;
+  transport::Participant participant_;
   transport::Entity topic_;
   transport::Entity writer_;
   std::atomic<std::int64_t> first_ns_{0}, last_ns_{0};
@@ -876,7 +884,7 @@ int Main(Options o) {
   if (o.t0_ns == 0) o.t0_ns = (SystemNs() / 1'000'000'000 + 1) * 1'000'000'000;
   std::unique_ptr<Publisher> publisher;
   if (o.publisher && o.frames > 0) {
-    publisher = std::make_unique<Publisher>(o, control);
+    publisher = std::make_unique<Publisher>(o);
     const auto deadline = Clock::now() + 10s;
     while (!publisher->Matched() && Clock::now() < deadline) std::this_thread::sleep_for(1ms);
     publisher->Start();

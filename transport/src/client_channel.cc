@@ -7,7 +7,8 @@
 
 namespace framegraph::transport {
 
-ClientChannel::ClientChannel(dds_entity_t participant, ReplyHandler on_reply) : on_reply_(std::move(on_reply)) {
+ClientChannel::ClientChannel(dds_entity_t participant, ReplyHandler on_reply, MatchedHandler on_matched)
+    : on_reply_(std::move(on_reply)), on_matched_(std::move(on_matched)) {
   request_topic_ = CreateTopic(participant, &framegraph_wire_Request_desc, kRequestTopic);
   // A topic entity of our own for the reply reader: Cyclone's filter is per topic entity and
   // must be set before the reader exists.
@@ -18,7 +19,10 @@ ClientChannel::ClientChannel(dds_entity_t participant, ReplyHandler on_reply) : 
   filter.arg = this;
   CheckDds(dds_set_topic_filter_extended(reply_topic_.get(), &filter), "dds_set_topic_filter_extended");
 
-  request_writer_ = Entity(dds_create_writer(participant, request_topic_.get(), RequestWriterQos().get(), nullptr),
+  Listener writer_listener(this);
+  if (on_matched_) dds_lset_publication_matched_arg(writer_listener.get(), &ClientChannel::OnRequestMatched, this, true);
+  request_writer_ = Entity(dds_create_writer(participant, request_topic_.get(), RequestWriterQos().get(),
+                                             on_matched_ ? writer_listener.get() : nullptr),
                            "dds_create_writer(request)");
   // The reply reader lives in this participant's reply partition (ServerChannel's comment). A
   // reader's GUID prefix is its participant's, so the partition named from the participant is
@@ -67,6 +71,18 @@ void ClientChannel::OnReplyData(dds_entity_t reader, void* arg) {
     });
   } catch (...) {
     Logger()->error("reply listener: unexpected exception");
+  }
+}
+
+void ClientChannel::OnRequestMatched(dds_entity_t /*writer*/, dds_publication_matched_status_t /*status*/,
+                                     void* arg) {
+  auto* self = static_cast<ClientChannel*>(arg);
+  try {
+    self->on_matched_();
+  } catch (const std::exception& e) {
+    Logger()->error("request-matched handler failed: {}", e.what());
+  } catch (...) {
+    Logger()->error("request-matched handler: unexpected exception");
   }
 }
 

@@ -4,7 +4,10 @@ source "$(dirname "$0")/lib.sh"
 
 expect_exit 1 "$FG" lookup map laser --domain "$D" --timeout 1
 expect_in "$WORK/err" "no framegraphd answered"
-pass "no server: exit 1"
+# The message names the likely causes, DDS Security among them.
+expect_in "$WORK/err" "Likely causes"
+expect_in "$WORK/err" "if the server runs with DDS Security, this participant may lack a valid identity/permissions"
+pass "no server: exit 1, the likely causes named"
 
 start_server
 # The lookup starts first and waits on the server until the transform arrives.

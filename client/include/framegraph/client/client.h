@@ -1,41 +1,52 @@
 #pragma once
 
-// framegraph::Client — the C++ client of framegraphd over Cyclone DDS.
+// framegraph::client::Client — the C++ client of framegraphd over Cyclone DDS.
 //
 // Vocabulary (tf2's, at the edge): Lookup(target = A, source = B) returns X_AB, frame B's pose in
 // frame A, which maps points measured in B into A. Times are core::TimePoint (ns since the epoch);
 // core::kTimeZero means "latest available".
 //
-// Errors: every call returns core::Result / core::Reply; nothing throws after construction. A call
-// that gets no reply in time returns core::ErrorCode::kTimeout with a message that says so; this
-// is also what calls in flight get when the server goes away. After a server restart the client
-// reconnects by itself (DDS rediscovery): later calls just work.
+// Errors: every call returns core::Result / core::Reply; nothing throws after construction.
+//  - A call that gets no reply in time returns core::ErrorCode::kTimeout with a message that says
+//    so; this is also what calls in flight get when the server goes away. A call that could not
+//    even find a server says so, and names the likely causes.
+//  - A value the DDS wire cannot carry (a stamp outside int32 seconds, a NUL byte in a name) is
+//    refused before sending with kInvalidArgument naming the field, in the op's place.
+//  - A reply that does not answer its call (wrong number of results, a result of another op) is
+//    refused: those results become kParse errors that say so.
+// After a server restart the client reconnects by itself (DDS rediscovery): later calls just work.
 //
 // Thread-safety: every method may be called concurrently from any number of threads.
-// Pose callbacks and the completion callbacks of the callback-style async calls run on a Cyclone
-// thread (a completion may also run on the client's own timeout thread): keep them short, and do
-// not make synchronous calls from them (the reply would have to be delivered by the very thread
-// that waits for it). Starting another callback-style call from a completion is fine; that is how
-// a caller keeps requests in flight without a thread of its own.
+// Completion callbacks of the callback-style async calls run on Cyclone's receive thread (the
+// one that delivered the reply), or on the client's own executor thread (a timeout, a call that
+// could not be sent): keep them short. Starting another callback-style call from a completion is
+// fine; that is how a caller keeps requests in flight without a thread of its own. A synchronous
+// call from a completion is refused (kInvalidArgument): its reply would need the very thread it
+// blocks. Never destroy a Client from one of its own callbacks.
+//
+// Objects made from a Client (PoseSubscription, Broadcaster, StaticBroadcaster,
+// TransformSubscription) use its DDS participant: destroy them before the Client.
 
 #include <chrono>
 #include <cstdint>
 #include <functional>
 #include <future>
-#include <map>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
 
+#include "framegraph/client/pose_subscription.h"
 #include "framegraph/core/requests.h"
-#include "framegraph/core/service.h"
 #include "framegraph/core/result.h"
 #include "framegraph/core/rigid_transform.h"
+#include "framegraph/core/service.h"
 #include "framegraph/core/time.h"
-#include "framegraph/transport/domain.h"
 
-namespace framegraph {
+namespace framegraph::client {
+
+namespace internal {
+struct ClientAccess;  // client/src/client_access.h: the participant, for the library's own objects
+}
 
 struct ClientOptions {
   /// DDS domain of the server.
@@ -51,10 +62,16 @@ struct ClientOptions {
   std::chrono::microseconds spin{100};
 };
 
-/// One sample of a pose stream: X_target_source at stamp, `seq` counting the stream's samples.
-using PoseUpdate = core::PoseStreamSample;
-
-class PoseSubscription;
+/// A client's id on the wire: the GUID of its reply reader, as two big-endian halves (the
+/// request header's client_hi / client_lo). Replies to it go to partition
+/// "framegraph.reply." + the first 24 hex digits of ToString() (docs/service.md).
+struct ClientId {
+  std::uint64_t hi = 0;
+  std::uint64_t lo = 0;
+  /// 32 lowercase hex digits, hi first.
+  std::string ToString() const;
+  friend bool operator==(const ClientId&, const ClientId&) = default;
+};
 
 class Client {
  public:
@@ -65,13 +82,18 @@ class Client {
   /// completes at once with kTimeout "client destroyed").
   using ResultsCallback = std::function<void(std::vector<core::ServiceResult>)>;
 
-  /// Creates the client's own DDS participant and endpoints. Throws transport::DdsError.
+  /// Creates the client's own DDS participant and endpoints. Throws std::runtime_error (a
+  /// transport::DdsError) when DDS cannot start (bad Cyclone configuration, no domain).
   explicit Client(ClientOptions options = {});
+  /// Fails what is still pending with kTimeout "client destroyed" and joins the client's thread.
   ~Client();
   Client(const Client&) = delete;
   Client& operator=(const Client&) = delete;
 
-  /// Waits until the request/reply endpoints are matched and the server answers a ping.
+  /// Waits up to `timeout` until a server answers a ping. The error says why none did, naming
+  /// the likely causes (no server, another domain, the network configuration, DDS Security).
+  core::Status Ping(Duration timeout);
+  /// Ping(timeout).ok().
   bool WaitForServer(Duration timeout);
 
   /// X_target_source at `time` (kTimeZero = latest common time).
@@ -118,87 +140,43 @@ class Client {
 
   /// Any core request, answered by the server's core::Execute: the same Reply `batch --local` gives.
   core::Reply Execute(const core::Request& request, Duration timeout);
-  /// Many requests in one round trip, answered in order (at most transport::kMaxBatchOps). On a
-  /// timeout every reply is the timeout Error.
+  /// Many requests in one round trip, answered in order (at most 4096, transport::kMaxBatchOps).
+  /// On a timeout every reply is the timeout Error; a request the wire cannot carry gets its
+  /// error in its place and the others are answered.
   std::vector<core::Reply> Batch(const std::vector<core::Request>& requests, Duration timeout);
 
   /// Pose streams on the server (rate_hz 0 = on every change).
   core::Status CreatePoseStream(const std::string& name, const std::string& target, const std::string& source,
                                 double rate_hz, Duration timeout);
   core::Status DeletePoseStream(const std::string& name, Duration timeout);
-  /// Calls `callback` for each sample of stream `name` (the last one first, if any). Drop the
-  /// returned object to unsubscribe.
-  std::unique_ptr<PoseSubscription> SubscribePose(const std::string& name, std::function<void(const PoseUpdate&)> callback);
+  /// Calls `callback` for each sample of stream `name` (the last one first, if any), on a Cyclone
+  /// thread. Drop the returned object to unsubscribe. Throws std::runtime_error if DDS fails.
+  std::unique_ptr<PoseSubscription> SubscribePose(const std::string& name,
+                                                  std::function<void(const PoseUpdate&)> callback);
 
-  /// The lowest-level call: ops out, results back, in order. Never throws.
+  /// The lowest-level call: ops out, results back, one per op, in order. Never throws.
   std::vector<core::ServiceResult> Call(std::vector<core::ServiceOp> ops, Duration timeout);
   std::future<std::vector<core::ServiceResult>> CallAsync(std::vector<core::ServiceOp> ops, Duration timeout);
   /// The same, completing through `done`: no thread blocks, and `done` may start the next call.
   void CallAsync(std::vector<core::ServiceOp> ops, Duration timeout, ResultsCallback done);
 
-  /// This client's id on the wire (its reply reader's GUID).
-  transport::Guid128 id() const;
+  /// This client's id on the wire.
+  ClientId id() const;
   /// Replies taken that were addressed to another client: 0 thanks to the reader-side filter.
   std::uint64_t foreign_replies() const;
-  /// Replies that arrived after their call had timed out.
+  /// Replies that arrived after their call had ended (timed out).
   std::uint64_t late_replies() const;
+  /// Replies refused because they did not answer their call (see the header comment).
+  std::uint64_t mismatched_replies() const;
   /// Request writes that Cyclone throttled (too much unacknowledged data) and that were retried.
   std::uint64_t throttled_sends() const;
-  dds_entity_t participant() const;
   const ClientOptions& options() const { return options_; }
 
  private:
+  friend struct internal::ClientAccess;
   class Impl;
   ClientOptions options_;
   std::unique_ptr<Impl> impl_;
 };
 
-/// A live pose-stream subscription; destroying it unsubscribes (waits for a running callback).
-class PoseSubscription {
- public:
-  virtual ~PoseSubscription() = default;
-  /// Samples delivered so far.
-  virtual std::uint64_t received() const = 0;
-};
-
-/// Publishes dynamic transforms on framegraph/tf, like tf2_ros::TransformBroadcaster.
-/// Thread-safe. Uses the client's participant (keep the Client alive longer).
-class Broadcaster {
- public:
-  explicit Broadcaster(Client& client, std::string authority = "broadcaster");
-  ~Broadcaster();
-  Broadcaster(const Broadcaster&) = delete;
-  Broadcaster& operator=(const Broadcaster&) = delete;
-  /// One sample carrying all `transforms` (X_PC each). Throws transport::DdsError on failure.
-  void SendTransforms(const std::vector<core::SetRequest>& transforms);
-  void SendTransform(const std::string& parent, const std::string& child, core::TimePoint stamp,
-                     const core::RigidTransform& X_PC);
-  bool Matched() const;
-
- private:
-  class Impl;
-  std::unique_ptr<Impl> impl_;
-};
-
-/// Publishes static transforms on framegraph/tf_static, like tf2_ros::StaticTransformBroadcaster:
-/// it keeps the full set (one entry per child) and republishes all of it on every change, on a
-/// RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1 writer, so late joiners (a server started later) get it.
-class StaticBroadcaster {
- public:
-  explicit StaticBroadcaster(Client& client, std::string authority = "static_broadcaster");
-  ~StaticBroadcaster();
-  StaticBroadcaster(const StaticBroadcaster&) = delete;
-  StaticBroadcaster& operator=(const StaticBroadcaster&) = delete;
-  void SendTransforms(const std::vector<core::SetRequest>& transforms);
-  void SendTransform(const std::string& parent, const std::string& child, const core::RigidTransform& X_PC);
-
- private:
-  class Impl;
-  std::unique_ptr<Impl> impl_;
-};
-
-/// A SetRequest from a RigidTransform (the quaternion carried as is).
-core::SetRequest MakeSet(const std::string& parent, const std::string& child, core::TimePoint stamp,
-                         const core::RigidTransform& X_PC, bool is_static);
-
-}  // namespace framegraph
+}  // namespace framegraph::client

@@ -17,14 +17,18 @@ namespace framegraph::transport {
 /// ServerChannel in server_channel.h), whose topic also carries a filter that accepts only replies keyed with this
 /// client's id. The client id is the reply reader's GUID.
 ///
-/// Replies reach `on_reply` on the Cyclone thread that delivered them (no hand-off).
-/// Thread-safety: Send and the accessors may be called from any thread.
+/// Replies reach `on_reply` on the Cyclone thread that delivered them (no hand-off). `on_matched`,
+/// if given, is called on a Cyclone thread whenever the request writer's set of matched server
+/// readers changes (a server appeared, or one's lease expired), so a caller can wait for a server
+/// without polling. Both are listener callbacks: they must not create or delete DDS entities.
+/// Thread-safety: TrySend and the accessors may be called from any thread.
 /// Non-copyable, non-movable.
 class ClientChannel {
  public:
   using ReplyHandler = std::function<void(const framegraph_wire_Reply& reply)>;
+  using MatchedHandler = std::function<void()>;
 
-  ClientChannel(dds_entity_t participant, ReplyHandler on_reply);
+  ClientChannel(dds_entity_t participant, ReplyHandler on_reply, MatchedHandler on_matched = {});
   ~ClientChannel();
   ClientChannel(const ClientChannel&) = delete;
   ClientChannel& operator=(const ClientChannel&) = delete;
@@ -50,8 +54,10 @@ class ClientChannel {
  private:
   static bool Filter(const void* sample, void* arg);
   static void OnReplyData(dds_entity_t reader, void* arg);
+  static void OnRequestMatched(dds_entity_t writer, dds_publication_matched_status_t status, void* arg);
 
   ReplyHandler on_reply_;
+  MatchedHandler on_matched_;
   Guid128 id_;
   std::atomic<std::uint64_t> filter_hi_{0};
   std::atomic<std::uint64_t> filter_lo_{0};

@@ -1,0 +1,153 @@
+#pragma once
+
+// The client's call engine (client-internal, not installed): pending calls, their deadlines, the
+// probe that waits for a server, and the delivery of replies.
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include <dds/dds.h>
+
+#include "executor.h"
+#include "framegraph.h"
+#include "framegraph/core/result.h"
+#include "framegraph/core/service.h"
+#include "framegraph/transport/client_channel.h"
+
+namespace framegraph::client::internal {
+
+/// Sends calls (a vector of ops each) to framegraphd and hands back one result per op.
+///
+/// How a call travels:
+///  - **Direct** (the usual case: a server has answered since the last timeout). The call is
+///    registered under its sequence number and written at once on the caller's thread. A
+///    synchronous caller spins briefly, then sleeps on a futex; an async call's deadline is a
+///    timer on the executor. The reply is delivered on Cyclone's receive thread: it wakes the
+///    synchronous caller, or runs the async completion right there, and that completion may start
+///    the next call. No thread hand-off on this path.
+///  - **Waiting for a server** (fresh client, or after a timeout). The call is registered as
+///    unsent. The executor probes with side-effect-free pings (10 ms each) once the request
+///    writer has matched a server (the channel's matched callback kicks it, no polling); the first
+///    pong confirms the path and the executor sends every unsent call. Probing keeps real calls
+///    off a path that cannot answer (a set must not vanish into a dead server) and finds a new
+///    server within a ping after it can answer (see the restart note in call_engine.cc).
+///
+/// Who completes a call: exactly the one that removes it from the pending table (its reply, its
+/// deadline timer, a failed send, or Close), so a call completes exactly once. A completion never
+/// runs inside the call that started it (failures before sending complete on the executor), except
+/// for a call started while the engine closes, which completes at once with "client destroyed".
+///
+/// Every result is checked against its op (core::Answers) and the count against the ops: a reply
+/// that does not answer its call becomes kParse errors that say why, never a wrong-typed answer.
+///
+/// Thread-safety: Call, CallAsync and the accessors may be called from any thread; Call not from a
+/// completion (it refuses: its reply would need the thread it blocks). Close from the owner only.
+/// Non-copyable, non-movable (Cyclone and the executor hold `this`).
+class CallEngine {
+ public:
+  using Clock = std::chrono::steady_clock;
+  using Results = std::vector<core::ServiceResult>;
+  using Done = std::function<void(Results)>;
+
+  struct Options {
+    int domain_id = 0;
+    /// Spin budget of synchronous callers (ClientOptions::spin).
+    std::chrono::microseconds spin{100};
+  };
+
+  CallEngine(dds_entity_t participant, Options options);
+  /// Close().
+  ~CallEngine();
+  CallEngine(const CallEngine&) = delete;
+  CallEngine& operator=(const CallEngine&) = delete;
+
+  /// Fails whatever is pending with kTimeout "client destroyed", ends the executor, deletes the
+  /// channel. Idempotent. Not from a completion of this engine.
+  void Close();
+
+  Results Call(std::vector<core::ServiceOp> ops, Clock::duration timeout);
+  void CallAsync(std::vector<core::ServiceOp> ops, Clock::duration timeout, Done done);
+
+  transport::Guid128 id() const { return channel_->id(); }
+  std::uint64_t foreign_replies() const { return channel_->foreign_replies(); }
+  std::uint64_t late_replies() const { return late_.load(std::memory_order_relaxed); }
+  std::uint64_t throttled_sends() const { return throttled_sends_.load(std::memory_order_relaxed); }
+  /// Replies refused because they did not answer their call (wrong count or result type).
+  std::uint64_t mismatched_replies() const { return mismatched_.load(std::memory_order_relaxed); }
+
+ private:
+  struct Pending;
+  enum class SendOutcome { kSent, kThrottled, kFailed };
+
+  /// The pending call for `ops`, or the results that answer it at once (refused before sending).
+  std::shared_ptr<Pending> Prepare(std::vector<core::ServiceOp>& ops, Clock::time_point start,
+                                   Clock::time_point deadline, Results* refused);
+  /// Registers `p` (and an async call's deadline timer); unless `direct`, queues it as unsent and
+  /// kicks the probe. Returns `direct`; false, with *closing set and nothing registered, when the
+  /// engine is closing.
+  bool Register(const std::shared_ptr<Pending>& p, bool direct, bool* closing);
+  /// One non-blocking write of p's request. kFailed fills *error.
+  SendOutcome TrySend(Pending& p, core::Error* error);
+  /// TrySend for a call that no caller's thread waits to send (async, or sent by the executor):
+  /// while throttled it joins the throttled queue, retried by the executor.
+  void SendOrRetry(const std::shared_ptr<Pending>& p);
+  void QueueThrottled(std::uint64_t seq);
+  void RetryThrottled();
+  /// Completes `seq` (if still pending) with `error`, never inside the call that started it.
+  void FailUnsendable(std::uint64_t seq, const core::Error& error);
+  /// Removes `seq` from the table; the caller then owns its completion.
+  std::shared_ptr<Pending> Take(std::uint64_t seq);
+  /// Completes `p` with `results` (merged with what was refused before sending).
+  void Complete(Pending& p, Results results);
+  void Expire(std::uint64_t seq);
+  Results WaitSync(const std::shared_ptr<Pending>& p, bool direct);
+
+  void OnReply(const framegraph_wire_Reply& reply);
+  /// Results of `reply` for `p`, each checked against its op.
+  Results Checked(const Pending& p, const framegraph_wire_Reply& reply);
+
+  // ---- the probe (executor thread) ----
+  void KickProbe();
+  void ProbeStep();
+  void OnProbeDone(const Results& results);
+  void FlushUnsent();
+
+  std::string TimeoutMessage(const Pending& p, Clock::time_point now) const;
+  Results Fail(const core::Error& e, std::size_t n) const;
+
+  const Options options_;
+  std::atomic<std::uint64_t> next_seq_{1};
+  /// Set by any reply; cleared by a timeout. While clear, calls wait for the probe.
+  std::atomic<bool> confirmed_{false};
+  std::atomic<std::int64_t> rtt_ewma_ns_{0};  // recent synchronous round trips, for the spin decision
+  std::atomic<std::uint64_t> late_{0};
+  std::atomic<std::uint64_t> throttled_sends_{0};
+  std::atomic<std::uint64_t> mismatched_{0};
+
+  std::mutex mutex_;  // everything below, down to the executor
+  std::unordered_map<std::uint64_t, std::shared_ptr<Pending>> pending_;
+  std::deque<std::uint64_t> unsent_;     // waiting for the probe, in call order
+  std::deque<std::uint64_t> throttled_;  // refused by the throttled writer, retried in call order
+  bool retry_scheduled_ = false;         // RetryThrottled is scheduled
+  bool probing_ = false;              // a ProbeStep is posted or the probe is waiting for a match
+  bool ping_in_flight_ = false;
+  bool closing_ = false;
+  /// closing_, readable without the lock: calls check it before they touch the channel, which
+  /// Close deletes (a completion may start a call while Close waits for the reply listener).
+  std::atomic<bool> closing_flag_{false};
+
+  Executor executor_;  // before channel_: the channel's matched callback posts to it
+  std::atomic<bool> ready_{false};  // channel_ is set
+  std::unique_ptr<transport::ClientChannel> channel_;
+};
+
+}  // namespace framegraph::client::internal

@@ -1,0 +1,262 @@
+// The client's call engine against a scripted server in this process (transport::ServerChannel on
+// loopback, this test process's own domain): replies are checked against their ops, the wire's
+// limits are enforced per op before sending, a server that cannot be reached is named with the
+// likely causes, and a synchronous call from a completion is refused instead of stalling.
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "framegraph/client/client.h"
+#include "framegraph/testing/test_domain.h"
+#include "framegraph/transport/domain.h"
+#include "framegraph/transport/server_channel.h"
+#include "framegraph/transport/topics.h"
+
+namespace framegraph::client {
+namespace {
+
+using namespace std::chrono_literals;
+using core::ErrorCode;
+using core::ServiceOp;
+using core::ServiceResult;
+
+int Domain() { return testing::TestDomain(); }
+
+ClientOptions Options() {
+  ClientOptions o;
+  o.domain_id = Domain();
+  return o;
+}
+
+/// The code of an error result; nullopt for a success.
+std::optional<ErrorCode> CodeOf(const ServiceResult& r) {
+  const core::Error* e = core::ErrorOf(r);
+  return e == nullptr ? std::nullopt : std::optional<ErrorCode>(e->code);
+}
+
+std::string Message(const ServiceResult& r) {
+  const core::Error* e = core::ErrorOf(r);
+  return e == nullptr ? "(no error)" : std::string(core::ToString(e->code)) + ": " + e->message;
+}
+
+/// A server that answers pings with a pong and every other request as `answer` says, given the
+/// request's decoded ops. It does not know the ops' meaning: it is whatever a buggy or confused
+/// server could be.
+class ScriptedServer {
+ public:
+  using Answer = std::function<std::vector<ServiceResult>(const std::vector<ServiceOp>& ops)>;
+
+  explicit ScriptedServer(Answer answer) : participant_(static_cast<dds_domainid_t>(Domain())), answer_(std::move(answer)) {
+    channel_ = std::make_unique<transport::ServerChannel>(
+        participant_.get(), transport::ServerChannel::Options{},
+        [this](transport::IncomingRequest&& request) {
+          std::vector<ServiceOp> ops;
+          for (auto& op : request.ops) {
+            if (op) ops.push_back(std::move(*op));
+          }
+          if (ops.size() == 1 && std::holds_alternative<core::PingOp>(ops.front())) {
+            channel_->Reply(request.client, request.seq, {ServiceResult(core::PongResult{})});
+            return;
+          }
+          requests_.fetch_add(1);
+          {
+            std::lock_guard lock(mutex_);
+            last_ops_ = ops;
+          }
+          channel_->Reply(request.client, request.seq, answer_(ops));
+        },
+        [](const transport::Guid128&) {});
+  }
+  ~ScriptedServer() { channel_.reset(); }
+
+  int requests() const { return requests_.load(); }
+  std::vector<ServiceOp> last_ops() {
+    std::lock_guard lock(mutex_);
+    return last_ops_;
+  }
+
+ private:
+  transport::Participant participant_;
+  Answer answer_;
+  std::atomic<int> requests_{0};
+  std::mutex mutex_;
+  std::vector<ServiceOp> last_ops_;
+  std::unique_ptr<transport::ServerChannel> channel_;
+};
+
+core::LookupReply SomeLookupReply() {
+  core::LookupReply reply;
+  reply.transform.stamp = core::FromSeconds(1);
+  return reply;
+}
+
+ServiceOp LookupOp(const std::string& source, core::TimePoint time = core::kTimeZero) {
+  return core::Request(core::LookupRequest{core::TransformQuery{"world", source, time, std::nullopt}});
+}
+
+// The same script answers a lookup well and badly: only the bad answers are refused.
+TEST(CallEngineTest, ResultsThatDoNotAnswerTheirOpsAreRefused) {
+  ScriptedServer server([](const std::vector<ServiceOp>& ops) {
+    std::vector<ServiceResult> out;
+    const auto& q = std::get<core::LookupRequest>(std::get<core::Request>(ops.front())).query;
+    if (q.source == "good") out.emplace_back(core::Reply(SomeLookupReply()));
+    if (q.source == "stats") out.emplace_back(core::StatsResult{});         // another op's result
+    if (q.source == "frames") out.emplace_back(core::Reply(core::FramesReply{}));  // another request's
+    if (q.source == "two") out.assign(2, ServiceResult(core::Reply(SomeLookupReply())));  // too many
+    if (q.source == "none") {
+    }  // too few
+    if (q.source == "error") out.emplace_back(core::Reply(core::InvalidArgument("scripted")));
+    return out;
+  });
+  Client client(Options());
+  ASSERT_TRUE(client.WaitForServer(10s));
+
+  auto good = client.Call({LookupOp("good")}, 2s);
+  ASSERT_EQ(good.size(), 1u);
+  EXPECT_FALSE(core::IsError(good[0])) << Message(good[0]);
+  EXPECT_EQ(client.mismatched_replies(), 0u);
+
+  for (const char* wrong : {"stats", "frames"}) {
+    auto r = client.Call({LookupOp(wrong)}, 2s);
+    ASSERT_EQ(r.size(), 1u) << wrong;
+    ASSERT_TRUE(core::IsError(r[0])) << wrong << " was taken as an answer";
+    EXPECT_EQ(CodeOf(r[0]), ErrorCode::kParse) << wrong;
+    EXPECT_NE(Message(r[0]).find("does not answer it"), std::string::npos) << Message(r[0]);
+    EXPECT_NE(Message(r[0]).find("lookup"), std::string::npos) << Message(r[0]);
+  }
+  // Typed calls see the same: a kParse error, never a default-constructed transform.
+  auto typed = client.Lookup("world", "stats", core::kTimeZero, 2s);
+  ASSERT_FALSE(typed.ok());
+  EXPECT_EQ(typed.error().code, ErrorCode::kParse);
+
+  for (const char* count : {"two", "none"}) {
+    auto r = client.Call({LookupOp(count)}, 2s);
+    ASSERT_EQ(r.size(), 1u) << count;  // one result per op, whatever the reply held
+    ASSERT_TRUE(core::IsError(r[0])) << count;
+    EXPECT_EQ(CodeOf(r[0]), ErrorCode::kParse);
+    EXPECT_NE(Message(r[0]).find(" results for 1 ops"), std::string::npos) << Message(r[0]);
+  }
+  // An error answers any op.
+  auto error = client.Call({LookupOp("error")}, 2s);
+  ASSERT_EQ(error.size(), 1u);
+  EXPECT_EQ(Message(error[0]), "INVALID_ARGUMENT: scripted");
+  EXPECT_EQ(client.mismatched_replies(), 5u);
+  EXPECT_EQ(client.late_replies(), 0u);
+}
+
+// A batch answered with one error (the server refusing the request as a whole) gives every op
+// that error; a batch answered in full is checked op by op.
+TEST(CallEngineTest, BatchRepliesAreCheckedPerOpAndAWholeRequestErrorReachesEveryOp) {
+  ScriptedServer server([](const std::vector<ServiceOp>& ops) {
+    std::vector<ServiceResult> out;
+    if (ops.size() == 3) return std::vector<ServiceResult>{ServiceResult(core::Reply(core::InvalidArgument("busy")))};
+    for (std::size_t i = 0; i < ops.size(); ++i) {
+      // Every second one answered as if it were a frames request.
+      out.emplace_back(core::Reply(i % 2 == 0 ? core::Reply(SomeLookupReply()) : core::Reply(core::FramesReply{})));
+    }
+    return out;
+  });
+  Client client(Options());
+  ASSERT_TRUE(client.WaitForServer(10s));
+  auto whole = client.Call({LookupOp("a"), LookupOp("b"), LookupOp("c")}, 2s);
+  ASSERT_EQ(whole.size(), 3u);
+  for (const auto& r : whole) EXPECT_EQ(Message(r), "INVALID_ARGUMENT: busy");
+
+  auto mixed = client.Call({LookupOp("a"), LookupOp("b"), LookupOp("c"), LookupOp("d")}, 2s);
+  ASSERT_EQ(mixed.size(), 4u);
+  EXPECT_FALSE(core::IsError(mixed[0])) << Message(mixed[0]);
+  EXPECT_EQ(CodeOf(mixed[1]), ErrorCode::kParse);
+  EXPECT_NE(Message(mixed[1]).find("op 1 (lookup)"), std::string::npos) << Message(mixed[1]);
+  EXPECT_FALSE(core::IsError(mixed[2])) << Message(mixed[2]);
+  EXPECT_EQ(CodeOf(mixed[3]), ErrorCode::kParse);
+}
+
+// What the wire cannot carry is refused before sending, per op and in place: the others of the
+// batch are sent and answered. Nothing that does not fit reaches the server.
+TEST(CallEngineTest, ValuesTheWireCannotCarryAreRefusedInPlaceBeforeSending) {
+  ScriptedServer server([](const std::vector<ServiceOp>& ops) {
+    return std::vector<ServiceResult>(ops.size(), ServiceResult(core::Reply(SomeLookupReply())));
+  });
+  Client client(Options());
+  ASSERT_TRUE(client.WaitForServer(10s));
+  const core::TimePoint too_late = core::FromSeconds(2147483648.0);  // 2^31 s: past int32 seconds
+  const std::string with_nul("ba\0se", 5);
+  auto r = client.Call({LookupOp("a"), LookupOp("b", too_late), LookupOp("c"), LookupOp(with_nul)}, 2s);
+  ASSERT_EQ(r.size(), 4u);
+  EXPECT_FALSE(core::IsError(r[0])) << Message(r[0]);
+  ASSERT_TRUE(core::IsError(r[1]));
+  EXPECT_EQ(CodeOf(r[1]), ErrorCode::kInvalidArgument);
+  EXPECT_NE(Message(r[1]).find("does not fit the DDS wire"), std::string::npos) << Message(r[1]);
+  EXPECT_FALSE(core::IsError(r[2])) << Message(r[2]);
+  ASSERT_TRUE(core::IsError(r[3]));
+  EXPECT_NE(Message(r[3]).find("NUL"), std::string::npos) << Message(r[3]);
+  // The server saw exactly the two that fit, in order.
+  const std::vector<ServiceOp> seen = server.last_ops();
+  ASSERT_EQ(seen.size(), 2u);
+  EXPECT_EQ(std::get<core::LookupRequest>(std::get<core::Request>(seen[0])).query.source, "a");
+  EXPECT_EQ(std::get<core::LookupRequest>(std::get<core::Request>(seen[1])).query.source, "c");
+
+  // A call of nothing but refused ops sends nothing, and an async one completes elsewhere.
+  const int before = server.requests();
+  std::promise<std::pair<std::vector<ServiceResult>, std::thread::id>> refused;
+  client.CallAsync({LookupOp("b", too_late)}, 2s, [&](std::vector<ServiceResult> results) {
+    refused.set_value({std::move(results), std::this_thread::get_id()});
+  });
+  auto [results, thread] = refused.get_future().get();
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_EQ(CodeOf(results[0]), ErrorCode::kInvalidArgument);
+  EXPECT_NE(thread, std::this_thread::get_id());
+  EXPECT_EQ(server.requests(), before);
+}
+
+// Deliverable: a client that cannot reach a server says so and names the likely causes.
+TEST(CallEngineTest, NoServerFailsNamingTheLikelyCauses) {
+  Client client(Options());  // nothing serves this domain
+  const auto start = std::chrono::steady_clock::now();
+  core::Status s = client.Ping(300ms);
+  EXPECT_GE(std::chrono::steady_clock::now() - start, 300ms);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.error().code, ErrorCode::kTimeout);
+  const std::string& m = s.error().message;
+  EXPECT_NE(m.find("no framegraph server found on DDS domain " + std::to_string(Domain())), std::string::npos) << m;
+  EXPECT_NE(m.find("Likely causes"), std::string::npos) << m;
+  EXPECT_NE(m.find("--domain"), std::string::npos) << m;
+  EXPECT_NE(m.find("if the server runs with DDS Security, this participant may lack a valid identity/permissions"),
+            std::string::npos)
+      << m;
+  // The async path says the same, at its deadline.
+  auto r = client.LookupAsync("a", "b", core::kTimeZero, 200ms).get();
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("Likely causes"), std::string::npos) << r.error().message;
+}
+
+// A synchronous call from a completion would wait for the thread it blocks (the one delivering
+// replies): it is refused at once, and the completion can go on with an async call.
+TEST(CallEngineTest, ASynchronousCallFromACompletionIsRefused) {
+  ScriptedServer server([](const std::vector<ServiceOp>& ops) {
+    return std::vector<ServiceResult>(ops.size(), ServiceResult(core::Reply(SomeLookupReply())));
+  });
+  Client client(Options());
+  ASSERT_TRUE(client.WaitForServer(10s));
+  std::promise<std::pair<std::string, std::chrono::steady_clock::duration>> inner;
+  client.CallAsync({LookupOp("a")}, 2s, [&](std::vector<ServiceResult>) {
+    const auto start = std::chrono::steady_clock::now();
+    auto r = client.Call({LookupOp("b")}, 2s);
+    inner.set_value({Message(r.front()), std::chrono::steady_clock::now() - start});
+  });
+  auto [message, took] = inner.get_future().get();
+  EXPECT_NE(message.find("INVALID_ARGUMENT: a synchronous call from a completion callback"), std::string::npos)
+      << message;
+  EXPECT_LT(took, 1s);  // refused, not timed out
+}
+
+}  // namespace
+}  // namespace framegraph::client
