@@ -1,24 +1,16 @@
 #include "executor.h"
 
 #include <cstdlib>
-#include <exception>
 #include <vector>
 
 #include "framegraph/transport/entity.h"
+#include "guarded.h"
 
 namespace framegraph::client::internal {
 namespace {
 
 // The thread entry's barrier (STYLE.md §4): a job that throws is logged, and the next one runs.
-void RunGuarded(const Executor::Job& job) {
-  try {
-    job();
-  } catch (const std::exception& e) {
-    transport::Logger()->error("client executor: a job failed: {}", e.what());
-  } catch (...) {
-    transport::Logger()->error("client executor: a job failed with a non-standard exception");
-  }
-}
+void RunGuarded(const Executor::Job& job) { Guarded("client executor: a job failed", job); }
 
 }  // namespace
 

@@ -3,6 +3,7 @@
 #include <atomic>
 
 #include "client_access.h"
+#include "guarded.h"
 #include "framegraph.h"
 #include "framegraph/transport/entity.h"
 #include "framegraph/transport/take.h"
@@ -45,17 +46,13 @@ class PoseSubscription::Impl {
   }
   static void OnData(dds_entity_t reader, void* arg) {
     auto* self = static_cast<Impl*>(arg);
-    try {
+    internal::Guarded("pose callback failed", [&] {
       transport::TakeEach<framegraph_wire_PoseSample, 8>(reader, [self](const framegraph_wire_PoseSample& s) {
         const PoseUpdate update = transport::FromWire(s);
         self->received_.fetch_add(1, std::memory_order_relaxed);
         self->callback_(update);
       });
-    } catch (const std::exception& e) {
-      transport::Logger()->error("pose callback failed: {}", e.what());
-    } catch (...) {
-      transport::Logger()->error("pose callback failed");
-    }
+    });
   }
 
   std::string name_;

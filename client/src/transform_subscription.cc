@@ -3,6 +3,7 @@
 #include <atomic>
 
 #include "client_access.h"
+#include "guarded.h"
 #include "framegraph.h"
 #include "framegraph/transport/entity.h"
 #include "framegraph/transport/take.h"
@@ -49,7 +50,7 @@ class TransformSubscription::Impl {
   static void OnData(dds_entity_t reader, void* arg) {
     const auto* source = static_cast<const Source*>(arg);
     Impl* self = source->self;
-    try {
+    internal::Guarded("transform subscription callback failed", [&] {
       std::vector<core::SetRequest> transforms;
       transport::TakeEach<framegraph_wire_TransformBatch, 16>(reader, [&](const framegraph_wire_TransformBatch& batch) {
         const std::string_view authority = transport::AuthorityOf(batch);
@@ -61,11 +62,7 @@ class TransformSubscription::Impl {
         self->received_.fetch_add(1, std::memory_order_relaxed);
         self->callback_(transforms);
       });
-    } catch (const std::exception& e) {
-      transport::Logger()->error("transform subscription callback failed: {}", e.what());
-    } catch (...) {
-      transport::Logger()->error("transform subscription callback failed");
-    }
+    });
   }
 
   Callback callback_;
