@@ -1,19 +1,22 @@
 // FrameGraph: tf2 BufferCore semantics (ROS 2) over lock-free readers.
 //
-// Design (see also time_cache.h, frame_table.h, epoch.h):
+// Design (see also FRAME_GRAPH_NOTES.md, time_cache.h, frame_table.h, epoch.h):
 //  - Writers (Set, Clear, RemoveStaleFrames) serialise on write_mu_. Readers take no lock: they
 //    find frames through the lock-free FrameTable and read each link through that frame's
 //    seqlock, inside an EpochGuard that keeps every pointer they loaded alive. A reader writes
 //    only its own epoch slot (its own cache line), so readers do not bounce shared lines.
+//  - Every question about a path between two frames (a lookup at a time, a can-transform, the
+//    latest common time, the latest lookup) is answered by one tree walk, Impl::Walk, templated
+//    on an accumulator that decides how a link is read and what is kept (tf2's walkToTopParent
+//    with its TransformAccum / CanTransformAccum, and getLatestCommonTime folded into the same
+//    walk).
 //  - Transformable requests are under req_mu_, indexed by the names of the frames on the target's
 //    and source's current chains; a Set re-tests only the requests indexed under its child frame.
 //    Callbacks run after every lock is released.
 #include "framegraph/core/frame_graph.h"
 
 #include <algorithm>
-#include <array>
-#include <cctype>
-#include <cmath>
+#include <atomic>
 #include <limits>
 #include <mutex>
 #include <new>
@@ -23,6 +26,9 @@
 
 #include "epoch.h"
 #include "frame_table.h"
+#include "framegraph/core/assert.h"
+#include "framegraph/core/format.h"
+#include "framegraph/core/str_cat.h"
 #include "pose_math.h"
 #include "time_cache.h"
 
@@ -31,8 +37,8 @@ namespace framegraph::core {
 using internal::CacheKind;
 using internal::EpochGuard;
 using internal::Frame;
-using internal::LatestMeta;
 using internal::LinkRead;
+using internal::NewestRead;
 using internal::Pose;
 using internal::Sample;
 
@@ -40,68 +46,86 @@ namespace {
 
 constexpr int kMaxGraphDepth = 1000;  // tf2's MAX_GRAPH_DEPTH
 
-std::string Quoted(std::string_view s) {
-  std::string out;
-  out.reserve(s.size() + 2);
-  out += '"';
-  out += s;
-  out += '"';
-  return out;
-}
+/// A name from a caller, quoted for a message: escaped, so the message stays printable whatever
+/// the name holds, and cut if long (it may never have passed ValidateFrameName).
+std::string QuotedName(std::string_view name) { return StrCat("\"", EscapeForMessage(name), "\""); }
 
 RigidTransform ToRigid(const Pose& X) {
   return RigidTransform(Rotation::MakeUnchecked(Eigen::Quaterniond(X.q[0], X.q[1], X.q[2], X.q[3])),
                         Eigen::Vector3d(X.p[0], X.p[1], X.p[2]));
 }
 
-/// A tiny stack-first vector for the latest-common-time walk (no heap for chains <= 32).
-class LctList {
+/// Up to N trivially copyable T in place (on the stack), the rest on the heap. Slots are never
+/// initialised before they are written: value-initialising 32 poses costs more than a whole
+/// 10-link walk, and even default member initialisers per link are measurable on the hot path.
+template <typename T, std::size_t N>
+class StackVector {
+  // Implicit-lifetime types: writing one into the byte storage begins its lifetime (C++20).
+  static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_destructible_v<T> &&
+                (std::is_aggregate_v<T> || std::is_scalar_v<T>));
+
  public:
-  void push_back(const LatestMeta& m) {
-    if (size_ < inline_.size()) {
-      inline_[size_++] = m;
+  StackVector() = default;
+  StackVector(const StackVector&) = delete;
+  StackVector& operator=(const StackVector&) = delete;
+
+  void push_back(const T& value) {
+    if (size_ < N) {
+      new (inline_data() + size_) T(value);
     } else {
-      overflow_.push_back(m);
-      ++size_;
+      overflow_.push_back(value);
     }
+    ++size_;
+  }
+  /// A new last element whose fields the caller must write before reading them (in place: copies
+  /// of a just-written sample stall store forwarding). Valid until the next push_back/Append.
+  T* Append() {
+    T* slot = size_ < N ? inline_data() + size_ : &overflow_.emplace_back();
+    ++size_;
+    return slot;
+  }
+  void pop_back() {
+    FRAMEGRAPH_ASSERT(size_ > 0);
+    if (size_ > N) overflow_.pop_back();
+    --size_;
   }
   std::size_t size() const { return size_; }
-  const LatestMeta& operator[](std::size_t i) const {
-    return i < inline_.size() ? inline_[i] : overflow_[i - inline_.size()];
+  const T& operator[](std::size_t i) const {
+    FRAMEGRAPH_ASSERT(i < size_);
+    return i < N ? inline_data()[i] : overflow_[i - N];
+  }
+  /// Index of the first element equal to `value`, or size() if there is none.
+  std::size_t find(const T& value) const {
+    const std::size_t in_place = std::min(size_, N);
+    for (std::size_t i = 0; i < in_place; ++i) {
+      if (inline_data()[i] == value) return i;
+    }
+    for (std::size_t i = 0; i < overflow_.size(); ++i) {
+      if (overflow_[i] == value) return N + i;
+    }
+    return size_;
   }
 
  private:
-  std::array<LatestMeta, 32> inline_{};
-  std::vector<LatestMeta> overflow_;
+  T* inline_data() { return std::launder(reinterpret_cast<T*>(bytes_)); }
+  const T* inline_data() const { return std::launder(reinterpret_cast<const T*>(bytes_)); }
+
+  alignas(T) unsigned char bytes_[sizeof(T) * N];
+  std::vector<T> overflow_;
   std::size_t size_ = 0;
 };
 
-/// Storage for up to N trivially destructible T, constructed one by one by the user.
-template <typename T, std::size_t N>
-struct RawArray {
-  static_assert(std::is_trivially_destructible_v<T>);
-  T* data() { return std::launder(reinterpret_cast<T*>(bytes)); }
-  alignas(T) unsigned char bytes[sizeof(T) * N];
-};
+/// Chains up to this deep walk without touching the heap.
+constexpr std::size_t kInlineDepth = 32;
 
 }  // namespace
 
-Status ValidateFrameName(std::string_view name) {
-  if (name.empty()) return InvalidArgument("frame name \"\" is invalid: frame names must not be empty");
-  if (name.front() == '/') {
-    return InvalidArgument("frame name " + Quoted(name) + " is invalid: frame names must not start with '/'");
-  }
-  for (const char c : name) {
-    if (std::isspace(static_cast<unsigned char>(c))) {
-      return InvalidArgument("frame name " + Quoted(name) + " is invalid: frame names must not contain whitespace");
-    }
-  }
-  return Ok{};
-}
-
 class FrameGraph::Impl {
  public:
-  explicit Impl(const FrameGraphOptions& options) : cache_ns_(options.cache_time.count()) {}
+  explicit Impl(const FrameGraphOptions& options)
+      : cache_ns_(options.cache_time.count()),
+        max_name_bytes_(options.max_frame_name_bytes),
+        arrival_clock_(options.arrival_clock) {}
 
   struct WalkFailure {
     Error error;
@@ -116,7 +140,7 @@ class FrameGraph::Impl {
     for (FrameId id = 1; id < end; ++id) {
       const Frame* f = table_.Get(id);
       if (f == nullptr || f->kind_w() == CacheKind::kNone) continue;
-      const LatestMeta m = f->ReadLatest();
+      const internal::LatestMeta m = f->ReadLatest();
       const Frame* p = m.parent == kNoFrame ? nullptr : table_.Get(m.parent);
       out += "Frame " + f->name() + " exists with parent " + (p ? p->name() : std::string("NO_PARENT")) + ".\n";
     }
@@ -136,7 +160,14 @@ class FrameGraph::Impl {
                  ExtrapolationKind::kNone};
   }
 
-  static WalkFailure ExtrapolationError(const LinkRead& r, std::int64_t t_ns, const Frame& target,
+  /// What an extrapolation error says about the link that failed (a LinkRead without its pose).
+  struct ReadFailure {
+    LinkRead::Status status = LinkRead::Status::kOk;
+    std::int64_t oldest_ns = 0;
+    std::int64_t newest_ns = 0;
+  };
+
+  static WalkFailure ExtrapolationError(const ReadFailure& r, std::int64_t t_ns, const Frame& target,
                                         const Frame& source) {
     using S = LinkRead::Status;
     WalkFailure w;
@@ -173,25 +204,54 @@ class FrameGraph::Impl {
     return w;
   }
 
-  /// tf2's getLatestCommonTime (ROS 2). target != source.
-  bool LatestCommonTime(const Frame& target, const Frame& source, std::int64_t* t_ns, WalkFailure* fail) const {
-    constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
-    LctList lct;
-    std::int64_t common = kMax;
+  // ---------------------------------------------------------------- the walk
+
+  /// How reading one link went, as the walk needs it.
+  struct LinkStep {
+    enum Kind : std::uint8_t {
+      kUp,      ///< the link was read: go on to `parent`
+      kTop,     ///< the frame has no parent (a root, or no data at all): its chain ends here
+      kFailed,  ///< the frame has data, but not at the accumulator's time: the chain ends here
+    };
+    Kind kind = kTop;
+    FrameId parent = kNoFrame;
+  };
+
+  /// The one tree walk (tf2's walkToTopParent, ROS 2), for target != source:
+  ///  1. From the source up to its chain's top (a root, a frame without data, or the first link
+  ///     `acc` cannot read), remembering each frame: chain[k] is the frame k links above the
+  ///     source. Reaching the target on the way ends the walk (the target is an ancestor).
+  ///  2. From the target up to the first frame on that chain: the common ancestor, chain[k]
+  ///     (k == 0: the source itself is an ancestor of the target).
+  /// Links above the common ancestor are read (to find it) but never used, so the result and the
+  /// latest common time depend only on the links of the path, as tf2's getLatestCommonTime.
+  /// Errors, as tf2: a loop (deeper than kMaxGraphDepth); a failed link on the target's side; the
+  /// source side's failed link if the chains never met, else connectivity.
+  ///
+  /// Accumulator: LinkStep Source(const Frame&) / Target(const Frame&) read one link of each side
+  /// (and keep what they need); TargetIsAncestor() and Meet(k) say how the chains met;
+  /// SourceFailure() / TargetFailure() describe a failed link (called only after a kFailed).
+  template <typename Accumulator>
+  bool Walk(const Frame& target, const Frame& source, Accumulator& acc, WalkFailure* fail) const {
+    StackVector<FrameId, kInlineDepth> chain;
     FrameId frame = source.id();
+    bool source_failed = false;
     int depth = 0;
     for (;;) {
-      const Frame* f = table_.Get(frame);
-      if (f == nullptr) break;
-      const LatestMeta m = f->ReadLatest();
-      if (m.parent == kNoFrame) break;
-      if (m.stamp_ns != 0) common = std::min(common, m.stamp_ns);
-      lct.push_back(m);
-      frame = m.parent;
       if (frame == target.id()) {
-        *t_ns = common == kMax ? 0 : common;
+        acc.TargetIsAncestor();
         return true;
       }
+      chain.push_back(frame);
+      const Frame* f = table_.Get(frame);
+      if (f == nullptr) break;  // removed by RemoveStaleFrames: the chain ends at its id
+      const LinkStep step = acc.Source(*f);
+      if (step.kind == LinkStep::kTop) break;
+      if (step.kind == LinkStep::kFailed) {
+        source_failed = true;
+        break;
+      }
+      frame = step.parent;
       if (++depth > kMaxGraphDepth) {
         fail->error = LoopError();
         return false;
@@ -199,239 +259,234 @@ class FrameGraph::Impl {
     }
     frame = target.id();
     depth = 0;
-    common = kMax;
-    FrameId common_parent = kNoFrame;
     for (;;) {
-      const Frame* f = table_.Get(frame);
-      if (f == nullptr) break;
-      const LatestMeta m = f->ReadLatest();
-      if (m.parent == kNoFrame) break;
-      if (m.stamp_ns != 0) common = std::min(common, m.stamp_ns);
-      bool found = false;
-      for (std::size_t i = 0; i < lct.size(); ++i) {
-        if (lct[i].parent == m.parent) {
-          found = true;
-          break;
-        }
-      }
-      if (found) {
-        common_parent = m.parent;
-        break;
-      }
-      frame = m.parent;
-      if (frame == source.id()) {
-        *t_ns = common == kMax ? 0 : common;
+      if (const std::size_t k = chain.find(frame); k != chain.size()) {
+        acc.Meet(k);
         return true;
       }
+      const Frame* f = table_.Get(frame);
+      if (f == nullptr) break;
+      const LinkStep step = acc.Target(*f);
+      if (step.kind == LinkStep::kTop) break;
+      if (step.kind == LinkStep::kFailed) {
+        *fail = acc.TargetFailure(target, source);
+        return false;
+      }
+      frame = step.parent;
       if (++depth > kMaxGraphDepth) {
         fail->error = LoopError();
         return false;
       }
     }
-    if (common_parent == kNoFrame) {
+    if (source_failed) {
+      *fail = acc.SourceFailure(target, source);
+    } else {
       fail->error = ConnectivityError(target, source);
-      return false;
     }
-    for (std::size_t i = 0; i < lct.size(); ++i) {
-      if (lct[i].stamp_ns != 0) common = std::min(common, lct[i].stamp_ns);
-      if (lct[i].parent == common_parent) break;
+    return false;
+  }
+
+  /// Reads every link at one time t: tf2's TransformAccum (kCompose) or CanTransformAccum.
+  /// Composes on the fly, straight into per-step slots on the source side (the chains may meet at
+  /// any k), X_T = X_{frame reached}_T on the target side. The first link of a side is copied, not
+  /// composed with the identity: the same numbers (but for the sign of a zero), half the work.
+  template <bool kCompose>
+  class AtTime {
+   public:
+    explicit AtTime(std::int64_t t_ns) : t_ns_(t_ns) {}
+
+    LinkStep Source(const Frame& f) {
+      const LinkRead r = f.template ReadAt<kCompose>(t_ns_);
+      if (r.status != LinkRead::Status::kOk) return Fail(r, &source_failure_);
+      if constexpr (kCompose) {
+        Pose* X_next = X_S_up_to_.Append();
+        const std::size_t n = X_S_up_to_.size();
+        *X_next = n == 1 ? r.X_PC : internal::Compose(r.X_PC, X_S_up_to_[n - 2]);
+      }
+      return {LinkStep::kUp, r.parent};
     }
-    *t_ns = common == kMax ? 0 : common;
+    LinkStep Target(const Frame& f) {
+      const LinkRead r = f.template ReadAt<kCompose>(t_ns_);
+      if (r.status != LinkRead::Status::kOk) return Fail(r, &target_failure_);
+      if constexpr (kCompose) X_T_ = target_links_++ == 0 ? r.X_PC : internal::Compose(r.X_PC, X_T_);
+      return {LinkStep::kUp, r.parent};
+    }
+    void TargetIsAncestor() {
+      if constexpr (kCompose) X_TS_ = X_S_up_to_[X_S_up_to_.size() - 1];  // target != source: >= 1 link
+    }
+    void Meet(std::size_t k) {
+      if constexpr (kCompose) {
+        // X_TS = X_TC * X_CS with C = chain[k]; X_CS is the identity when C is the source.
+        X_TS_ = k == 0 ? internal::Inverse(X_T_) : internal::Compose(internal::Inverse(X_T_), X_S_up_to_[k - 1]);
+      }
+    }
+    WalkFailure SourceFailure(const Frame& target, const Frame& source) const {
+      return ExtrapolationError(source_failure_, t_ns_, target, source);
+    }
+    WalkFailure TargetFailure(const Frame& target, const Frame& source) const {
+      return ExtrapolationError(target_failure_, t_ns_, target, source);
+    }
+
+    const Pose& X_TS() const { return X_TS_; }
+
+   private:
+    static LinkStep Fail(const LinkRead& r, ReadFailure* failure) {
+      if (r.status == LinkRead::Status::kNoCache) return {LinkStep::kTop, kNoFrame};
+      *failure = ReadFailure{r.status, r.oldest_ns, r.newest_ns};
+      return {LinkStep::kFailed, kNoFrame};
+    }
+
+    const std::int64_t t_ns_;
+    StackVector<Pose, kInlineDepth> X_S_up_to_;  ///< [k - 1]: X_{chain[k]}_S
+    Pose X_T_;
+    std::size_t target_links_ = 0;
+    Pose X_TS_;
+    ReadFailure source_failure_;
+    ReadFailure target_failure_;
+  };
+
+  /// Reads every link's newest sample: tf2's getLatestCommonTime, keeping the samples so that the
+  /// latest lookup can often compose them directly instead of walking again at the resolved time.
+  class Latest {
+   public:
+    LinkStep Source(const Frame& f) {
+      const NewestRead* r = Read(f, src_);
+      if (r == nullptr) return {LinkStep::kTop, kNoFrame};
+      // The running range of the source side's dynamic stamps: when the target turns out to be
+      // on the source's chain (the common case) the path is exactly these links.
+      if (!r->is_static) src_range_.Add(r->stamp_ns);
+      return {LinkStep::kUp, r->parent};
+    }
+    LinkStep Target(const Frame& f) {
+      const NewestRead* r = Read(f, tgt_);
+      if (r == nullptr) return {LinkStep::kTop, kNoFrame};
+      return {LinkStep::kUp, r->parent};
+    }
+    void TargetIsAncestor() {
+      used_src_ = src_.size();
+      used_tgt_ = 0;
+      range_ = src_range_;
+    }
+    void Meet(std::size_t k) {
+      used_src_ = k;
+      used_tgt_ = tgt_.size();
+      range_ = StampRange{};
+      for (std::size_t i = 0; i < used_src_; ++i) {
+        if (!src_[i].is_static) range_.Add(src_[i].stamp_ns);
+      }
+      for (std::size_t i = 0; i < used_tgt_; ++i) {
+        if (!tgt_[i].is_static) range_.Add(tgt_[i].stamp_ns);
+      }
+    }
+    WalkFailure SourceFailure(const Frame&, const Frame&) const { return Unreachable(); }
+    WalkFailure TargetFailure(const Frame&, const Frame&) const { return Unreachable(); }
+
+    /// The minimum newest stamp over the dynamic links of the path; nullopt if all are static.
+    /// (By kind, not by stamp value: a dynamic sample stamped 0 is a time like any other.)
+    std::optional<std::int64_t> CommonTime() const {
+      if (range_.empty()) return std::nullopt;
+      return range_.min;
+    }
+    /// True if every dynamic link of the path has its newest sample at the common time (all
+    /// newest stamps equal: the usual case when a chain is published at one rate). A walk at that
+    /// time would read exactly these samples, so ComposeNewest() is the answer.
+    bool NewestSamplesAgree() const { return range_.min == range_.max; }
+    /// X_TS from the newest samples of the path.
+    Pose ComposeNewest() const {
+      // X_{chain[n]}_{chain[0]}; the first link copied, not composed with the identity.
+      // Precondition n >= 1 (the callers below see to it).
+      const auto product = [](const StackVector<NewestRead, kInlineDepth>& reads, std::size_t n) {
+        Pose X = reads[0].X_PC;
+        for (std::size_t i = 1; i < n; ++i) X = internal::Compose(reads[i].X_PC, X);
+        return X;
+      };
+      if (used_tgt_ == 0) return product(src_, used_src_);
+      const Pose X_TC = internal::Inverse(product(tgt_, used_tgt_));
+      if (used_src_ == 0) return X_TC;
+      return internal::Compose(X_TC, product(src_, used_src_));
+    }
+
+   private:
+    /// Smallest and largest of some stamps; empty (min > max) before the first.
+    struct StampRange {
+      std::int64_t min = std::numeric_limits<std::int64_t>::max();
+      std::int64_t max = std::numeric_limits<std::int64_t>::min();
+      void Add(std::int64_t t) {
+        min = std::min(min, t);
+        max = std::max(max, t);
+      }
+      bool empty() const { return min > max; }
+    };
+
+    /// The link's newest sample, appended to `reads`; nullptr (nothing kept) if it has none.
+    static const NewestRead* Read(const Frame& f, StackVector<NewestRead, kInlineDepth>& reads) {
+      NewestRead* r = reads.Append();
+      f.ReadNewest(r);  // writes every field when it finds a sample, else only parent = kNoFrame
+      if (r->parent == kNoFrame) {
+        reads.pop_back();
+        return nullptr;
+      }
+      return r;
+    }
+    static WalkFailure Unreachable() {
+      FRAMEGRAPH_ASSERT(false);  // reading a newest sample never fails
+      return {};
+    }
+
+    StackVector<NewestRead, kInlineDepth> src_;  ///< [i]: link of chain[i]
+    StackVector<NewestRead, kInlineDepth> tgt_;
+    std::size_t used_src_ = 0;
+    std::size_t used_tgt_ = 0;
+    StampRange src_range_;  ///< over every source link read so far
+    StampRange range_;      ///< over the links of the path, once the chains met
+  };
+
+  /// The latest common time of (target, source), target != source: nullopt if every link of the
+  /// path is static.
+  bool LatestCommonTime(const Frame& target, const Frame& source, std::optional<std::int64_t>* t_ns,
+                        WalkFailure* fail) const {
+    Latest latest;
+    if (!Walk(target, source, latest, fail)) return false;
+    *t_ns = latest.CommonTime();
     return true;
   }
 
-  /// tf2's walkToTopParent (ROS 2). target != source. On success *X_TS (if compute) and *t_ns
-  /// (the resolved time) are set.
-  bool Walk(const Frame& target, const Frame& source, std::int64_t* t_ns, bool compute, Pose* X_TS,
-            WalkFailure* fail) const {
-    if (*t_ns != 0) return WalkAt(target, source, *t_ns, compute, X_TS, fail);
-    // Latest: a reader does not stop the writer, so data at the resolved time may be pruned
-    // before the walk reaches it if this thread stalls for a whole cache_time; then resolve again.
+  /// Walks (target, source), target != source, at `time`. On success *t_ns is the resolved time
+  /// (for Latest(): the latest common time, 0 if every link is static) and, with kCompose, *X_TS
+  /// the transform.
+  template <bool kCompose>
+  bool WalkAt(const Frame& target, const Frame& source, QueryTime time, std::int64_t* t_ns, Pose* X_TS,
+              WalkFailure* fail) const {
+    if (!time.is_latest()) {
+      AtTime<kCompose> at(ToNanoseconds(time.time()));
+      if (!Walk(target, source, at, fail)) return false;
+      if constexpr (kCompose) *X_TS = at.X_TS();
+      *t_ns = ToNanoseconds(time.time());
+      return true;
+    }
     for (int attempt = 0;; ++attempt) {
-      std::int64_t t = 0;
-      switch (LatestFast(target, source, &t, compute, X_TS, fail)) {
-        case FastOutcome::kDone:
-          *t_ns = t;
-          return true;
-        case FastOutcome::kFailed:
-          return false;
-        case FastOutcome::kTooDeep:
-          if (!LatestCommonTime(target, source, &t, fail)) return false;
-          break;
-        case FastOutcome::kWalk:
-          break;
-      }
-      if (WalkAt(target, source, t, compute, X_TS, fail)) {
+      Latest latest;
+      if (!Walk(target, source, latest, fail)) return false;
+      const std::int64_t t = latest.CommonTime().value_or(0);
+      if (latest.NewestSamplesAgree()) {
+        if constexpr (kCompose) *X_TS = latest.ComposeNewest();
         *t_ns = t;
         return true;
       }
+      AtTime<kCompose> at(t);
+      if (Walk(target, source, at, fail)) {
+        if constexpr (kCompose) *X_TS = at.X_TS();
+        *t_ns = t;
+        return true;
+      }
+      // A reader does not stop the writer: the data at the resolved time may have been pruned
+      // before the second walk reached it if this thread stalled for a whole cache_time. Then the
+      // latest common time has moved on: resolve it again.
       if (fail->error.extrapolation != ExtrapolationKind::kPast || attempt >= 3) return false;
     }
   }
 
-  enum class FastOutcome { kDone, kFailed, kWalk, kTooDeep };
-  static constexpr std::size_t kFastDepth = 32;
-
-  /// Latest common time (exactly as LatestCommonTime) while reading each link's newest sample.
-  /// If every link the result needs has its newest sample at the resolved time (or is static),
-  /// the walk at that time would read exactly these samples, so they are composed directly
-  /// (kDone). Otherwise *t_ns is the resolved time and the caller walks (kWalk). Chains deeper
-  /// than kFastDepth give kTooDeep.
-  FastOutcome LatestFast(const Frame& target, const Frame& source, std::int64_t* t_ns, bool compute, Pose* X_TS,
-                         WalkFailure* fail) const {
-    constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
-    // Uninitialised storage: value-initialising 2 x 32 reads costs more than the whole walk.
-    RawArray<internal::NewestRead, kFastDepth> src_storage;
-    RawArray<internal::NewestRead, kFastDepth> tgt_storage;
-    internal::NewestRead* const src = src_storage.data();
-    internal::NewestRead* const tgt = tgt_storage.data();
-    std::size_t ns = 0;
-    std::size_t nt = 0;
-    const auto usable = [](const internal::NewestRead* reads, std::size_t n, std::int64_t t) {
-      for (std::size_t i = 0; i < n; ++i) {
-        if (!reads[i].is_static && reads[i].stamp_ns != t) return false;
-      }
-      return true;
-    };
-    const auto product = [](const internal::NewestRead* reads, std::size_t n) {
-      Pose X;
-      for (std::size_t i = 0; i < n; ++i) X = internal::Compose(reads[i].X_PC, X);
-      return X;
-    };
-    std::int64_t common = kMax;
-    FrameId frame = source.id();
-    for (;;) {
-      const Frame* f = table_.Get(frame);
-      if (f == nullptr) break;
-      if (ns == kFastDepth) return FastOutcome::kTooDeep;
-      internal::NewestRead& r = *new (&src[ns]) internal::NewestRead;
-      f->ReadNewest(&r);
-      if (r.parent == kNoFrame) break;
-      ++ns;
-      if (!r.is_static) common = std::min(common, r.stamp_ns);
-      frame = r.parent;
-      if (frame == target.id()) {  // the target is on the source's chain
-        *t_ns = common == kMax ? 0 : common;
-        if (!usable(src, ns, *t_ns)) return FastOutcome::kWalk;
-        if (compute) *X_TS = product(src, ns);
-        return FastOutcome::kDone;
-      }
-    }
-    common = kMax;
-    frame = target.id();
-    std::size_t common_index = kFastDepth;
-    for (;;) {
-      const Frame* f = table_.Get(frame);
-      if (f == nullptr) break;
-      if (nt == kFastDepth) return FastOutcome::kTooDeep;
-      internal::NewestRead& r = *new (&tgt[nt]) internal::NewestRead;
-      f->ReadNewest(&r);
-      if (r.parent == kNoFrame) break;
-      ++nt;
-      if (!r.is_static) common = std::min(common, r.stamp_ns);
-      for (std::size_t i = 0; i < ns; ++i) {
-        if (src[i].parent == r.parent) {
-          common_index = i;
-          break;
-        }
-      }
-      if (common_index != kFastDepth) break;
-      frame = r.parent;
-      if (frame == source.id()) {  // the source is on the target's chain
-        *t_ns = common == kMax ? 0 : common;
-        if (!usable(tgt, nt, *t_ns)) return FastOutcome::kWalk;
-        if (compute) *X_TS = internal::Inverse(product(tgt, nt));
-        return FastOutcome::kDone;
-      }
-    }
-    if (common_index == kFastDepth) {
-      fail->error = ConnectivityError(target, source);
-      return FastOutcome::kFailed;
-    }
-    for (std::size_t i = 0; i <= common_index; ++i) {
-      if (!src[i].is_static) common = std::min(common, src[i].stamp_ns);
-    }
-    *t_ns = common == kMax ? 0 : common;
-    if (!usable(tgt, nt, *t_ns) || !usable(src, common_index + 1, *t_ns)) return FastOutcome::kWalk;
-    if (compute) {
-      *X_TS = internal::Compose(internal::Inverse(product(tgt, nt)), product(src, common_index + 1));
-    }
-    return FastOutcome::kDone;
-  }
-
-  /// tf2's walkToTopParent (ROS 2) at a resolved time.
-  bool WalkAt(const Frame& target, const Frame& source, std::int64_t t, bool compute, Pose* X_TS,
-              WalkFailure* fail) const {
-    // Source side: X_top_source.
-    Pose X_top_S;
-    FrameId frame = source.id();
-    FrameId top = frame;
-    bool extrapolation_might_have_occurred = false;
-    LinkRead failed_read;
-    int depth = 0;
-    for (;;) {
-      if (frame == target.id()) {  // the target is on the source's chain
-        if (compute) *X_TS = X_top_S;
-        return true;
-      }
-      const Frame* f = table_.Get(frame);
-      if (f == nullptr) {
-        top = frame;
-        break;
-      }
-      const LinkRead r = f->ReadAt(t);
-      if (r.status == LinkRead::Status::kNoCache) {
-        top = frame;
-        break;
-      }
-      if (r.status != LinkRead::Status::kOk) {
-        top = frame;
-        extrapolation_might_have_occurred = true;
-        failed_read = r;
-        break;
-      }
-      if (compute) X_top_S = internal::Compose(r.X_PC, X_top_S);
-      frame = r.parent;
-      if (++depth > kMaxGraphDepth) {
-        fail->error = LoopError();
-        return false;
-      }
-    }
-    // Target side: X_top_target, up to `top`.
-    Pose X_top_T;
-    frame = target.id();
-    depth = 0;
-    while (frame != top) {
-      if (frame == source.id()) {  // the source is on the target's chain
-        if (compute) *X_TS = internal::Inverse(X_top_T);
-        return true;
-      }
-      const Frame* f = table_.Get(frame);
-      if (f == nullptr) break;
-      const LinkRead r = f->ReadAt(t);
-      if (r.status == LinkRead::Status::kNoCache) break;
-      if (r.status != LinkRead::Status::kOk) {
-        *fail = ExtrapolationError(r, t, target, source);
-        return false;
-      }
-      if (compute) X_top_T = internal::Compose(r.X_PC, X_top_T);
-      frame = r.parent;
-      if (++depth > kMaxGraphDepth) {
-        fail->error = LoopError();
-        return false;
-      }
-    }
-    if (frame != top) {
-      if (extrapolation_might_have_occurred) {
-        *fail = ExtrapolationError(failed_read, t, target, source);
-      } else {
-        fail->error = ConnectivityError(target, source);
-      }
-      return false;
-    }
-    if (compute) *X_TS = internal::Compose(internal::Inverse(X_top_T), X_top_S);
-    return true;
-  }
+  // ---------------------------------------------------------------- readers: entry points
 
   /// lookupTransform's validateFrameId.
   const Frame* ValidateForLookup(std::string_view name, const char* arg, Error* err) const {
@@ -441,14 +496,14 @@ class FrameGraph::Impl {
       return nullptr;
     }
     if (name.front() == '/') {
-      *err = InvalidArgument("Invalid argument " + Quoted(name) + " passed to lookupTransform argument " + arg +
+      *err = InvalidArgument("Invalid argument " + QuotedName(name) + " passed to lookupTransform argument " + arg +
                              " - in tf2 frame_ids cannot start with a '/'");
       return nullptr;
     }
     const Frame* f = table_.Find(name);
     if (f == nullptr) {
       *err = Error{ErrorCode::kLookup,
-                   Quoted(name) + " passed to lookupTransform argument " + arg + " does not exist. ",
+                   QuotedName(name) + " passed to lookupTransform argument " + arg + " does not exist. ",
                    ExtrapolationKind::kNone};
     }
     return f;
@@ -471,18 +526,21 @@ class FrameGraph::Impl {
       }
     }
     if (f == nullptr) {
-      *err = Error{code, "Invalid frame ID " + Quoted(name) + " passed to canTransform argument " + arg + " - " + reason,
+      *err = Error{code,
+                   "Invalid frame ID " + QuotedName(name) + " passed to canTransform argument " + arg + " - " + reason,
                    ExtrapolationKind::kNone};
     }
     return f;
   }
 
-  Result<StampedTransform> Lookup(std::string_view target, std::string_view source, TimePoint time) const {
+  Result<StampedTransform> Lookup(std::string_view target, std::string_view source, QueryTime time) const {
     if (target == source) {
+      // tf2: identity without validation; for the latest, the frame's own latest stamp.
       StampedTransform out;
-      out.stamp = time;
-      if (time == kTimeZero) {
-        if (const Frame* f = table_.Find(target)) out.stamp = FromNanoseconds(f->ReadLatest().stamp_ns);
+      if (!time.is_latest()) {
+        out.stamp = time.time();
+      } else if (const Frame* f = table_.Find(target)) {
+        out.stamp = FromNanoseconds(f->ReadLatest().stamp_ns);
       }
       return out;
     }
@@ -491,19 +549,45 @@ class FrameGraph::Impl {
     if (tf == nullptr) return err;
     const Frame* sf = ValidateForLookup(source, "source_frame", &err);
     if (sf == nullptr) return err;
-    std::int64_t t = ToNanoseconds(time);
+    std::int64_t t = 0;
     Pose X_TS;
     WalkFailure fail;
-    if (!Walk(*tf, *sf, &t, true, &X_TS, &fail)) return std::move(fail.error);
+    if (!WalkAt<true>(*tf, *sf, time, &t, &X_TS, &fail)) return std::move(fail.error);
     return StampedTransform{FromNanoseconds(t), ToRigid(X_TS)};
   }
 
-  Status CanTransformFrames(const Frame& target, const Frame& source, TimePoint time, WalkFailure* fail) const {
+  Status CanTransformFrames(const Frame& target, const Frame& source, QueryTime time, WalkFailure* fail) const {
     if (target.id() == source.id()) return Ok{};
-    std::int64_t t = ToNanoseconds(time);
-    if (!Walk(target, source, &t, false, nullptr, fail)) return fail->error;
+    std::int64_t t = 0;
+    if (!WalkAt<false>(target, source, time, &t, nullptr, fail)) return fail->error;
     return Ok{};
   }
+
+  Result<StampedTransform> LookupTimeTravel(std::string_view target, QueryTime target_time, std::string_view source,
+                                            QueryTime source_time, std::string_view fixed) const {
+    Error err;
+    if (ValidateForLookup(target, "target_frame", &err) == nullptr) return err;
+    if (ValidateForLookup(source, "source_frame", &err) == nullptr) return err;
+    if (ValidateForLookup(fixed, "fixed_frame", &err) == nullptr) return err;
+    Result<StampedTransform> X_FS = Lookup(fixed, source, source_time);
+    if (!X_FS.ok()) return std::move(X_FS).error();
+    Result<StampedTransform> X_TF = Lookup(target, fixed, target_time);
+    if (!X_TF.ok()) return std::move(X_TF).error();
+    return StampedTransform{X_TF->stamp, X_TF->X_target_source * X_FS->X_target_source};
+  }
+
+  Status CanTransform(std::string_view target, std::string_view source, QueryTime time) const {
+    if (target == source) return Ok{};
+    Error err;
+    const Frame* tf = ValidateForCan(target, "target_frame", &err);
+    if (tf == nullptr) return err;
+    const Frame* sf = ValidateForCan(source, "source_frame", &err);
+    if (sf == nullptr) return err;
+    WalkFailure fail;
+    return CanTransformFrames(*tf, *sf, time, &fail);
+  }
+
+  SteadyTime Now() const { return arrival_clock_ ? arrival_clock_() : std::chrono::steady_clock::now(); }
 
   // ---------------------------------------------------------------- writers (hold write_mu_)
 
@@ -513,13 +597,15 @@ class FrameGraph::Impl {
   internal::FrameTable table_;
   internal::Reclaimer reclaimer_;
   const std::int64_t cache_ns_;
+  const std::size_t max_name_bytes_;
+  const std::function<SteadyTime()> arrival_clock_;
 
   // ---------------------------------------------------------------- transformable requests
   enum class Outcome { kPending, kAvailable, kImpossible };
   struct Request {
     std::string target;
     std::string source;
-    TimePoint time;
+    QueryTime time;
     TransformableCallback callback;
     std::vector<std::string> deps;
   };
@@ -528,19 +614,21 @@ class FrameGraph::Impl {
   Outcome Evaluate(const Request& r) const {
     if (r.target == r.source) return Outcome::kAvailable;
     // A name Set would reject can never appear.
-    if (!ValidateFrameName(r.target).ok() || !ValidateFrameName(r.source).ok()) return Outcome::kImpossible;
+    if (!ValidateFrameName(r.target, max_name_bytes_).ok() || !ValidateFrameName(r.source, max_name_bytes_).ok()) {
+      return Outcome::kImpossible;
+    }
     EpochGuard guard;
     const Frame* tf = table_.Find(r.target);
     const Frame* sf = table_.Find(r.source);
     if (tf == nullptr || sf == nullptr) return Outcome::kPending;
     WalkFailure fail;
     if (CanTransformFrames(*tf, *sf, r.time, &fail).ok()) return Outcome::kAvailable;
-    const std::int64_t t = ToNanoseconds(r.time);
-    if (t != 0) {
+    if (!r.time.is_latest()) {
+      const std::int64_t t = ToNanoseconds(r.time.time());
       // tf2: time + cache_time < latest common time can never be filled.
-      std::int64_t lct = 0;
+      std::optional<std::int64_t> lct;
       WalkFailure lct_fail;
-      if (LatestCommonTime(*tf, *sf, &lct, &lct_fail) && lct != 0 && t + cache_ns_ < lct) return Outcome::kImpossible;
+      if (LatestCommonTime(*tf, *sf, &lct, &lct_fail) && lct && t + cache_ns_ < *lct) return Outcome::kImpossible;
       // ros/geometry2#524: a past extrapolation whose time is older than (newest - cache_time) of
       // the failing link: any sample that could fill it would be rejected as old data.
       if (fail.error.extrapolation == ExtrapolationKind::kPast && t < fail.link_newest_ns - cache_ns_) {
@@ -613,7 +701,7 @@ class FrameGraph::Impl {
 };
 
 FrameGraph::FrameGraph(FrameGraphOptions options)
-    : options_(options), impl_(std::make_unique<Impl>(options_)) {}
+    : options_(std::move(options)), impl_(std::make_unique<Impl>(options_)) {}
 
 FrameGraph::~FrameGraph() {
   // Pending requests are cancelled, so nobody waits forever on a destroyed graph.
@@ -629,16 +717,23 @@ FrameGraph::~FrameGraph() {
 
 Status FrameGraph::Set(std::string_view parent, std::string_view child, TimePoint stamp, const RigidTransform& X_PC,
                        bool is_static, std::string_view authority) {
-  if (Status s = ValidateFrameName(parent); !s.ok()) return InvalidArgument("parent " + s.error().message);
-  if (Status s = ValidateFrameName(child); !s.ok()) return InvalidArgument("child " + s.error().message);
+  if (Status s = ValidateFrameName(parent, impl_->max_name_bytes_); !s.ok()) {
+    return InvalidArgument("parent " + s.error().message);
+  }
+  if (Status s = ValidateFrameName(child, impl_->max_name_bytes_); !s.ok()) {
+    return InvalidArgument("child " + s.error().message);
+  }
+  if (Status s = ValidateAuthority(authority); !s.ok()) return s;
   if (parent == child) {
-    return InvalidArgument("cannot set frame " + Quoted(child) + " as its own parent (TF_SELF_TRANSFORM)");
+    return InvalidArgument("cannot set frame " + QuotedName(child) + " as its own parent (TF_SELF_TRANSFORM)");
   }
   const Eigen::Vector3d& p = X_PC.translation();
   const Eigen::Quaterniond& q = X_PC.rotation().quaternion();
   if (!p.allFinite() || !q.coeffs().allFinite()) {
-    return InvalidArgument("transform for child frame " + Quoted(child) + " has a non-finite value (TF_NAN_INPUT)");
+    return InvalidArgument("transform for child frame " + QuotedName(child) +
+                           " has a non-finite value (TF_NAN_INPUT)");
   }
+  const SteadyTime arrival = impl_->Now();  // outside the writer lock: a clock may be slow
   {
     std::lock_guard<std::mutex> lock(impl_->write_mu_);
     EpochGuard guard;  // we read through the reader paths too
@@ -692,6 +787,7 @@ Status FrameGraph::Set(std::string_view parent, std::string_view child, TimePoin
       return old_data_error();
     }
     cf->authority = std::string(authority);
+    cf->last_arrival = arrival;
     impl_->reclaimer_.Retire(retired);
     impl_->reclaimer_.Collect();
   }
@@ -701,37 +797,42 @@ Status FrameGraph::Set(std::string_view parent, std::string_view child, TimePoin
 
 Result<StampedTransform> FrameGraph::Lookup(std::string_view target, std::string_view source, TimePoint time) const {
   EpochGuard guard;
+  return impl_->Lookup(target, source, QueryTime::At(time));
+}
+
+Result<StampedTransform> FrameGraph::LookupLatest(std::string_view target, std::string_view source) const {
+  EpochGuard guard;
+  return impl_->Lookup(target, source, QueryTime::Latest());
+}
+
+Result<StampedTransform> FrameGraph::Lookup(std::string_view target, std::string_view source, QueryTime time) const {
+  EpochGuard guard;
   return impl_->Lookup(target, source, time);
 }
 
-Result<StampedTransform> FrameGraph::Lookup(std::string_view target, TimePoint target_time, std::string_view source,
-                                            TimePoint source_time, std::string_view fixed) const {
+Result<StampedTransform> FrameGraph::Lookup(std::string_view target, QueryTime target_time, std::string_view source,
+                                            QueryTime source_time, std::string_view fixed) const {
   EpochGuard guard;
-  Error err;
-  if (impl_->ValidateForLookup(target, "target_frame", &err) == nullptr) return err;
-  if (impl_->ValidateForLookup(source, "source_frame", &err) == nullptr) return err;
-  if (impl_->ValidateForLookup(fixed, "fixed_frame", &err) == nullptr) return err;
-  Result<StampedTransform> X_FS = impl_->Lookup(fixed, source, source_time);
-  if (!X_FS.ok()) return std::move(X_FS).error();
-  Result<StampedTransform> X_TF = impl_->Lookup(target, fixed, target_time);
-  if (!X_TF.ok()) return std::move(X_TF).error();
-  return StampedTransform{X_TF->stamp, X_TF->X_target_source * X_FS->X_target_source};
+  return impl_->LookupTimeTravel(target, target_time, source, source_time, fixed);
 }
 
 Status FrameGraph::CanTransform(std::string_view target, std::string_view source, TimePoint time) const {
-  if (target == source) return Ok{};
   EpochGuard guard;
-  Error err;
-  const Frame* tf = impl_->ValidateForCan(target, "target_frame", &err);
-  if (tf == nullptr) return err;
-  const Frame* sf = impl_->ValidateForCan(source, "source_frame", &err);
-  if (sf == nullptr) return err;
-  Impl::WalkFailure fail;
-  return impl_->CanTransformFrames(*tf, *sf, time, &fail);
+  return impl_->CanTransform(target, source, QueryTime::At(time));
 }
 
-Status FrameGraph::CanTransform(std::string_view target, TimePoint target_time, std::string_view source,
-                                TimePoint source_time, std::string_view fixed) const {
+Status FrameGraph::CanTransformLatest(std::string_view target, std::string_view source) const {
+  EpochGuard guard;
+  return impl_->CanTransform(target, source, QueryTime::Latest());
+}
+
+Status FrameGraph::CanTransform(std::string_view target, std::string_view source, QueryTime time) const {
+  EpochGuard guard;
+  return impl_->CanTransform(target, source, time);
+}
+
+Status FrameGraph::CanTransform(std::string_view target, QueryTime target_time, std::string_view source,
+                                QueryTime source_time, std::string_view fixed) const {
   EpochGuard guard;
   Error err;
   const Frame* tf = impl_->ValidateForCan(target, "target_frame", &err);
@@ -782,18 +883,17 @@ std::optional<FrameId> FrameGraph::FindFrame(std::string_view name) const {
   return f->id();
 }
 
-std::size_t FrameGraph::RemoveStaleFrames(TimePoint now, Duration horizon) {
+std::size_t FrameGraph::RemoveStaleFrames(SteadyTime now, Duration horizon) {
   std::lock_guard<std::mutex> lock(impl_->write_mu_);
   EpochGuard guard;
   auto& table = impl_->table_;
-  const std::int64_t cutoff = ToNanoseconds(now) - horizon.count();
+  const SteadyTime cutoff = now - horizon;
   std::vector<FrameId> stale;
   const FrameId end = table.end_id();
   for (FrameId id = 1; id < end; ++id) {
     const Frame* f = table.Get(id);
     if (f == nullptr || f->kind_w() != CacheKind::kDynamic) continue;
-    Sample newest;
-    if (!f->ReadLatestSample_w(&newest) || newest.stamp_ns < cutoff) stale.push_back(id);
+    if (f->count_w() == 0 || f->last_arrival < cutoff) stale.push_back(id);
   }
   table.Remove(stale, impl_->reclaimer_);
   impl_->reclaimer_.Collect();
@@ -809,7 +909,7 @@ void FrameGraph::Clear() {
   }
 }
 
-std::uint64_t FrameGraph::AddTransformableRequest(std::string_view target, std::string_view source, TimePoint time,
+std::uint64_t FrameGraph::AddTransformableRequest(std::string_view target, std::string_view source, QueryTime time,
                                                   TransformableCallback callback) {
   Impl::Request r{std::string(target), std::string(source), time, std::move(callback), {}};
   std::unique_lock<std::mutex> lock(impl_->req_mu_);

@@ -1,11 +1,14 @@
 #include "framegraph/core/requests.h"
 
+#include <array>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 #include <string>
 #include <type_traits>
 #include <utility>
+
+#include "framegraph/core/checks.h"
+#include "framegraph/core/str_cat.h"
 
 namespace framegraph::core {
 namespace {
@@ -20,19 +23,74 @@ double RadiansToDegrees(double radians) { return radians / kPi * 180.0; }
 double ToRadians(double angle, bool degrees) { return degrees ? DegreesToRadians(angle) : angle; }
 double FromRadians(double angle_rad, bool degrees) { return degrees ? RadiansToDegrees(angle_rad) : angle_rad; }
 
-std::string FormatNumber(double value) {
-  char buffer[40];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  return buffer;
-}
-
-// Times before the epoch cannot come from a stamp (ROS stamps are unsigned seconds since 1970)
-// and would be confused with the kTimeZero sentinel's neighbourhood; reject them by field name.
+// Every time of a request: not before the epoch (ROS stamps count seconds since 1970, and the
+// edges spell "latest" as 0, so a negative time is a mistake), and within what the DDS wire
+// carries, so `batch --local` refuses what the service would never receive intact.
 Status CheckTime(TimePoint t, std::string_view field) {
   if (t < kTimeZero) {
-    return InvalidArgument(std::string(field) + " must not be negative, got " + FormatSeconds(t) + " s");
+    return InvalidArgument(StrCat("field \"", field, "\" must not be negative, got ", FormatSeconds(t), " s"));
+  }
+  return ValidateWireTime(t, field);
+}
+
+using core::CheckFinite;  // the double overload, beside the ones below
+
+// The numbers of a request, each by its contract path (docs/batch.md), so that NaN from the DDS
+// wire is refused with the text a JSON line would get.
+Status CheckFinite3(const Eigen::Vector3d& v, std::string_view field) {
+  static constexpr std::string_view kAxes[] = {".x", ".y", ".z"};
+  for (Eigen::Index i = 0; i < 3; ++i) {
+    if (Status s = CheckFinite(v(i), StrCat(field, kAxes[i])); !s) return s;
   }
   return Ok{};
+}
+
+Status CheckFinite(const QuaternionWxyz& q, std::string_view field) {
+  if (Status s = CheckFinite(q.w, StrCat(field, ".w")); !s) return s;
+  if (Status s = CheckFinite(q.x, StrCat(field, ".x")); !s) return s;
+  if (Status s = CheckFinite(q.y, StrCat(field, ".y")); !s) return s;
+  return CheckFinite(q.z, StrCat(field, ".z"));
+}
+
+// "[0]", "[1]", "[2]".
+std::string Index(std::size_t i) { return StrCat("[", std::to_string(i), "]"); }
+
+Status CheckFiniteArray3(const std::array<double, 3>& a, std::string_view field) {
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (Status s = CheckFinite(a[i], StrCat(field, Index(i))); !s) return s;
+  }
+  return Ok{};
+}
+
+Status CheckFinite(const RotationRep& rep, std::string_view field) {
+  const std::string path = StrCat(field, ".", ToString(KindOf(rep)));
+  return std::visit(
+      [&](const auto& r) -> Status {
+        using T = std::decay_t<decltype(r)>;
+        if constexpr (std::is_same_v<T, QuaternionRep>) {
+          return CheckFinite(r.q, path);
+        } else if constexpr (std::is_same_v<T, MatrixRep>) {
+          for (std::size_t i = 0; i < 3; ++i) {
+            if (Status s = CheckFiniteArray3(r.rows[i], StrCat(path, Index(i))); !s) return s;
+          }
+          return Ok{};
+        } else if constexpr (std::is_same_v<T, EulerRep>) {
+          return CheckFiniteArray3(r.angles, StrCat(path, ".angles"));
+        } else if constexpr (std::is_same_v<T, RpyRep>) {
+          if (Status s = CheckFinite(r.roll, StrCat(path, ".roll")); !s) return s;
+          if (Status s = CheckFinite(r.pitch, StrCat(path, ".pitch")); !s) return s;
+          return CheckFinite(r.yaw, StrCat(path, ".yaw"));
+        } else if constexpr (std::is_same_v<T, AxisAngleRep>) {
+          const std::array<double, 3> axis{r.axis.x(), r.axis.y(), r.axis.z()};
+          if (Status s = CheckFiniteArray3(axis, StrCat(path, ".axis")); !s) return s;
+          return CheckFinite(r.angle, StrCat(path, ".angle"));
+        } else {
+          static_assert(std::is_same_v<T, RotationVectorRep>);
+          const Eigen::Vector3d& v = r.rotation_vector;
+          return CheckFiniteArray3({v.x(), v.y(), v.z()}, path);
+        }
+      },
+      rep);
 }
 
 Status CheckQuery(const TransformQuery& query) {
@@ -43,13 +101,14 @@ Status CheckQuery(const TransformQuery& query) {
   return Ok{};
 }
 
+// The edges' 0 ("latest") becomes QueryTime::Latest() here, the one place Execute reads it.
 Result<StampedTransform> LookupQuery(const FrameGraph& graph, const TransformQuery& query) {
   if (Status s = CheckQuery(query); !s) return std::move(s).error();
   if (query.time_travel) {
-    return graph.Lookup(query.target, query.time, query.source, query.time_travel->source_time,
-                        query.time_travel->fixed);
+    return graph.Lookup(query.target, QueryTime::FromEdge(query.time), query.source,
+                        QueryTime::FromEdge(query.time_travel->source_time), query.time_travel->fixed);
   }
-  return graph.Lookup(query.target, query.source, query.time);
+  return graph.Lookup(query.target, query.source, QueryTime::FromEdge(query.time));
 }
 
 bool AllFinite(const Eigen::Vector3d& v) { return v.allFinite(); }
@@ -60,6 +119,8 @@ Error Overflow(std::string_view what) {
 
 Reply Run(FrameGraph& graph, const SetRequest& request) {
   if (Status s = CheckTime(request.stamp, "stamp"); !s) return std::move(s).error();
+  if (Status s = CheckFinite3(request.p_PoCo_P, "translation"); !s) return std::move(s).error();
+  if (Status s = CheckFinite(request.q_PC, "rotation"); !s) return std::move(s).error();
   const QuaternionWxyz& q = request.q_PC;
   Result<Rotation> R_PC = Rotation::FromQuaternion(q.w, q.x, q.y, q.z);
   if (!R_PC) {
@@ -88,9 +149,10 @@ Reply Run(const FrameGraph& graph, const LookupRequest& request) {
 Reply Run(const FrameGraph& graph, const CanTransformRequest& request) {
   const TransformQuery& query = request.query;
   if (Status s = CheckQuery(query); !s) return CanTransformReply{std::move(s).error()};
-  Status status = query.time_travel ? graph.CanTransform(query.target, query.time, query.source,
-                                                         query.time_travel->source_time, query.time_travel->fixed)
-                                    : graph.CanTransform(query.target, query.source, query.time);
+  Status status = query.time_travel
+                      ? graph.CanTransform(query.target, QueryTime::FromEdge(query.time), query.source,
+                                           QueryTime::FromEdge(query.time_travel->source_time), query.time_travel->fixed)
+                      : graph.CanTransform(query.target, query.source, QueryTime::FromEdge(query.time));
   if (!status) return CanTransformReply{std::move(status).error()};
   return CanTransformReply{};
 }
@@ -100,6 +162,8 @@ Reply Run(const FrameGraph& graph, const TransformPointRequest& request) {
   // frames are unknown.
   std::optional<Rotation> R_SQ;
   if (const auto* pose = std::get_if<PoseInput>(&request.input)) {
+    if (Status s = CheckFinite3(pose->position, "pose.position"); !s) return std::move(s).error();
+    if (Status s = CheckFinite(pose->orientation, "pose.orientation"); !s) return std::move(s).error();
     const QuaternionWxyz& q = pose->orientation;
     Result<Rotation> r = Rotation::FromQuaternion(q.w, q.x, q.y, q.z);
     if (!r) {
@@ -107,10 +171,9 @@ Reply Run(const FrameGraph& graph, const TransformPointRequest& request) {
       error.message = "pose.orientation: " + error.message;
       return error;
     }
-    if (!pose->position.allFinite()) return InvalidArgument("pose.position must be finite");
     R_SQ = *r;
-  } else if (!std::get<Eigen::Vector3d>(request.input).allFinite()) {
-    return InvalidArgument("point must be finite");
+  } else if (Status s = CheckFinite3(std::get<Eigen::Vector3d>(request.input), "point"); !s) {
+    return std::move(s).error();
   }
 
   Result<StampedTransform> X_TS = LookupQuery(graph, request.query);
@@ -142,6 +205,7 @@ Reply Run(const ConvertRequest& request) {
   if (request.to == RotationKind::kEuler && request.sequence.empty()) {
     return InvalidArgument("a conversion to euler needs a sequence, e.g. \"ZYX\"");
   }
+  if (Status s = CheckFinite(request.from, "from"); !s) return std::move(s).error();
   Result<Rotation> R = ToRotation(request.from);
   if (!R) {
     Error error = std::move(R).error();
@@ -255,7 +319,7 @@ Result<RotationRep> FromRotation(const Rotation& R, RotationKind kind, std::stri
     case RotationKind::kRotationVector:
       return RotationRep(RotationVectorRep{R.ToRotationVector()});
   }
-  return InvalidArgument("unknown rotation kind " + FormatNumber(static_cast<double>(kind)));
+  return InvalidArgument("unknown rotation kind " + std::to_string(static_cast<int>(kind)));
 }
 
 std::string_view OpName(const Request& request) {

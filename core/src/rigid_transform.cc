@@ -3,12 +3,10 @@
 #include <cmath>
 #include <string>
 
-#include "number_format.h"
+#include "framegraph/core/format.h"
 
 namespace framegraph::core {
 namespace {
-
-using internal::FormatNumber;
 
 constexpr double kBottomRowTolerance = 1e-9;
 

@@ -1,30 +1,15 @@
 #include "framegraph/core/rotation.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <numbers>
 #include <string>
 
-#include "number_format.h"
+#include "framegraph/core/assert.h"
+#include "framegraph/core/format.h"
 
 namespace framegraph::core {
-namespace internal {
-
-std::string FormatNumber(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  char buffer[32];
-  const auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value, std::chars_format::general, 3);
-  if (ec != std::errc()) return "?";
-  return std::string(buffer, end);
-}
-
-}  // namespace internal
-
 namespace {
-
-using internal::FormatNumber;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kMinQuaternionNorm = 1e-12;
@@ -361,6 +346,10 @@ Result<Rotation> Rotation::FromRotationVector(const Eigen::Vector3d& rotation_ve
 }
 
 Rotation Rotation::MakeUnchecked(const Eigen::Quaterniond& q_AB) {
+  // The caller vouches for a unit quaternion. Lookups compose up to 1000 links (tf2's depth
+  // limit) of unit quaternions without renormalising, drifting ~1e-16 per product and ~1e-13 per
+  // slerp; 1e-9 on |q|² − 1 leaves that room and still catches a raw, unnormalised input.
+  FRAMEGRAPH_ASSERT(std::abs(q_AB.squaredNorm() - 1.0) <= 1e-9);
   return Rotation(ToEigen(Canonical(FromEigen(q_AB))));
 }
 

@@ -55,6 +55,8 @@ std::uint32_t FindBracket(const SampleBuffer& b, std::uint32_t head, std::uint32
       hi = mid;
     }
   }
+  // The caller reads slots lo and lo + 1: both must be inside the ring's count, torn data or not.
+  FRAMEGRAPH_ASSERT(lo <= last);
   return lo;
 }
 
@@ -65,6 +67,7 @@ void CopyPose(const Sample& s, Pose* out) {
 
 }  // namespace
 
+template <bool kWithPose>
 LinkRead Frame::ReadAt(std::int64_t t_ns) const {
   using Status = LinkRead::Status;
   LinkRead r;
@@ -92,8 +95,6 @@ LinkRead Frame::ReadAt(std::int64_t t_ns) const {
         r.status = Status::kEmpty;
       } else if (kind == CacheKind::kStatic) {
         one = &buf->at(head, 0);
-      } else if (t_ns == 0) {
-        one = &buf->at(head, count - 1);
       } else if (count == 1) {
         const std::int64_t only = StampAt(*buf, head, 0);
         if (only == t_ns) {
@@ -119,17 +120,20 @@ LinkRead Frame::ReadAt(std::int64_t t_ns) const {
           const std::uint32_t i = FindBracket(*buf, head, count, t_ns, oldest, newest);
           if (StampAt(*buf, head, i) == t_ns) {
             one = &buf->at(head, i);
-          } else {
+          } else if constexpr (kWithPose) {
             buf->at(head, i).Load(a);
             buf->at(head, i + 1).Load(b);
             n = 2;
+          } else {
+            // The parent at t is the older sample's (tf2: no interpolation across a re-parenting).
+            r.parent = buf->at(head, i).parent.load(std::memory_order_relaxed);
           }
         }
       }
     }
     if (one != nullptr) {
       r.parent = one->parent.load(std::memory_order_relaxed);
-      one->LoadPose(&r.X_PC);
+      if constexpr (kWithPose) one->LoadPose(&r.X_PC);
       n = 1;
     }
     AcquireFence();
@@ -148,6 +152,9 @@ LinkRead Frame::ReadAt(std::int64_t t_ns) const {
   SlerpWith(a.segment(), a.q(), b.q(), f, r.X_PC.q);
   return r;
 }
+
+template LinkRead Frame::ReadAt<true>(std::int64_t t_ns) const;
+template LinkRead Frame::ReadAt<false>(std::int64_t t_ns) const;
 
 LatestMeta Frame::ReadLatest() const {
   LatestMeta m;
@@ -270,6 +277,7 @@ bool Frame::InsertDynamic_w(const Sample& s, std::int64_t cache_time_ns, SampleB
   std::uint32_t j = count;  // first index with stamp >= s.stamp_ns
   while (j > 0 && StampAt(*buf, head, j - 1) >= s.stamp_ns) --j;
   const bool exact = j < count && StampAt(*buf, head, j) == s.stamp_ns;
+  FRAMEGRAPH_ASSERT(count <= buf->capacity() && j <= count);
 
   BeginWrite();
   buf->head.store(head & buf->mask, std::memory_order_relaxed);
@@ -307,6 +315,20 @@ bool Frame::InsertDynamic_w(const Sample& s, std::int64_t cache_time_ns, SampleB
   if (j > 0) UpdateSegment_w(*buf, head, j - 1, count);
   UpdateSegment_w(*buf, head, j, count);
   EndWrite();
+  FRAMEGRAPH_ASSERT(IsSortedAndBounded_w());
+  return true;
+}
+
+bool Frame::IsSortedAndBounded_w() const {
+  const SampleBuffer* buf = buffer_.load(std::memory_order_relaxed);
+  if (buf == nullptr) return true;
+  const std::uint32_t head = buf->head.load(std::memory_order_relaxed);
+  const std::uint32_t count = buf->count.load(std::memory_order_relaxed);
+  if (head >= buf->capacity() || count > buf->capacity()) return false;
+  for (std::uint32_t i = 1; i < count; ++i) {
+    // Strictly increasing: an insert at an existing stamp replaces that sample.
+    if (StampAt(*buf, head, i - 1) >= StampAt(*buf, head, i)) return false;
+  }
   return true;
 }
 

@@ -17,7 +17,9 @@
 #include <string>
 
 #include "epoch.h"
-#include "framegraph/core/frame_graph.h"
+#include "framegraph/core/assert.h"
+#include "framegraph/core/frame_id.h"
+#include "framegraph/core/time.h"
 #include "pose_math.h"
 
 namespace framegraph::core::internal {
@@ -65,7 +67,10 @@ struct SampleSlot {
 /// Ring buffer of samples, oldest at `head`. Capacity is a power of two.
 struct SampleBuffer {
   explicit SampleBuffer(std::uint32_t capacity)
-      : capacity_(capacity), mask(capacity - 1), slots(std::make_unique<SampleSlot[]>(capacity)) {}
+      : capacity_(capacity), mask(capacity - 1), slots(std::make_unique<SampleSlot[]>(capacity)) {
+    // Readers mask every index with `mask`; that keeps them in bounds only for a power of two.
+    FRAMEGRAPH_DEMAND(capacity != 0 && (capacity & (capacity - 1)) == 0);
+  }
   std::uint32_t capacity() const { return capacity_; }
   const SampleSlot& at(std::uint32_t first, std::uint32_t i) const { return slots[(first + i) & mask]; }
   SampleSlot& at(std::uint32_t first, std::uint32_t i) { return slots[(first + i) & mask]; }
@@ -123,10 +128,15 @@ class Frame {
 
   // ---- Readers (caller holds an EpochGuard) ----
 
-  /// tf2's TimeCache::getData (ROS 2), with interpolation done outside the seqlock.
+  /// tf2's TimeCache::getData (ROS 2) at exactly t_ns (a static frame ignores the time), with
+  /// interpolation done outside the seqlock. Without kWithPose only the status, the parent and
+  /// the stamps are filled in (canTransform needs no pose, so it skips the slerp).
+  template <bool kWithPose = true>
   LinkRead ReadAt(std::int64_t t_ns) const;
   LatestMeta ReadLatest() const;
-  /// Writes straight into *out (no intermediate copies: they stall store forwarding).
+  /// The newest sample. Writes straight into *out (no intermediate copies: they stall store
+  /// forwarding): every field when there is a sample, else only parent (kNoFrame), so *out need
+  /// not be initialised.
   void ReadNewest(NewestRead* out) const;
 
   // ---- Writer (caller holds the writer mutex) ----
@@ -140,7 +150,8 @@ class Frame {
   void SetStatic_w(const Sample& s, SampleBuffer** retired);
   void Clear_w();
 
-  std::string authority;  ///< writer-only
+  std::string authority;     ///< writer-only
+  SteadyTime last_arrival{};  ///< writer-only: when the latest accepted sample arrived
 
  private:
   void BeginWrite() {
@@ -153,6 +164,8 @@ class Frame {
   /// which the caller retires.
   SampleBuffer* ReplaceWithSingleSample_w(const Sample& s, CacheKind kind, std::uint32_t capacity);
   void UpdateSegment_w(SampleBuffer& b, std::uint32_t head, std::uint32_t i, std::uint32_t count);
+  /// Debug check (FRAMEGRAPH_ASSERT): the ring holds at most its capacity, sorted by stamp.
+  bool IsSortedAndBounded_w() const;
 
   const FrameId id_;
   const std::uint64_t hash_;

@@ -134,7 +134,7 @@ std::optional<core::ServiceResult> Dispatcher::StartWait(const core::WaitOp& op,
   // The callback may run right here (the transform is available now) or on whichever thread's
   // Set makes it possible; either way it answers through the Responder.
   const std::uint64_t handle = graph_.AddTransformableRequest(
-      op.query.target, op.query.source, op.query.time,
+      op.query.target, op.query.source, core::QueryTime::FromEdge(op.query.time),
       [this, wait](core::Transformability outcome) { FinishWait(wait, outcome); });
   wait->handle.store(handle);
   if (wait->done.load()) {

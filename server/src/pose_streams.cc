@@ -133,7 +133,7 @@ void PoseStreams::ScheduleTick(const std::shared_ptr<Stream>& stream, Timers::Cl
 }
 
 void PoseStreams::EvaluateLocked(Stream& s, bool on_change) {
-  core::Result<core::StampedTransform> X = graph_.Lookup(s.target, s.source, core::kTimeZero);
+  core::Result<core::StampedTransform> X = graph_.LookupLatest(s.target, s.source);
   if (!X) {
     // On-change evaluations run after every ingested sample: count an outage once.
     if (!on_change || !s.last_failed) failures_.fetch_add(1, std::memory_order_relaxed);

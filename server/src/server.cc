@@ -324,8 +324,8 @@ void Server::Impl::PublishStats() {
 }
 
 void Server::Impl::ExpireFrames() {
-  const std::size_t removed = graph_.RemoveStaleFrames(
-      std::chrono::time_point_cast<core::Duration>(std::chrono::system_clock::now()), limits_.frame_expiry);
+  // Silence in arrival (steady) time, the graph's default arrival clock: not sample stamps.
+  const std::size_t removed = graph_.RemoveStaleFrames(std::chrono::steady_clock::now(), limits_.frame_expiry);
   if (removed > 0) log_->debug("expired {} frames", removed);
   scheduler_.At(Clock::now() + std::chrono::seconds(1), [this] { ExpireFrames(); });
 }

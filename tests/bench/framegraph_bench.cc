@@ -27,7 +27,6 @@ namespace {
 
 using framegraph::core::FrameGraph;
 using framegraph::core::FromSeconds;
-using framegraph::core::kTimeZero;
 using framegraph::core::RigidTransform;
 using framegraph::core::Rotation;
 
@@ -102,7 +101,7 @@ struct FramegraphBackend {
     return r->X_target_source.translation().x();
   }
   double LookupLatest() const {
-    const auto r = graph.Lookup("world", "f10", kTimeZero);
+    const auto r = graph.LookupLatest("world", "f10");
     if (!r.ok()) std::abort();
     return r->X_target_source.translation().x();
   }

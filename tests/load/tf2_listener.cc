@@ -69,7 +69,7 @@ class Buffer {
       return tf2_->TryLookup(target, source, 0, &stamp, p, q, &error);
     }
 #endif
-    return static_cast<bool>(graph_->Lookup(target, source, core::kTimeZero));
+    return static_cast<bool>(graph_->LookupLatest(target, source));
   }
 
  private:

@@ -60,7 +60,15 @@ Eigen::Matrix4d ToMatrix(const RigidTransform& X) {
 }
 
 TEST(FrameGraphConcurrencyTest, ReadersNeverSeeTornOrInconsistentData) {
-  FrameGraph g(FrameGraphOptions{std::chrono::milliseconds(500)});
+  // Samples of the churn frames below "arrive" an hour early, so that expiry (which measures
+  // silence in arrival time) removes them while the chain, fed all along, stays.
+  std::atomic<bool> arrive_early{false};
+  FrameGraphOptions options;
+  options.cache_time = std::chrono::milliseconds(500);
+  options.arrival_clock = [&arrive_early] {
+    return std::chrono::steady_clock::now() - (arrive_early.load() ? std::chrono::hours(1) : std::chrono::hours(0));
+  };
+  FrameGraph g(options);
   constexpr double kDt = 0.001;  // 1 ms between stamps (simulated time)
   ASSERT_TRUE(g.Set("b", "c", kTimeZero, Make(Analytic::q_BC(), Analytic::p_BC()), true).ok());
   std::atomic<int> written{0};  // stamps fully written (both links)
@@ -85,9 +93,11 @@ TEST(FrameGraphConcurrencyTest, ReadersNeverSeeTornOrInconsistentData) {
       written.store(k, std::memory_order_release);
       if (k % 97 == 0) {  // churn: a frame that goes stale and is removed, plus a static/dynamic flip
         const std::string tmp = "tmp" + std::to_string(k);
+        arrive_early = true;
         EXPECT_TRUE(g.Set("w", tmp, FromSeconds(k * kDt - 100), RigidTransform(), false).ok());
+        arrive_early = false;
         EXPECT_TRUE(g.Set("w", "flip", FromSeconds(k * kDt), RigidTransform(), (k / 97) % 2 == 0).ok());
-        EXPECT_GE(g.RemoveStaleFrames(FromSeconds(k * kDt), std::chrono::seconds(10)), 1U);
+        EXPECT_GE(g.RemoveStaleFrames(std::chrono::steady_clock::now(), std::chrono::minutes(10)), 1U);
       }
       ++k;
     }
@@ -102,8 +112,8 @@ TEST(FrameGraphConcurrencyTest, ReadersNeverSeeTornOrInconsistentData) {
       while (!stop.load(std::memory_order_relaxed)) {
         const int k = written.load(std::memory_order_acquire);
         const bool latest = rng() % 4 == 0;
-        const TimePoint t = latest ? kTimeZero : FromSeconds(k * kDt - back(rng));
-        // The time-travel form through "w" at one non-zero time is the identity.
+        const QueryTime t = latest ? QueryTime::Latest() : QueryTime::At(FromSeconds(k * kDt - back(rng)));
+        // The time-travel form through "w" at one time is the identity.
         const bool travel = !latest && rng() % 2 == 0;
         const auto res = travel ? g.Lookup("c", t, "c", t, "w") : g.Lookup("w", "c", t);
         if (res.ok()) {
@@ -122,7 +132,7 @@ TEST(FrameGraphConcurrencyTest, ReadersNeverSeeTornOrInconsistentData) {
           }
           ++failures;
         }
-        if (const Status can = g.CanTransform("w", "c", kTimeZero); !can.ok()) {
+        if (const Status can = g.CanTransformLatest("w", "c"); !can.ok()) {
           ++bad;
           ADD_FAILURE() << can.error().message;
         }
@@ -154,7 +164,7 @@ TEST(FrameGraphConcurrencyTest, ConcurrentWritersSerialise) {
   }
   for (auto& th : writers) th.join();
   EXPECT_EQ(g.Frames().size(), 150U);
-  EXPECT_TRUE(g.Lookup("c0_1", "c2_49", kTimeZero).ok());
+  EXPECT_TRUE(g.LookupLatest("c0_1", "c2_49").ok());
 }
 
 }  // namespace

@@ -1,9 +1,12 @@
-// FrameGraph: every tf2 behaviour of shared/design/TF2_REFERENCE.md §1.2-1.7 (ROS 2 flavour).
+// FrameGraph: every tf2 behaviour of docs/tf2_semantics.md (ROS 2 flavour).
 // Expected values are hand-computed or taken from the reference's confirmed tables.
 #include "framegraph/core/frame_graph.h"
 
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -94,7 +97,7 @@ TEST(FrameGraphTest, InterpolationTableFromReference) {
   const auto ba = g.Lookup("b", "a", S(2));
   ExpectTranslation(ba, -2.121320, -0.707107, 3);
   ExpectQuaternion(ba, 0.923880, 0, 0, -0.382683);
-  const auto latest = g.Lookup("a", "b", kTimeZero);
+  const auto latest = g.LookupLatest("a", "b");
   ExpectTranslation(latest, 2, 4, -6);
   EXPECT_EQ(latest->stamp, S(3));
 }
@@ -133,7 +136,7 @@ TEST(FrameGraphTest, ReparentingExampleFromReference) {
   ExpectTranslation(g.Lookup("w", "c", S(1.5)), 1.5, 0, 0);
   ExpectTranslation(g.Lookup("w", "c", S(2.5)), 2.0, 0, 0);  // older sample, no interpolation
   ExpectTranslation(g.Lookup("w", "c", S(3.5)), 13.5, 0, 0);
-  const auto latest = g.Lookup("w", "c", kTimeZero);
+  const auto latest = g.LookupLatest("w", "c");
   ExpectTranslation(latest, 14, 0, 0);
   EXPECT_EQ(latest->stamp, S(4));
 }
@@ -143,23 +146,122 @@ TEST(FrameGraphTest, LatestCommonTimeExampleFromReference) {
   for (int s = 1; s <= 10; ++s) MustSet(g, "a", "b", s, Xyz(s, 0, 0));
   for (int s = 1; s <= 5; ++s) MustSet(g, "b", "c", s, Xyz(0, s, 0));
   for (int s = 3; s <= 8; ++s) MustSet(g, "a", "d", s, Xyz(0, 0, s));
-  const auto ac = g.Lookup("a", "c", kTimeZero);
+  const auto ac = g.LookupLatest("a", "c");
   EXPECT_EQ(ac->stamp, S(5));
   ExpectTranslation(ac, 5, 5, 0);
-  const auto cd = g.Lookup("c", "d", kTimeZero);
+  const auto cd = g.LookupLatest("c", "d");
   EXPECT_EQ(cd->stamp, S(5));
   ExpectTranslation(cd, -5, -5, 5);
   // Target as the direct parent, and source as an ancestor of the target.
-  EXPECT_EQ(g.Lookup("b", "c", kTimeZero)->stamp, S(5));
-  EXPECT_EQ(g.Lookup("c", "a", kTimeZero)->stamp, S(5));
-  EXPECT_EQ(g.Lookup("d", "b", kTimeZero)->stamp, S(8));
+  EXPECT_EQ(g.LookupLatest("b", "c")->stamp, S(5));
+  EXPECT_EQ(g.LookupLatest("c", "a")->stamp, S(5));
+  EXPECT_EQ(g.LookupLatest("d", "b")->stamp, S(8));
+}
+
+TEST(FrameGraphTest, TimeZeroIsATimeNotTheLatest) {
+  // Inside the core no TimePoint means "latest" (time.h): Lookup at 0 asks for 1970-01-01.
+  FrameGraph g;
+  MustSet(g, "a", "b", 1, Xyz(1, 0, 0));
+  MustSet(g, "a", "b", 2, Xyz(2, 0, 0));
+  ExpectError(g.Lookup("a", "b", kTimeZero), ErrorCode::kExtrapolation,
+              "Lookup would require extrapolation into the past.  Requested time 0.000000 but the earliest data is at "
+              "time 1.000000, when looking up transform from frame [b] to frame [a]",
+              ExtrapolationKind::kPast);
+  EXPECT_FALSE(g.CanTransform("a", "b", kTimeZero).ok());
+  ExpectTranslation(g.LookupLatest("a", "b"), 2, 0, 0);
+  EXPECT_TRUE(g.CanTransformLatest("a", "b").ok());
+  ExpectTranslation(g.Lookup("a", "b", QueryTime::FromEdge(kTimeZero)), 2, 0, 0);  // the edges' 0
+  // Data stamped 0 is found at 0 like any other stamp.
+  MustSet(g, "a", "c", 0, Xyz(0, 7, 0));
+  MustSet(g, "a", "c", 3, Xyz(0, 9, 0));
+  ExpectTranslation(g.Lookup("a", "c", kTimeZero), 0, 7, 0);
+  ExpectTranslation(g.LookupLatest("a", "c"), 0, 9, 0);
+}
+
+TEST(FrameGraphTest, LatestCommonTimeCountsADynamicStampOfZero) {
+  // a->b dynamic only at 0, b->c at 5: there is no time both have data for. Before the core lost
+  // its "0 = latest" sentinel, the walk at the resolved time 0 read c's newest sample (5) and
+  // answered "ok at 0" with data from 5.
+  FrameGraph g;
+  MustSet(g, "a", "b", 0, Xyz(1, 0, 0));
+  MustSet(g, "b", "c", 5, Xyz(0, 1, 0));
+  ExpectError(g.LookupLatest("a", "c"), ErrorCode::kExtrapolation,
+              "Lookup would require extrapolation at time 0.000000, but only time 5.000000 is in the buffer, when "
+              "looking up transform from frame [c] to frame [a]",
+              ExtrapolationKind::kNoData);
+  EXPECT_FALSE(g.CanTransformLatest("a", "c").ok());
+  // Both at 0: the latest common time is 0, and it is a real time.
+  MustSet(g, "b", "d", 0, Xyz(0, 0, 1));
+  const auto ad = g.LookupLatest("a", "d");
+  ExpectTranslation(ad, 1, 0, 1);
+  EXPECT_EQ(ad->stamp, kTimeZero);
+}
+
+TEST(FrameGraphTest, SiblingsComposeThroughTheCommonAncestorOnly) {
+  // Frames: w world; r robot; a, b two sensors on r. w->r has data only at 10 s: a lookup between
+  // a and b never needs it, at a time or for the latest (tf2: links above the common ancestor
+  // play no part, in the transform or in the latest common time).
+  FrameGraph g;
+  MustSet(g, "w", "r", 10, Xyz(100, 0, 0, 1.0));
+  for (int s = 1; s <= 3; ++s) {
+    MustSet(g, "r", "a", s, Xyz(s, 0, 0, 0.1 * s));
+    MustSet(g, "r", "b", s, Xyz(0, 2.0 * s, 0, -0.2 * s));
+  }
+  const auto expected = [](double t) {
+    // X_ab = X_ra⁻¹ · X_rb, interpolated linearly in translation and yaw (both change linearly).
+    return (Xyz(t, 0, 0, 0.1 * t).inverse() * Xyz(0, 2 * t, 0, -0.2 * t));
+  };
+  for (const double t : {1.0, 1.5, 2.25, 3.0}) {
+    const auto r = g.Lookup("a", "b", S(t));
+    const RigidTransform X = expected(t);
+    ExpectTranslation(r, X.translation().x(), X.translation().y(), X.translation().z());
+    const Eigen::Quaterniond& q = X.rotation().quaternion();
+    ExpectQuaternion(r, q.w(), q.x(), q.y(), q.z());
+    EXPECT_TRUE(g.CanTransform("b", "a", S(t)).ok());
+  }
+  const auto latest = g.LookupLatest("a", "b");
+  EXPECT_EQ(latest->stamp, S(3));
+  const RigidTransform X3 = expected(3);
+  ExpectTranslation(latest, X3.translation().x(), X3.translation().y(), X3.translation().z());
+  // b one step ahead of a: the latest common time is a's, and b's link is interpolated there.
+  MustSet(g, "r", "b", 4, Xyz(0, 8, 0, -0.8));
+  const auto behind = g.LookupLatest("b", "a");
+  EXPECT_EQ(behind->stamp, S(3));
+  const RigidTransform X3_inverse = X3.inverse();
+  ExpectTranslation(behind, X3_inverse.translation().x(), X3_inverse.translation().y(), X3_inverse.translation().z());
+  // And across the top: w->r is needed now, and only has data at 10.
+  ExpectError(g.Lookup("w", "a", S(2)), ErrorCode::kExtrapolation,
+              "Lookup would require extrapolation at time 2.000000, but only time 10.000000 is in the buffer, when "
+              "looking up transform from frame [a] to frame [w]",
+              ExtrapolationKind::kNoData);
+}
+
+TEST(FrameGraphTest, ChainsDeeperThanTheInlineStorageWalkTheSame) {
+  // Two branches of 40 links under one root (the walk keeps 32 frames in place, then the heap):
+  // leaf to leaf meets at the root, 40 links up on each side.
+  FrameGraph g;
+  for (int i = 1; i <= 40; ++i) {
+    const std::string up_l = i == 1 ? "root" : StrCat("l", std::to_string(i - 1));
+    const std::string up_r = i == 1 ? "root" : StrCat("r", std::to_string(i - 1));
+    for (int s = 1; s <= 2; ++s) {
+      MustSet(g, up_l, StrCat("l", std::to_string(i)), s, Xyz(s, 0, 0));
+      MustSet(g, up_r, StrCat("r", std::to_string(i)), s, Xyz(0, s, 0));
+    }
+  }
+  ExpectTranslation(g.Lookup("l40", "r40", S(1.5)), -60, 60, 0);
+  ExpectTranslation(g.LookupLatest("l40", "r40"), -80, 80, 0);
+  ExpectTranslation(g.Lookup("r40", "l40", S(1)), 40, -40, 0);
+  ExpectTranslation(g.Lookup("l5", "l40", S(2)), 70, 0, 0);     // target on the source's chain
+  ExpectTranslation(g.LookupLatest("l40", "l5"), -70, 0, 0);     // source on the target's chain
+  EXPECT_TRUE(g.CanTransform("l40", "r40", S(1.25)).ok());
+  EXPECT_EQ(g.CanTransform("l40", "r40", S(3)).error().extrapolation, ExtrapolationKind::kFuture);
 }
 
 TEST(FrameGraphTest, StaticOnlyChainResolvesLatestToTimeZero) {
   FrameGraph g;
   MustSet(g, "a", "b", 7, Xyz(1, 0, 0), true);
   MustSet(g, "b", "c", 9, Xyz(0, 1, 0), true);
-  const auto r = g.Lookup("a", "c", kTimeZero);
+  const auto r = g.LookupLatest("a", "c");
   ExpectTranslation(r, 1, 1, 0);
   EXPECT_EQ(r->stamp, kTimeZero);
   // A static edge is valid at any time, and the result carries the requested time.
@@ -175,9 +277,9 @@ TEST(FrameGraphTest, SameFrameShortcut) {
   ASSERT_TRUE(zz.ok());
   EXPECT_EQ(zz->stamp, S(5));
   ExpectTranslation(zz, 0, 0, 0);
-  EXPECT_EQ(g.Lookup("b", "b", kTimeZero)->stamp, S(1));
-  EXPECT_EQ(g.Lookup("a", "a", kTimeZero)->stamp, kTimeZero);
-  EXPECT_TRUE(g.Lookup("", "", kTimeZero).ok());
+  EXPECT_EQ(g.LookupLatest("b", "b")->stamp, S(1));
+  EXPECT_EQ(g.LookupLatest("a", "a")->stamp, kTimeZero);
+  EXPECT_TRUE(g.LookupLatest("", "").ok());
 }
 
 TEST(FrameGraphTest, InvalidArgumentTexts) {
@@ -252,7 +354,7 @@ TEST(FrameGraphTest, ConnectivityText) {
       "Could not find a connection between 'a' and 'd' because they are not part of the same tree.Tf has two or "
       "more unconnected trees.";
   ExpectError(g.Lookup("a", "d", S(1)), ErrorCode::kConnectivity, text);
-  ExpectError(g.Lookup("a", "d", kTimeZero), ErrorCode::kConnectivity, text);
+  ExpectError(g.LookupLatest("a", "d"), ErrorCode::kConnectivity, text);
   ExpectError(g.CanTransform("a", "d", S(1)), ErrorCode::kConnectivity, text);
 }
 
@@ -290,9 +392,12 @@ TEST(FrameGraphTest, SetValidatesNames) {
   ExpectError(g.Set("a", "/b", S(1), X, false), ErrorCode::kInvalidArgument,
               "child frame name \"/b\" is invalid: frame names must not start with '/'");
   ExpectError(g.Set("a b", "c", S(1), X, false), ErrorCode::kInvalidArgument,
-              "parent frame name \"a b\" is invalid: frame names must not contain whitespace");
+              "parent frame name \"a b\" is invalid: frame names must not contain whitespace (U+0020 at byte 1)");
+  // The tab is shown escaped, so the message itself stays printable.
   ExpectError(g.Set("a", "b\t", S(1), X, false), ErrorCode::kInvalidArgument,
-              "child frame name \"b\t\" is invalid: frame names must not contain whitespace");
+              "child frame name \"b\\x09\" is invalid: frame names must not contain whitespace (U+0009 at byte 1)");
+  ExpectError(g.Set("a", "b", S(1), X, false, std::string(kMaxAuthorityBytes + 1, 'x')), ErrorCode::kInvalidArgument,
+              StrCat("authority \"", std::string(64, 'x'), "...\" is 257 bytes long; at most 256 are allowed"));
   ExpectError(g.Set("a", "a", S(1), X, false), ErrorCode::kInvalidArgument,
               "cannot set frame \"a\" as its own parent (TF_SELF_TRANSFORM)");
   EXPECT_TRUE(g.Frames().empty());
@@ -397,22 +502,22 @@ TEST(FrameGraphTest, StaticOverwrite) {
 TEST(FrameGraphTest, TimeTravelExampleFromReference) {
   FrameGraph g;
   for (int s = 1; s <= 10; ++s) MustSet(g, "world", "robot", s, Xyz(s, 0, 0));
-  const auto r = g.Lookup("robot", S(5), "robot", S(3), "world");
+  const auto r = g.Lookup("robot", QueryTime::At(S(5)), "robot", QueryTime::At(S(3)), "world");
   ExpectTranslation(r, -2, 0, 0);
   EXPECT_EQ(r->stamp, S(5));
-  const auto r0 = g.Lookup("robot", kTimeZero, "robot", S(3), "world");
+  const auto r0 = g.Lookup("robot", QueryTime::Latest(), "robot", QueryTime::At(S(3)), "world");
   ExpectTranslation(r0, -7, 0, 0);
   EXPECT_EQ(r0->stamp, S(10));
-  ExpectError(g.Lookup("robot", S(5), "robot", S(30), "world"), ErrorCode::kExtrapolation,
+  ExpectError(g.Lookup("robot", QueryTime::At(S(5)), "robot", QueryTime::At(S(30)), "world"), ErrorCode::kExtrapolation,
               "Lookup would require extrapolation into the future.  Requested time 30.000000 but the latest data is "
               "at time 10.000000, when looking up transform from frame [robot] to frame [world]",
               ExtrapolationKind::kFuture);
-  ExpectError(g.Lookup("robot", S(5), "robot", S(3), "nope"), ErrorCode::kLookup,
+  ExpectError(g.Lookup("robot", QueryTime::At(S(5)), "robot", QueryTime::At(S(3)), "nope"), ErrorCode::kLookup,
               "\"nope\" passed to lookupTransform argument fixed_frame does not exist. ");
-  EXPECT_TRUE(g.CanTransform("robot", S(5), "robot", S(3), "world").ok());
-  ExpectError(g.CanTransform("robot", S(5), "robot", S(3), "nope"), ErrorCode::kLookup,
+  EXPECT_TRUE(g.CanTransform("robot", QueryTime::At(S(5)), "robot", QueryTime::At(S(3)), "world").ok());
+  ExpectError(g.CanTransform("robot", QueryTime::At(S(5)), "robot", QueryTime::At(S(3)), "nope"), ErrorCode::kLookup,
               "Invalid frame ID \"nope\" passed to canTransform argument fixed_frame - frame does not exist");
-  EXPECT_FALSE(g.CanTransform("robot", S(5), "robot", S(30), "world").ok());
+  EXPECT_FALSE(g.CanTransform("robot", QueryTime::At(S(5)), "robot", QueryTime::At(S(30)), "world").ok());
 }
 
 // ------------------------------------------------------------------------------------------ 1.5
@@ -423,7 +528,7 @@ TEST(FrameGraphTest, CanTransformTexts) {
   MustSet(g, "a", "b", 3, Xyz(1, 0, 0));
   EXPECT_TRUE(g.CanTransform("nope", "nope", S(1)).ok());
   EXPECT_TRUE(g.CanTransform("a", "b", S(2.5)).ok());
-  EXPECT_TRUE(g.CanTransform("a", "b", kTimeZero).ok());
+  EXPECT_TRUE(g.CanTransformLatest("a", "b").ok());
   ExpectError(g.CanTransform("", "b", S(2)), ErrorCode::kInvalidArgument,
               "Invalid frame ID \"\" passed to canTransform argument target_frame - in tf2 frame_ids cannot be empty");
   ExpectError(g.CanTransform("a", "/b", S(2)), ErrorCode::kInvalidArgument,
@@ -450,13 +555,13 @@ TEST(FrameGraphTest, ClearKeepsStaticAndNames) {
               "Lookup would require extrapolation at time 2.000000, but only time 0.000000 is in the buffer, when "
               "looking up transform from frame [d] to frame [w]",
               ExtrapolationKind::kNoData);
-  ExpectError(g.Lookup("w", "d", kTimeZero), ErrorCode::kConnectivity,
+  ExpectError(g.LookupLatest("w", "d"), ErrorCode::kConnectivity,
               "Could not find a connection between 'w' and 'd' because they are not part of the same tree.Tf has two "
               "or more unconnected trees.");
   EXPECT_TRUE(g.FindFrame("d").has_value());
   // New data after a clear is accepted at any time (no old-data rule against cleared history).
   MustSet(g, "w", "d", 0.5, Xyz(4, 0, 0));
-  ExpectTranslation(g.Lookup("w", "d", kTimeZero), 4, 0, 0);
+  ExpectTranslation(g.LookupLatest("w", "d"), 4, 0, 0);
 }
 
 TEST(FrameGraphTest, FramesListsFramesWithDataSortedByName) {
@@ -483,31 +588,92 @@ TEST(FrameGraphTest, FramesListsFramesWithDataSortedByName) {
   EXPECT_NE(*w, kNoFrame);
 }
 
-TEST(FrameGraphTest, RemoveStaleFrames) {
-  FrameGraph g;
+/// A steady clock the test moves by hand, for FrameGraphOptions::arrival_clock.
+struct FakeClock {
+  std::shared_ptr<SteadyTime> now = std::make_shared<SteadyTime>(SteadyTime() + std::chrono::hours(1));
+  std::function<SteadyTime()> Function() const {
+    return [now = now] { return *now; };
+  }
+  void Advance(Duration d) const { *now += d; }
+};
+
+TEST(FrameGraphTest, RemoveStaleFramesMeasuresSilenceInArrivalTime) {
+  FakeClock clock;
+  FrameGraph g(FrameGraphOptions{.arrival_clock = clock.Function()});
   MustSet(g, "w", "old", 1, Xyz(1, 0, 0));
-  MustSet(g, "w", "new", 9, Xyz(2, 0, 0));
   MustSet(g, "w", "fixed", 1, Xyz(3, 0, 0), true);
   MustSet(g, "old", "kid", 9, Xyz(1, 0, 0));
-  EXPECT_EQ(g.RemoveStaleFrames(S(10), std::chrono::seconds(5)), 1U);
+  clock.Advance(std::chrono::seconds(4));
+  MustSet(g, "w", "new", 9, Xyz(2, 0, 0));
+  MustSet(g, "old", "kid", 10, Xyz(1, 0, 0));  // kid keeps talking; old has been silent for 4 s
+  clock.Advance(std::chrono::seconds(2));
+  // old: silent 6 s > 5 s. new and kid: 2 s. fixed: static, never expires.
+  EXPECT_EQ(g.RemoveStaleFrames(*clock.now, std::chrono::seconds(5)), 1U);
   EXPECT_FALSE(g.FindFrame("old").has_value());
-  ExpectError(g.Lookup("w", "old", kTimeZero), ErrorCode::kLookup,
+  ExpectError(g.LookupLatest("w", "old"), ErrorCode::kLookup,
               "\"old\" passed to lookupTransform argument source_frame does not exist. ");
-  ExpectTranslation(g.Lookup("w", "new", kTimeZero), 2, 0, 0);
-  ExpectTranslation(g.Lookup("w", "fixed", kTimeZero), 3, 0, 0);
+  ExpectTranslation(g.LookupLatest("w", "new"), 2, 0, 0);
+  ExpectTranslation(g.LookupLatest("w", "fixed"), 3, 0, 0);
   // The orphan's chain now ends at the removed frame.
   EXPECT_EQ(g.Lookup("w", "kid", S(9)).error().code, ErrorCode::kConnectivity);
   // The name can come back, with a new id.
   MustSet(g, "w", "old", 11, Xyz(5, 0, 0));
-  ExpectTranslation(g.Lookup("w", "old", kTimeZero), 5, 0, 0);
+  ExpectTranslation(g.LookupLatest("w", "old"), 5, 0, 0);
   EXPECT_EQ(g.Frames().size(), 4U);  // old, new, fixed, kid (w is parent-only)
+  // Silent for exactly the horizon is not silent for longer than it: old (set 5 s ago) stays.
+  clock.Advance(std::chrono::seconds(5));
+  EXPECT_EQ(g.RemoveStaleFrames(*clock.now, std::chrono::seconds(5)), 2U);  // new and kid, silent 7 s
+  EXPECT_TRUE(g.FindFrame("old").has_value());
+  EXPECT_FALSE(g.FindFrame("new").has_value());
+  EXPECT_FALSE(g.FindFrame("kid").has_value());
+}
+
+TEST(FrameGraphTest, SimTimeFramesStayWhileFedAndFutureStampedOnesGoWhenSilent) {
+  // Issue 11 §7: expiry used to compare stamps with the wall clock, so a frame in simulated time
+  // (stamps near 100 s) vanished at once, and one stamped far in the future never did.
+  FakeClock clock;
+  FrameGraph g(FrameGraphOptions{.arrival_clock = clock.Function()});
+  const double kFuture = 4e9;  // year 2096
+  MustSet(g, "w", "future", kFuture, Xyz(1, 0, 0));
+  for (int i = 0; i < 10; ++i) {
+    MustSet(g, "w", "sim", 100 + 0.1 * i, Xyz(i, 0, 0));
+    clock.Advance(std::chrono::seconds(1));
+    EXPECT_EQ(g.RemoveStaleFrames(*clock.now, std::chrono::seconds(2)), i == 2 ? 1U : 0U) << i;  // future, once
+    EXPECT_TRUE(g.FindFrame("sim").has_value()) << i;
+  }
+  EXPECT_FALSE(g.FindFrame("future").has_value());
+  ExpectTranslation(g.LookupLatest("w", "sim"), 9, 0, 0);
+  EXPECT_EQ(g.LookupLatest("w", "sim")->stamp, S(100.9));
+  // Silent for longer than the horizon: gone, whatever its stamps.
+  clock.Advance(std::chrono::seconds(2));
+  EXPECT_EQ(g.RemoveStaleFrames(*clock.now, std::chrono::seconds(2)), 1U);
+  EXPECT_FALSE(g.FindFrame("sim").has_value());
+}
+
+TEST(FrameGraphTest, RemoveStaleFramesDropsClearedDynamicFrames) {
+  FakeClock clock;
+  FrameGraph g(FrameGraphOptions{.arrival_clock = clock.Function()});
+  MustSet(g, "w", "d", 1, Xyz(1, 0, 0));
+  MustSet(g, "w", "s", 1, Xyz(1, 0, 0), true);
+  g.Clear();
+  EXPECT_EQ(g.RemoveStaleFrames(*clock.now, std::chrono::hours(1)), 1U);
+  EXPECT_FALSE(g.FindFrame("d").has_value());
+  EXPECT_TRUE(g.FindFrame("s").has_value());
+}
+
+TEST(FrameGraphTest, ArrivalClockDefaultsToTheSteadyClock) {
+  FrameGraph g;
+  MustSet(g, "w", "a", 1, Xyz(1, 0, 0));  // stamped 1970: stamps do not matter
+  EXPECT_EQ(g.RemoveStaleFrames(std::chrono::steady_clock::now(), std::chrono::minutes(1)), 0U);
+  EXPECT_EQ(g.RemoveStaleFrames(std::chrono::steady_clock::now() + std::chrono::minutes(2), std::chrono::minutes(1)),
+            1U);
 }
 
 TEST(FrameGraphTest, ManyFramesGrowTheNameTable) {
   FrameGraph g;
   for (int i = 0; i < 300; ++i) MustSet(g, i == 0 ? "root" : StrCat("f", std::to_string(i - 1)), StrCat("f", std::to_string(i)), 1, Xyz(1, 0, 0));
   ExpectTranslation(g.Lookup("root", "f299", S(1)), 300, 0, 0);
-  ExpectTranslation(g.Lookup("f100", "f199", kTimeZero), 99, 0, 0);
+  ExpectTranslation(g.LookupLatest("f100", "f199"), 99, 0, 0);
   EXPECT_EQ(g.Frames().size(), 300U);
 }
 

@@ -60,7 +60,7 @@ TEST(FrameGraphTf2CrossCheckTest, RandomScenariosAgreeWithTf2) {
       const std::string& b = names[rng() % names.size()];
       if (a == b) continue;
       const double t = rng() % 8 == 0 ? 0.0 : 0.5 + std::floor((u(rng) + 1) * 500) / 100;
-      const auto mine = g.Lookup(a, b, t == 0 ? kTimeZero : FromSeconds(t));
+      const auto mine = t == 0 ? g.LookupLatest(a, b) : g.Lookup(a, b, FromSeconds(t));
       double stamp = 0;
       double p[3];
       double q[4];

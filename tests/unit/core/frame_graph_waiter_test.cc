@@ -13,6 +13,7 @@ namespace framegraph::core {
 namespace {
 
 TimePoint S(double seconds) { return FromSeconds(seconds); }
+QueryTime At(double seconds) { return QueryTime::At(FromSeconds(seconds)); }
 RigidTransform X(double x) { return RigidTransform::Make(Rotation(), {x, 0, 0}).value(); }
 constexpr std::uint64_t kImpossibleHandle = std::numeric_limits<std::uint64_t>::max();
 
@@ -31,10 +32,10 @@ TEST(FrameGraphWaiterTest, AvailableNowRunsBeforeReturningAndReturnsZero) {
   FrameGraph g;
   ASSERT_TRUE(g.Set("a", "b", S(1), X(1), false).ok());
   Recorder rec;
-  EXPECT_EQ(g.AddTransformableRequest("a", "b", S(1), rec.Callback()), 0U);
+  EXPECT_EQ(g.AddTransformableRequest("a", "b", At(1), rec.Callback()), 0U);
   ASSERT_EQ(rec.outcomes.size(), 1U);
   EXPECT_EQ(rec.outcomes[0], Transformability::kAvailable);
-  EXPECT_EQ(g.AddTransformableRequest("zz", "zz", S(1), rec.Callback()), 0U);  // same frame
+  EXPECT_EQ(g.AddTransformableRequest("zz", "zz", At(1), rec.Callback()), 0U);  // same frame
   EXPECT_EQ(rec.outcomes.size(), 2U);
 }
 
@@ -43,7 +44,7 @@ TEST(FrameGraphWaiterTest, BecomesAvailableOnTheInsertingThread) {
   ASSERT_TRUE(g.Set("a", "b", S(1), X(1), false).ok());
   ASSERT_TRUE(g.Set("a", "b", S(2), X(2), false).ok());
   Recorder rec;
-  const std::uint64_t h = g.AddTransformableRequest("a", "b", S(3), rec.Callback());
+  const std::uint64_t h = g.AddTransformableRequest("a", "b", At(3), rec.Callback());
   EXPECT_NE(h, 0U);
   EXPECT_NE(h, kImpossibleHandle);
   EXPECT_TRUE(rec.outcomes.empty());
@@ -61,7 +62,7 @@ TEST(FrameGraphWaiterTest, BecomesAvailableOnTheInsertingThread) {
 TEST(FrameGraphWaiterTest, UnknownFramesAreResolvedLater) {
   FrameGraph g;
   Recorder rec;
-  const std::uint64_t h = g.AddTransformableRequest("map", "base", S(5), rec.Callback());
+  const std::uint64_t h = g.AddTransformableRequest("map", "base", At(5), rec.Callback());
   EXPECT_NE(h, 0U);
   ASSERT_TRUE(g.Set("map", "odom", S(5), X(1), false).ok());
   EXPECT_TRUE(rec.outcomes.empty());
@@ -75,7 +76,7 @@ TEST(FrameGraphWaiterTest, ReindexesWhenTheChainGrows) {
   // too, so an insert of odom's link (which the child-only index must catch) completes it.
   FrameGraph g;
   Recorder rec;
-  g.AddTransformableRequest("map", "base", S(5), rec.Callback());
+  g.AddTransformableRequest("map", "base", At(5), rec.Callback());
   ASSERT_TRUE(g.Set("odom", "base", S(5), X(2), false).ok());
   EXPECT_TRUE(rec.outcomes.empty());
   ASSERT_TRUE(g.Set("map", "odom", S(5), X(1), false).ok());
@@ -88,7 +89,7 @@ TEST(FrameGraphWaiterTest, UnrelatedInsertsDoNotComplete) {
   ASSERT_TRUE(g.Set("a", "b", S(1), X(1), false).ok());
   ASSERT_TRUE(g.Set("a", "b", S(2), X(1), false).ok());
   Recorder rec;
-  g.AddTransformableRequest("a", "b", S(3), rec.Callback());
+  g.AddTransformableRequest("a", "b", At(3), rec.Callback());
   for (int i = 0; i < 10; ++i) ASSERT_TRUE(g.Set("x", "y", S(10 + i), X(1), false).ok());
   EXPECT_TRUE(rec.outcomes.empty());
 }
@@ -96,7 +97,7 @@ TEST(FrameGraphWaiterTest, UnrelatedInsertsDoNotComplete) {
 TEST(FrameGraphWaiterTest, CancelRunsTheCallbackOnce) {
   FrameGraph g;
   Recorder rec;
-  const std::uint64_t h = g.AddTransformableRequest("a", "b", S(3), rec.Callback());
+  const std::uint64_t h = g.AddTransformableRequest("a", "b", At(3), rec.Callback());
   EXPECT_TRUE(g.CancelTransformableRequest(h));
   EXPECT_FALSE(g.CancelTransformableRequest(h));
   ASSERT_EQ(rec.outcomes.size(), 1U);
@@ -110,7 +111,7 @@ TEST(FrameGraphWaiterTest, TooOldForTheCacheIsImpossible) {
   FrameGraph g;  // 10 s
   for (int s = 20; s <= 30; ++s) ASSERT_TRUE(g.Set("a", "b", S(s), X(s), false).ok());
   Recorder rec;
-  EXPECT_EQ(g.AddTransformableRequest("a", "b", S(5), rec.Callback()), kImpossibleHandle);
+  EXPECT_EQ(g.AddTransformableRequest("a", "b", At(5), rec.Callback()), kImpossibleHandle);
   ASSERT_EQ(rec.outcomes.size(), 1U);
   EXPECT_EQ(rec.outcomes[0], Transformability::kImpossible);
 }
@@ -118,8 +119,8 @@ TEST(FrameGraphWaiterTest, TooOldForTheCacheIsImpossible) {
 TEST(FrameGraphWaiterTest, InvalidNamesAreImpossibleAtOnce) {
   FrameGraph g;
   Recorder rec;
-  EXPECT_EQ(g.AddTransformableRequest("/a", "b", S(1), rec.Callback()), kImpossibleHandle);
-  EXPECT_EQ(g.AddTransformableRequest("a", "", S(1), rec.Callback()), kImpossibleHandle);
+  EXPECT_EQ(g.AddTransformableRequest("/a", "b", At(1), rec.Callback()), kImpossibleHandle);
+  EXPECT_EQ(g.AddTransformableRequest("a", "", At(1), rec.Callback()), kImpossibleHandle);
   ASSERT_EQ(rec.outcomes.size(), 2U);
   EXPECT_EQ(rec.outcomes[1], Transformability::kImpossible);
 }
@@ -130,7 +131,7 @@ TEST(FrameGraphWaiterTest, BecomesImpossibleAsDataMovesOn) {
   ASSERT_TRUE(g.Set("a", "b", S(11), X(1), false).ok());
   Recorder rec;
   // 9.5: past extrapolation but still fillable (9.5 >= 11 - 10): pending.
-  const std::uint64_t h = g.AddTransformableRequest("a", "b", S(9.5), rec.Callback());
+  const std::uint64_t h = g.AddTransformableRequest("a", "b", At(9.5), rec.Callback());
   EXPECT_NE(h, kImpossibleHandle);
   EXPECT_TRUE(rec.outcomes.empty());
   ASSERT_TRUE(g.Set("a", "b", S(30), X(1), false).ok());
@@ -147,12 +148,12 @@ TEST(FrameGraphWaiterTest, PastExtrapolationThatCanNeverBeFilledFailsAtOnce) {
   ASSERT_TRUE(g.Set("b", "c", S(1), X(1), false).ok());
   ASSERT_TRUE(g.Set("b", "c", S(2), X(1), false).ok());
   Recorder rec;
-  EXPECT_EQ(g.AddTransformableRequest("a", "c", S(1.5), rec.Callback()), kImpossibleHandle);
+  EXPECT_EQ(g.AddTransformableRequest("a", "c", At(1.5), rec.Callback()), kImpossibleHandle);
   ASSERT_EQ(rec.outcomes.size(), 1U);
   EXPECT_EQ(rec.outcomes[0], Transformability::kImpossible);
   // A past extrapolation that late data could still fill stays pending.
   Recorder rec2;
-  EXPECT_NE(g.AddTransformableRequest("a", "b", S(11.5), rec2.Callback()), kImpossibleHandle);
+  EXPECT_NE(g.AddTransformableRequest("a", "b", At(11.5), rec2.Callback()), kImpossibleHandle);
   EXPECT_TRUE(rec2.outcomes.empty());
   ASSERT_TRUE(g.Set("a", "b", S(11), X(1), false).ok());
   ASSERT_EQ(rec2.outcomes.size(), 1U);
@@ -164,11 +165,11 @@ TEST(FrameGraphWaiterTest, CallbacksMayCallBackIntoTheGraph) {
   FrameGraph g;
   ASSERT_TRUE(g.Set("a", "b", S(1), X(1), false).ok());
   bool ran = false;
-  g.AddTransformableRequest("a", "b", S(2), [&](Transformability t) {
+  g.AddTransformableRequest("a", "b", At(2), [&](Transformability t) {
     EXPECT_EQ(t, Transformability::kAvailable);
     EXPECT_TRUE(g.Lookup("a", "b", S(2)).ok());
     EXPECT_TRUE(g.Set("a", "c", S(2), X(5), false).ok());
-    const std::uint64_t h = g.AddTransformableRequest("a", "c", S(9), [](Transformability) {});
+    const std::uint64_t h = g.AddTransformableRequest("a", "c", At(9), [](Transformability) {});
     EXPECT_TRUE(g.CancelTransformableRequest(h));
     ran = true;
   });
@@ -180,7 +181,7 @@ TEST(FrameGraphWaiterTest, LatestRequestWaitsForConnection) {
   FrameGraph g;
   ASSERT_TRUE(g.Set("a", "b", S(1), X(1), false).ok());
   Recorder rec;
-  g.AddTransformableRequest("a", "c", kTimeZero, rec.Callback());
+  g.AddTransformableRequest("a", "c", QueryTime::Latest(), rec.Callback());
   EXPECT_TRUE(rec.outcomes.empty());
   ASSERT_TRUE(g.Set("b", "c", S(1), X(1), false).ok());
   ASSERT_EQ(rec.outcomes.size(), 1U);
@@ -191,7 +192,7 @@ TEST(FrameGraphWaiterTest, DestructionCancelsPendingRequests) {
   Recorder rec;
   {
     FrameGraph g;
-    g.AddTransformableRequest("a", "b", S(3), rec.Callback());
+    g.AddTransformableRequest("a", "b", At(3), rec.Callback());
   }
   ASSERT_EQ(rec.outcomes.size(), 1U);
   EXPECT_EQ(rec.outcomes[0], Transformability::kCancelled);
@@ -201,7 +202,7 @@ TEST(FrameGraphWaiterTest, ManyWaitersOneWriter) {
   FrameGraph g;
   std::atomic<int> available{0};
   for (int i = 0; i < 100; ++i) {
-    g.AddTransformableRequest("w", StrCat("r", std::to_string(i % 10)), S(1 + i % 5), [&](Transformability t) {
+    g.AddTransformableRequest("w", StrCat("r", std::to_string(i % 10)), At(1 + i % 5), [&](Transformability t) {
       if (t == Transformability::kAvailable) ++available;
     });
   }

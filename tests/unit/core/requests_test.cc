@@ -7,6 +7,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "framegraph/core/str_cat.h"
+
 namespace framegraph::core {
 namespace {
 
@@ -76,7 +78,7 @@ void ExpectQuat(const Eigen::Quaterniond& got, double w, double x, double y, dou
   EXPECT_GE(got.w(), 0.0);
 }
 
-// The interpolation example of TF2_REFERENCE §1.3: a→b identity at 1 s, t=(2,4,−6) and yaw 90° at 3 s.
+// The interpolation example of docs/tf2_semantics.md ("Interpolation"): a→b identity at 1 s, t=(2,4,−6) and yaw 90° at 3 s.
 class InterpolationTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -121,14 +123,107 @@ TEST_F(InterpolationTest, ErrorsPassThroughWithTheirClass) {
 }
 
 TEST_F(InterpolationTest, NegativeTimesAreRejectedByFieldName) {
-  EXPECT_THAT(ExpectError(Execute(graph_, LookupRequest{Query("a", "b", -1)}), ErrorCode::kInvalidArgument).message,
-              HasSubstr("time must not be negative"));
+  EXPECT_EQ(ExpectError(Execute(graph_, LookupRequest{Query("a", "b", -1)}), ErrorCode::kInvalidArgument).message,
+            "field \"time\" must not be negative, got -1.000000 s");
   EXPECT_THAT(ExpectError(Execute(graph_, LookupRequest{TravelQuery("a", 1, "b", -2, "a")}), ErrorCode::kInvalidArgument)
                   .message,
-              HasSubstr("source_time must not be negative"));
+              HasSubstr("field \"source_time\" must not be negative"));
+  EXPECT_THAT(ExpectError(Execute(graph_, LookupRequest{TravelQuery("a", -1, "b", 2, "a")}), ErrorCode::kInvalidArgument)
+                  .message,
+              HasSubstr("field \"target_time\" must not be negative"));
   EXPECT_THAT(ExpectError(Execute(graph_, MakeSet("a", "b", -1, Eigen::Vector3d::Zero())), ErrorCode::kInvalidArgument)
                   .message,
-              HasSubstr("stamp must not be negative"));
+              HasSubstr("field \"stamp\" must not be negative"));
+}
+
+// Issue 11 §5: 4294967297.25 s used to wrap to 1.25 on the wire while `batch --local` kept it.
+// Every time of every op is refused past the wire's int32 seconds, with ValidateWireTime's text.
+TEST(ExecuteWireTimeTest, TimesBeyondTheWireAreRefusedInEveryField) {
+  FrameGraph graph;
+  ExpectSetOk(graph, MakeSet("a", "b", 1, Eigen::Vector3d::Zero()));
+  const double kPastWire = 4294967297.25;
+  const std::string text =
+      "is outside the range the DDS wire carries: 4294967297.250000 s is not in [-2147483648, 2147483648) s "
+      "(int32 seconds, as ROS 2 stamps)";
+  EXPECT_EQ(ExpectError(Execute(graph, MakeSet("a", "b", kPastWire, Eigen::Vector3d::Zero())),
+                        ErrorCode::kInvalidArgument)
+                .message,
+            "field \"stamp\" " + text);
+  EXPECT_EQ(ExpectError(Execute(graph, LookupRequest{Query("a", "b", kPastWire)}), ErrorCode::kInvalidArgument).message,
+            "field \"time\" " + text);
+  EXPECT_THAT(ExpectError(Execute(graph, LookupRequest{TravelQuery("a", kPastWire, "b", 1, "a")}),
+                          ErrorCode::kInvalidArgument)
+                  .message,
+              HasSubstr("field \"target_time\" is outside"));
+  EXPECT_THAT(ExpectError(Execute(graph, LookupRequest{TravelQuery("a", 1, "b", kPastWire, "a")}),
+                          ErrorCode::kInvalidArgument)
+                  .message,
+              HasSubstr("field \"source_time\" is outside"));
+  const TransformPointRequest point{Query("a", "b", kPastWire), Eigen::Vector3d::Zero()};
+  EXPECT_THAT(ExpectError(Execute(graph, point), ErrorCode::kInvalidArgument).message, HasSubstr("field \"time\" is outside"));
+  const Reply can = Execute(graph, CanTransformRequest{Query("a", "b", kPastWire)});
+  ASSERT_TRUE(std::holds_alternative<CanTransformReply>(can));
+  EXPECT_THAT(std::get<CanTransformReply>(can).reason->message, HasSubstr("field \"time\" is outside"));
+  // The last second the wire carries is accepted (and stored: not old, not wrapped).
+  ExpectSetOk(graph, MakeSet("a", "c", 2147483647.5, Eigen::Vector3d(1, 0, 0)));
+  EXPECT_EQ(ExpectLookup(graph, Query("a", "c", 2147483647.5)).stamp, FromSeconds(2147483647.5));
+  ExpectError(Execute(graph, MakeSet("a", "c", 2147483648.0, Eigen::Vector3d::Zero())), ErrorCode::kInvalidArgument);
+}
+
+// Issue 11 §5: NaN anywhere is INVALID_ARGUMENT naming the field, for every numeric field of every
+// op, as the JSON codec would name it (the DDS wire can carry NaN, JSON cannot).
+TEST(ExecuteNanTest, EveryNumericFieldIsCheckedByName) {
+  const double nan = std::nan("");
+  FrameGraph graph;
+  ExpectSetOk(graph, MakeSet("t", "s", 1, Eigen::Vector3d::Zero()));
+  const auto expect_named = [&](const Request& request, const std::string& field) {
+    const Reply r = Execute(graph, request);
+    ASSERT_TRUE(IsError(r)) << field;
+    EXPECT_EQ(std::get<Error>(r).code, ErrorCode::kInvalidArgument) << field;
+    EXPECT_EQ(std::get<Error>(r).message, "field \"" + field + "\" must be finite, got nan");
+  };
+  const char* kXyz[] = {"x", "y", "z"};
+  for (Eigen::Index i = 0; i < 3; ++i) {
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    v(i) = nan;
+    expect_named(MakeSet("t", "s", 2, v), StrCat("translation.", kXyz[i]));
+    expect_named(TransformPointRequest{Query("t", "s", 1), v}, StrCat("point.", kXyz[i]));
+    expect_named(TransformPointRequest{Query("t", "s", 1), PoseInput{v, {}}}, StrCat("pose.position.", kXyz[i]));
+    expect_named(ConvertRequest{RotationVectorRep{v}, RotationKind::kQuaternion, "", false},
+                 StrCat("from.rotation_vector[", std::to_string(i), "]"));
+    expect_named(ConvertRequest{AxisAngleRep{v, 1, false}, RotationKind::kQuaternion, "", false},
+                 StrCat("from.axis_angle.axis[", std::to_string(i), "]"));
+    EulerRep euler{"ZYX", {0, 0, 0}, false};
+    euler.angles[static_cast<std::size_t>(i)] = nan;
+    expect_named(ConvertRequest{euler, RotationKind::kQuaternion, "", false},
+                 StrCat("from.euler.angles[", std::to_string(i), "]"));
+    for (std::size_t j = 0; j < 3; ++j) {
+      MatrixRep m;
+      m.rows[static_cast<std::size_t>(i)][j] = nan;
+      expect_named(ConvertRequest{m, RotationKind::kQuaternion, "", false},
+                   StrCat("from.matrix[", std::to_string(i), "][", std::to_string(j), "]"));
+    }
+  }
+  const char* kWxyz[] = {"w", "x", "y", "z"};
+  for (int i = 0; i < 4; ++i) {
+    QuaternionWxyz q;
+    (i == 0 ? q.w : i == 1 ? q.x : i == 2 ? q.y : q.z) = nan;
+    expect_named(MakeSet("t", "s", 2, Eigen::Vector3d::Zero(), q), StrCat("rotation.", kWxyz[i]));
+    expect_named(TransformPointRequest{Query("t", "s", 1), PoseInput{Eigen::Vector3d::Zero(), q}},
+                 StrCat("pose.orientation.", kWxyz[i]));
+    expect_named(ConvertRequest{QuaternionRep{q}, RotationKind::kMatrix, "", false},
+                 StrCat("from.quaternion.", kWxyz[i]));
+  }
+  expect_named(ConvertRequest{RpyRep{nan, 0, 0, false}, RotationKind::kQuaternion, "", false}, "from.rpy.roll");
+  expect_named(ConvertRequest{RpyRep{0, nan, 0, false}, RotationKind::kQuaternion, "", false}, "from.rpy.pitch");
+  expect_named(ConvertRequest{RpyRep{0, 0, nan, false}, RotationKind::kQuaternion, "", false}, "from.rpy.yaw");
+  expect_named(ConvertRequest{AxisAngleRep{Eigen::Vector3d::UnitX(), nan, false}, RotationKind::kQuaternion, "", false},
+               "from.axis_angle.angle");
+  // Infinities too.
+  const Reply inf = Execute(graph, MakeSet("t", "s", 2, Eigen::Vector3d(0, -HUGE_VAL, 0)));
+  EXPECT_EQ(std::get<Error>(inf).message, "field \"translation.y\" must be finite, got -inf");
+  // Nothing was stored by the refused sets.
+  EXPECT_EQ(graph.Frames().at(0).sample_count, 1U);
 }
 
 // ------------------------------------------------------------------------------- set
@@ -155,9 +250,11 @@ TEST(ExecuteSetTest, RejectsNonFiniteNumbers) {
   const double nan = std::nan("");
   EXPECT_THAT(ExpectError(Execute(graph, MakeSet("w", "b", 1, Eigen::Vector3d(nan, 0, 0))), ErrorCode::kInvalidArgument)
                   .message,
-              HasSubstr("translation: "));
-  ExpectError(Execute(graph, MakeSet("w", "b", 1, Eigen::Vector3d::Zero(), QuaternionWxyz{nan, 0, 0, 0})),
-              ErrorCode::kInvalidArgument);
+              HasSubstr("field \"translation.x\" must be finite"));
+  EXPECT_THAT(ExpectError(Execute(graph, MakeSet("w", "b", 1, Eigen::Vector3d::Zero(), QuaternionWxyz{nan, 0, 0, 0})),
+                          ErrorCode::kInvalidArgument)
+                  .message,
+              HasSubstr("field \"rotation.w\" must be finite"));
 }
 
 TEST(ExecuteSetTest, GraphRulesPassThrough) {
@@ -180,7 +277,7 @@ TEST(ExecuteSetTest, StaticEdgesAnswerAtAnyTime) {
 
 class TimeTravelTest : public ::testing::Test {
  protected:
-  // TF2_REFERENCE §1.4: world→robot at x = t for t = 1..10.
+  // docs/tf2_semantics.md ("Time travel"): world→robot at x = t for t = 1..10.
   void SetUp() override {
     for (int t = 1; t <= 10; ++t) ExpectSetOk(graph_, MakeSet("world", "robot", t, Eigen::Vector3d(t, 0, 0)));
   }
@@ -247,7 +344,7 @@ TEST(ExecuteCanTransformTest, NeverAnErrorReply) {
 
 class TransformPointTest : public ::testing::Test {
  protected:
-  // TF2_REFERENCE §1.13: X_TS = 180° about x, t = (10, 20, 30).
+  // docs/tf2_semantics.md ("doTransform"): X_TS = 180° about x, t = (10, 20, 30).
   void SetUp() override {
     ExpectSetOk(graph_, MakeSet("t", "s", 2, Eigen::Vector3d(10, 20, 30), QuaternionWxyz{0, 1, 0, 0}));
   }
@@ -342,7 +439,7 @@ Error ExpectConvertError(const ConvertRequest& request) {
 
 TEST(ExecuteConvertTest, RpyToQuaternionMatchesTf2SetRpy) {
   // tf2 setRPY(0.1, 0.2, 0.3) = (x, y, z, w) = (0.034271, 0.106021, 0.143572, 0.983347); here
-  // checked to full precision against the half-angle formula (CORRECTIONS.md #15).
+  // checked to full precision against the half-angle formula (docs/conventions.md, "Roll-pitch-yaw").
   const double cr = std::cos(0.05), sr = std::sin(0.05), cp = std::cos(0.1), sp = std::sin(0.1), cy = std::cos(0.15),
                sy = std::sin(0.15);
   const ConvertReply r = ExpectConvert(ConvertRequest{RpyRep{0.1, 0.2, 0.3, false}, RotationKind::kQuaternion, "", false});

@@ -26,7 +26,7 @@ namespace framegraph::core {
 namespace {
 
 // Everything "expected" in this file is built from the elementary rotations below, written out
-// from the corrected formulas of shared/seed/CORRECTIONS.md (#5, #6), never from the library.
+// from the corrected formulas of docs/conventions.md ("Elementary rotations"), never from the library.
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kTol = 1e-12;  // rad, on the angle of R_expected⁻¹·R_got
@@ -250,7 +250,7 @@ TEST(RotationTest, ExtrinsicXyzEqualsIntrinsicZyxReversed) {
     const Rotation rpy = *Rotation::FromRollPitchYaw(a, b, c);
     EXPECT_LE(e.AngleTo(i), kTol);
     EXPECT_LE(e.AngleTo(rpy), kTol);
-    // Intrinsic X-Y-Z is a different rotation (CORRECTIONS.md #7).
+    // Intrinsic X-Y-Z is a different rotation (docs/conventions.md, "Euler angles").
     EXPECT_GT(e.AngleTo(*Rotation::FromEuler("XYZ", Eigen::Vector3d(a, b, c))), 1e-6);
   }
 }
@@ -661,7 +661,11 @@ TEST(RotationValidationTest, Matrix) {
     M(0, 0) = 1.015;  // (RᵀR)₀₀ = 1.030225
     const Result<Rotation> r = Rotation::FromMatrix(M);
     ASSERT_FALSE(r.ok());
-    EXPECT_EQ(r.error().message, "matrix is not orthonormal: max |RᵀR − I| = 0.0302 exceeds 1e-06");
+    // The exact computed value, in full (format.h: shortest round-trip, so a value just over the
+    // tolerance never reads as equal to it).
+    EXPECT_NE(r.error().message.find("matrix is not orthonormal: max |RᵀR − I| = 0.0302249999999"), std::string::npos)
+        << r.error().message;
+    EXPECT_NE(r.error().message.find(" exceeds 1e-06"), std::string::npos) << r.error().message;
   }
   {
     const Result<Rotation> r = Rotation::FromMatrix(Eigen::Matrix3d::Zero());

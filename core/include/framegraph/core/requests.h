@@ -7,8 +7,9 @@
 // formatter, `framegraph batch` over DDS answers exactly as `framegraph batch --local` does.
 //
 // Edge vocabulary (tf2): lookup(target = A, source = B) returns X_AB, the pose of B in A, which maps
-// points measured in B into A. Times are TimePoints; kTimeZero means "latest" wherever a field says
-// so (tf2's TimePointZero).
+// points measured in B into A. This model is the contract's, so its times keep the edge convention:
+// kTimeZero means "latest" wherever a field says so (tf2's TimePointZero). Execute() turns that
+// into QueryTime::Latest() for the graph (QueryTime::FromEdge), the one place it is read.
 //
 // The request types hold *raw* values as they arrived (e.g. a quaternion's four numbers, an Euler
 // sequence as text): validation happens in Execute(), so every transport gets the same errors with
@@ -58,7 +59,8 @@ struct PoseInput {
 struct QuaternionRep {
   QuaternionWxyz q;
 };
-/// Row-major 3×3: rows[i][j] = R(i, j). Columns are the rotated frame's axes (CORRECTIONS.md #1).
+/// Row-major 3×3: rows[i][j] = R(i, j). Columns are the rotated frame's axes expressed in the
+/// reference frame (docs/conventions.md, "Rotation matrices").
 struct MatrixRep {
   std::array<std::array<double, 3>, 3> rows{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
 };
@@ -229,9 +231,15 @@ inline bool IsError(const Reply& reply) { return std::holds_alternative<Error>(r
 ///  - transform_point: Lookup, then applies X_TS to the point or pose.
 ///  - frames: FrameGraph::Frames().
 ///  - convert: ToRotation(from), then FromRotation(to, sequence, degrees).
-/// Times before the epoch (negative) are kInvalidArgument naming the field. A result that
-/// overflows to a non-finite number is kInvalidArgument. Thread-safety: as FrameGraph's (Set is a
-/// write; everything else is a read). Never throws for any request value.
+/// Before any of that, every value from outside is checked, each error kInvalidArgument naming the
+/// field by its contract path (docs/batch.md), so every transport gets the same texts:
+///  - every number finite: `field "translation.x" must be finite, got nan` (the DDS wire can
+///    carry NaN even though JSON cannot);
+///  - every time not negative (`field "time" must not be negative, got -1.000000 s`) and within
+///    what the DDS wire carries (ValidateWireTime: int32 seconds), so `batch --local` refuses what
+///    the service would refuse.
+/// A result that overflows to a non-finite number is kInvalidArgument. Thread-safety: as
+/// FrameGraph's (Set is a write; everything else is a read). Never throws for any request value.
 Reply Execute(FrameGraph& graph, const Request& request);
 
 }  // namespace framegraph::core
