@@ -3,9 +3,27 @@
 #include <cmath>
 #include <iostream>
 #include <numbers>
+#include <optional>
+
+#include "framegraph/core/format.h"
+#include "framegraph/core/time.h"
 
 namespace framegraph::cli {
 namespace {
+
+/// --time / --source-time as a TimePoint, or nullopt after a usage message naming the flag. Only
+/// seconds the DDS wire carries are accepted: finite, not negative, below 2^31 (int32 seconds).
+/// (CLI11's NonNegativeNumber, used before, let NaN through, since NaN < 0 is false, and FromSeconds
+/// of NaN is undefined: the server then reported "got −633437444.85 s".)
+std::optional<core::TimePoint> TimeFlag(const char* flag, double seconds) {
+  if (std::isfinite(seconds) && seconds >= 0 && seconds <= core::kMaxSeconds) {
+    const core::TimePoint t = core::FromSeconds(seconds);
+    if (core::ValidateWireTime(t, flag).ok()) return t;
+  }
+  std::cerr << "framegraph lookup: " << flag << " must be a finite number of seconds in [0, " << core::kWireSecondsEnd
+            << ") (the DDS wire carries int32 seconds), got " << core::FormatNumber(seconds) << '\n';
+  return std::nullopt;
+}
 
 std::string Row(const Eigen::Matrix4d& M, int row) {
   std::string text = "    [";
@@ -60,11 +78,11 @@ CLI::App* LookupCommand::Register(CLI::App& parent) {
   app->add_option("--count", count_, "With --watch: stop after N prints (0 = no limit)")->check(CLI::NonNegativeNumber);
   app->add_option("--duration", duration_s_, "With --watch: stop after S seconds (0 = no limit)")
       ->check(CLI::NonNegativeNumber);
-  app->add_option("--time", time_s_, "Stamp to look up, seconds since the epoch (0 = latest common time)")
-      ->check(CLI::NonNegativeNumber);
+  // Checked in Run() (TimeFlag), with one message for every value the wire cannot carry.
+  app->add_option("--time", time_s_,
+                  "Stamp to look up, seconds since the epoch, below 2^31 (0 = latest common time)");
   app->add_option("--source-time", source_time_s_,
-                  "Time travel: SOURCE at this time (0 = latest), TARGET at --time, through --fixed")
-      ->check(CLI::NonNegativeNumber);
+                  "Time travel: SOURCE at this time (0 = latest), TARGET at --time, through --fixed");
   app->add_option("--fixed", fixed_, "Time travel: the frame assumed not to move between the two times");
   flags_.Add(app, "Seconds to wait for the service and for the frames to become connected");
   app->footer(
@@ -83,21 +101,22 @@ int LookupCommand::Run() {
     std::cerr << "framegraph lookup: --source-time needs --fixed (the frame assumed not to move)\n";
     return 2;
   }
+  const std::optional<core::TimePoint> time = TimeFlag("--time", time_s_);
+  const std::optional<core::TimePoint> source_time = TimeFlag("--source-time", source_time_s_);
+  if (!time || !source_time) return 2;
   InstallStopHandler();
   std::unique_ptr<Client> client = ConnectToServer(flags_, "lookup");
   if (client == nullptr) return 1;
-  const core::TimePoint time = time_s_ == 0 ? core::kTimeZero : core::FromSeconds(time_s_);
-  const core::TimePoint source_time = source_time_s_ == 0 ? core::kTimeZero : core::FromSeconds(source_time_s_);
   auto lookup = [&](core::Duration timeout) {
-    return time_travel ? client->Lookup(target_, time, source_, source_time, fixed_, timeout)
-                       : client->Lookup(target_, source_, time, timeout);
+    return time_travel ? client->Lookup(target_, *time, source_, *source_time, fixed_, timeout)
+                       : client->Lookup(target_, source_, *time, timeout);
   };
 
   // First answer: wait on the server until the frames are connected (no polling here), then the
   // real lookup (for time travel the wait only covers connectivity).
   Client::StampedResult first =
       time_travel ? client->WaitForTransform(target_, source_, core::kTimeZero, flags_.timeout())
-                  : client->WaitForTransform(target_, source_, time, flags_.timeout());
+                  : client->WaitForTransform(target_, source_, *time, flags_.timeout());
   if (first && time_travel) first = lookup(flags_.timeout());
   if (!first) {
     std::cerr << "framegraph lookup: " << target_ << " <- " << source_ << ": " << core::ToString(first.error().code)

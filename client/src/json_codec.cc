@@ -1,18 +1,19 @@
 #include "framegraph/client/json_codec.h"
 
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <exception>
 #include <set>
-#include <system_error>
 #include <string>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "framegraph/core/checks.h"
 #include "framegraph/core/str_cat.h"
+#include "framegraph/core/time.h"
 
 namespace framegraph::client {
 namespace {
@@ -23,9 +24,6 @@ using Json = nlohmann::json;
 // Replies keep their keys in the order written ("ok" first), so they read well and compare
 // byte for byte.
 using OrderedJson = nlohmann::ordered_json;
-
-// The largest |time| in seconds that fits int64 nanoseconds (±292 years around 1970), rounded down.
-constexpr double kMaxSeconds = 9.2e9;
 
 // ---------------------------------------------------------------------------------------------
 // Parsing. Inside this file a malformed line is reported by throwing LineError; ParseLine turns
@@ -66,25 +64,22 @@ std::string_view TypeName(const Json& value) {
                               std::string(TypeName(got)));
 }
 
+[[noreturn]] void Fail(Error error) { throw LineError{std::move(error)}; }
+
 double AsNumber(const Json& value, const std::string& field) {
   if (!value.is_number()) FailType(field, "a number", value);
   const double d = value.get<double>();
   // JSON cannot spell NaN or infinity and the parser rejects overflowing literals, so this only
-  // guards against a future parser that is more lenient.
-  if (!std::isfinite(d)) Fail(ErrorCode::kInvalidArgument, "field " + Quoted(field) + " must be finite");
+  // guards against a future parser that is more lenient; the text is core::Execute's, which
+  // checks the same for requests from the DDS wire.
+  if (core::Status s = core::CheckFinite(d, field); !s) Fail(std::move(s).error());
   return d;
 }
 
 core::TimePoint AsTime(const Json& value, const std::string& field) {
-  const double seconds = AsNumber(value, field);
-  if (std::abs(seconds) > kMaxSeconds) {
-    char buffer[64];
-    const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, seconds);  // shortest exact form
-    const std::string text = ec == std::errc() ? std::string(buffer, end) : std::string("?");
-    Fail(ErrorCode::kInvalidArgument, "field " + Quoted(field) + " is out of range: " + text +
-                                          " s (times are seconds since 1970, at most 9.2e9 in magnitude)");
-  }
-  return core::FromSeconds(seconds);
+  core::Result<core::TimePoint> t = core::TimeFromSeconds(AsNumber(value, field), field);
+  if (!t) Fail(std::move(t).error());
+  return *t;
 }
 
 std::array<double, 3> AsNumberArray3(const Json& value, const std::string& field) {
@@ -341,6 +336,86 @@ class DuplicateKeyGuard {
 bool IsBlank(std::string_view s) { return s.find_first_not_of(" \t\r\n\f\v") == std::string_view::npos; }
 
 // ---------------------------------------------------------------------------------------------
+// The id's own text. The parser turns 123456789012345678901234567890 into a double (it does not
+// fit 64 bits), "\u0041" into "A" and 1E2 into 100.0, so dumping the parsed id would not echo
+// what the client sent. Instead the id's text is cut out of the line itself; that takes only a
+// scanner for the top level of an object the parser has already accepted as valid JSON.
+
+std::size_t SkipSpace(std::string_view s, std::size_t i) {
+  while (i < s.size() && (s[i] == ' ' || s[i] == '\t' || s[i] == '\n' || s[i] == '\r')) ++i;
+  return i;
+}
+
+// s[i] is the opening quote; returns the index after the closing one.
+std::size_t SkipString(std::string_view s, std::size_t i) {
+  for (++i; i < s.size(); ++i) {
+    if (s[i] == '\\') {
+      ++i;  // the escaped character, whatever it is
+    } else if (s[i] == '"') {
+      return i + 1;
+    }
+  }
+  return s.size();
+}
+
+// s[i] starts a value; returns the index after it.
+std::size_t SkipValue(std::string_view s, std::size_t i) {
+  if (i >= s.size()) return s.size();
+  if (s[i] == '"') return SkipString(s, i);
+  if (s[i] == '{' || s[i] == '[') {
+    int depth = 0;
+    while (i < s.size()) {
+      const char c = s[i];
+      if (c == '"') {
+        i = SkipString(s, i);
+        continue;
+      }
+      if (c == '{' || c == '[') {
+        ++depth;
+      } else if ((c == '}' || c == ']') && --depth == 0) {
+        return i + 1;
+      }
+      ++i;
+    }
+    return s.size();
+  }
+  // A number or a literal: up to the next structural character or space.
+  while (i < s.size() && std::string_view(",}] \t\r\n").find(s[i]) == std::string_view::npos) ++i;
+  return i;
+}
+
+// The exact text of the value of top-level member `key` in `object`, which the parser accepted as
+// a JSON object; nullopt if it is not there (or the scanner and the parser ever disagreed).
+std::optional<std::string_view> MemberText(std::string_view object, std::string_view key) {
+  std::size_t i = 0;
+  if (object.substr(0, 3) == "\xEF\xBB\xBF") i = 3;  // a UTF-8 byte order mark, which the parser skips
+  i = SkipSpace(object, i);
+  if (i >= object.size() || object[i] != '{') return std::nullopt;
+  i = SkipSpace(object, i + 1);
+  while (i < object.size() && object[i] == '"') {
+    const std::size_t key_end = SkipString(object, i);
+    const std::string_view raw_key = object.substr(i, key_end - i);
+    // A key with escapes ("\u0069d") is decoded by the parser; a plain one is its own text.
+    bool is_key = false;
+    if (raw_key.find('\\') == std::string_view::npos) {
+      is_key = raw_key.size() >= 2 && raw_key.substr(1, raw_key.size() - 2) == key;
+    } else {
+      const Json decoded = Json::parse(raw_key, nullptr, /*allow_exceptions=*/false);
+      is_key = decoded.is_string() && decoded.get_ref<const std::string&>() == key;
+    }
+    i = SkipSpace(object, key_end);
+    if (i >= object.size() || object[i] != ':') return std::nullopt;
+    i = SkipSpace(object, i + 1);
+    const std::size_t value_end = SkipValue(object, i);
+    if (is_key) return object.substr(i, value_end - i);
+    i = SkipSpace(object, value_end);
+    if (i >= object.size() || object[i] != ',') return std::nullopt;
+    i = SkipSpace(object, i + 1);
+  }
+  return std::nullopt;
+}
+
+// ---------------------------------------------------------------------------------------------
 // Formatting.
 
 // Builds reply JSON, noting any non-finite number (JSON would print it as null).
@@ -464,14 +539,9 @@ class Writer {
   bool non_finite_ = false;
 };
 
-OrderedJson Envelope(bool ok, const std::optional<std::string>& id) {
+OrderedJson Envelope(bool ok) {
   OrderedJson out = OrderedJson::object();
   out["ok"] = ok;
-  if (id) {
-    // The id is JSON text from ParseLine; anything else a caller passes is echoed as a string.
-    OrderedJson parsed = OrderedJson::parse(*id, nullptr, /*allow_exceptions=*/false);
-    out["id"] = parsed.is_discarded() ? OrderedJson(*id) : std::move(parsed);
-  }
   return out;
 }
 
@@ -479,9 +549,24 @@ constexpr auto kDumpIndent = -1;
 constexpr char kDumpIndentChar = ' ';
 constexpr bool kDumpEnsureAscii = false;
 
+// `replace`: invalid UTF-8 in a frame name or message must not throw out of the formatter.
 std::string Dump(const OrderedJson& j) {
-  // `replace`: invalid UTF-8 in a frame name or message must not throw out of the formatter.
   return j.dump(kDumpIndent, kDumpIndentChar, kDumpEnsureAscii, OrderedJson::error_handler_t::replace);
+}
+
+// The reply line: `body` (which starts {"ok":true or {"ok":false) with "id" right after "ok".
+// The id is spliced in as text, so it comes back exactly as the request spelled it. It is JSON
+// text from ParseLine; anything else a caller passes (not a JSON string or number) is echoed as
+// a string.
+std::string WithId(std::string body, const std::optional<std::string>& id) {
+  if (!id) return body;
+  const Json parsed = Json::parse(*id, nullptr, /*allow_exceptions=*/false);
+  const std::string text = !parsed.is_discarded() && (parsed.is_string() || parsed.is_number())
+                               ? *id
+                               : Dump(OrderedJson(*id));
+  const std::size_t after_ok = body.find_first_of(",}");  // {"ok":true is always first
+  body.insert(after_ok, core::StrCat(",\"id\":", text));
+  return body;
 }
 
 }  // namespace
@@ -509,7 +594,8 @@ ParsedLine ParseLine(std::string_view line) {
     ObjectReader reader(document, "", "request");
     if (const Json* id_value = reader.Find("id")) {
       if (!id_value->is_string() && !id_value->is_number()) FailType("id", "a string or a number", *id_value);
-      id = id_value->dump(-1, ' ', false, Json::error_handler_t::replace);
+      const std::optional<std::string_view> text = MemberText(line, "id");
+      id = text ? std::string(*text) : id_value->dump(-1, ' ', false, Json::error_handler_t::replace);
     }
     const Json& op = reader.Require("op");
     if (!op.is_string()) FailType("op", "a string", op);
@@ -530,16 +616,16 @@ core::Result<core::Request> ParseRequestLine(std::string_view line) { return Par
 
 std::string FormatReply(const core::Reply& reply, const std::optional<std::string>& id) {
   Writer writer;
-  OrderedJson out = Envelope(!core::IsError(reply), id);
+  OrderedJson out = Envelope(!core::IsError(reply));
   writer.Payload(reply, out);
   if (writer.non_finite()) {
     // Execute() keeps replies finite; this guards the contract (JSON has no NaN) if it ever did not.
-    OrderedJson error = Envelope(false, id);
+    OrderedJson error = Envelope(false);
     error["error"] = Writer::ErrorBody(
         core::InvalidArgument("the reply holds a non-finite number, which JSON cannot represent"));
-    return Dump(error);
+    return WithId(Dump(error), id);
   }
-  return Dump(out);
+  return WithId(Dump(out), id);
 }
 
 }  // namespace framegraph::client

@@ -1,6 +1,6 @@
 // CLI-level tests: run the built `framegraph` binary as a user would and check its output and exit
 // codes. The batch scenario's expected replies (tests/data/batch/*.expected.jsonl) were written by
-// hand from shared/design/TF2_REFERENCE.md, not captured from the program.
+// hand from tf2's behaviour (docs/tf2_semantics.md), not captured from the program.
 #include <poll.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -128,10 +128,21 @@ TEST(CliBatchTest, Tf2ScenarioReplyForReply) {
 
 TEST(CliBatchTest, RepliesAreCompactSingleLines) {
   const RunResult r = RunCli("batch --local", DataPath("batch/tf2_semantics.in.jsonl"));
+  // An id is echoed as the request spelled it (docs/batch.md), not re-serialised: it is compared
+  // as text, and the rest of the line as JSON.
+  const std::regex id_member(R"re(^\{"ok":(true|false),"id":("([^"\\]|\\.)*"|[-+0-9.eE]+))re");
   for (const std::string& line : Lines(r.out)) {
     EXPECT_THAT(line, StartsWith("{\"ok\":"));
+    Json reply = Json::parse(line);
+    std::string rest = line;
+    if (reply.contains("id")) {
+      std::smatch m;
+      ASSERT_TRUE(std::regex_search(line, m, id_member)) << line;
+      rest = "{\"ok\":" + m[1].str() + line.substr(static_cast<std::size_t>(m.length(0)));
+      reply.erase("id");
+    }
     // Compact: the line is exactly its own compact re-serialisation (no spaces, shortest doubles).
-    EXPECT_EQ(Json::parse(line).dump(), line);
+    EXPECT_EQ(reply.dump(), rest);
   }
 }
 
@@ -323,6 +334,28 @@ TEST(CliConvertTest, InvalidValuesExitOneWithTheErrorOnStderr) {
   for (const auto& [args, message] : cases) {
     const RunResult r = RunCli("convert " + args);
     EXPECT_EQ(r.exit_code, 1) << args;
+    EXPECT_THAT(r.err, HasSubstr(message)) << args;
+    EXPECT_EQ(r.out, "") << args;
+  }
+}
+
+// Issue 11 §6: `lookup --time nan` reported "got −633437444.85 s" from the server. A time the
+// DDS wire cannot carry is a usage error naming the flag, before any DDS participant exists.
+TEST(CliLookupTest, TimesTheWireCannotCarryAreUsageErrorsNamingTheFlag) {
+  const std::string range = " must be a finite number of seconds in [0, 2147483648) (the DDS wire carries int32 seconds), got ";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"--time nan", "framegraph lookup: --time" + range + "nan"},
+      {"--time inf", "framegraph lookup: --time" + range + "inf"},
+      {"--time 1e300", "framegraph lookup: --time" + range + "1e+300"},
+      {"--time 4294967297.25", "framegraph lookup: --time" + range + "4294967297.25"},
+      {"--time 2147483648", "framegraph lookup: --time" + range + "2147483648"},
+      {"--source-time nan --fixed w", "framegraph lookup: --source-time" + range + "nan"},
+      {"--time -1", "framegraph lookup: --time" + range + "-1"},
+      {"--time -inf", "framegraph lookup: --time" + range + "-inf"},
+  };
+  for (const auto& [args, message] : cases) {
+    const RunResult r = RunCli("lookup a b --timeout 0.1 " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_THAT(r.err, HasSubstr(message)) << args;
     EXPECT_EQ(r.out, "") << args;
   }

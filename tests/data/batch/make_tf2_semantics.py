@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 # Writes tf2_semantics.in.jsonl and tf2_semantics.expected.jsonl (run from this directory).
 # Generates tf2_semantics.in.jsonl / .expected.jsonl from hand-written pairs (kept only to align them;
-# every expected line below is written by hand from TF2_REFERENCE.md, not captured).
+# every expected line below is written by hand from docs/tf2_semantics.md, not captured).
 h = "0.7071067811865476"
 pairs = [
-# --- interpolation table (TF2_REFERENCE 1.3): a->b identity @1, t=(2,4,-6) yaw 90 @3
+# --- interpolation table (docs/tf2_semantics.md, "Interpolation example"): a->b identity @1, t=(2,4,-6) yaw 90 @3
 ('{"op":"set","parent":"a","child":"b","stamp":1,"id":1}', '{"ok":true,"id":1}'),
 ('{"op":"set","parent":"a","child":"b","stamp":3,"translation":{"x":2,"y":4,"z":-6},"rotation":{"w":%s,"x":0,"y":0,"z":%s}}' % (h, h), '{"ok":true}'),
 ('{"op":"frames"}', '{"ok":true,"frames":[{"name":"b","parent":"a","static":false,"latest_stamp":3.0}]}'),
@@ -34,7 +34,7 @@ pairs = [
  '{"ok":false,"error":{"code":"CONNECTIVITY","message":"Could not find a connection between \'a\' and \'y\' because they are not part of the same tree.Tf has two or more unconnected trees."}}'),
 ('{"op":"lookup","target":"x","source":"y","time":2}',
  '{"ok":false,"error":{"code":"EXTRAPOLATION","message":"Lookup would require extrapolation at time 2.000000, but only time 1.000000 is in the buffer, when looking up transform from frame [y] to frame [x]","detail":"no_data"}}'),
-# --- reparenting (TF2_REFERENCE 1.3): no interpolation across the change of parent
+# --- reparenting (docs/tf2_semantics.md, "Re-parenting example"): no interpolation across the change of parent
 ('{"op":"set","parent":"w","child":"pa","static":true}', '{"ok":true}'),
 ('{"op":"set","parent":"w","child":"pb","static":true,"translation":{"x":10,"y":0,"z":0}}', '{"ok":true}'),
 ('{"op":"set","parent":"pa","child":"c","stamp":1,"translation":{"x":1,"y":0,"z":0}}', '{"ok":true}'),
@@ -52,7 +52,7 @@ pairs = [
 ('{"op":"frames","id":"f2"}',
  '{"ok":true,"id":"f2","frames":[{"name":"b","parent":"a","static":false,"latest_stamp":3.0},{"name":"c","parent":"pb","static":false,"latest_stamp":4.0},{"name":"pa","parent":"w","static":true,"latest_stamp":0.0},{"name":"pb","parent":"w","static":true,"latest_stamp":0.0},{"name":"y","parent":"x","static":false,"latest_stamp":1.0}]}'),
 ]
-# --- time travel (TF2_REFERENCE 1.4): world->robot at x = t, t = 1..10
+# --- time travel (docs/tf2_semantics.md, "Time travel"): world->robot at x = t, t = 1..10
 for t in range(1, 11):
     pairs.append(('{"op":"set","parent":"world","child":"robot","stamp":%d,"translation":{"x":%d,"y":0,"z":0}}' % (t, t), '{"ok":true}'))
 pairs += [
@@ -71,7 +71,7 @@ pairs += [
 ('{"op":"can_transform","target":"a","source":"b","time":4}',
  '{"ok":true,"possible":false,"reason":"Lookup would require extrapolation into the future.  Requested time 4.000000 but the latest data is at time 3.000000, when looking up transform from frame [b] to frame [a]","reason_code":"EXTRAPOLATION","reason_detail":"future"}'),
 ('{"op":"can_transform","target":"zz","source":"zz"}', '{"ok":true,"possible":true}'),
-# --- transform_point (TF2_REFERENCE 1.13): 180 deg about x, t=(10,20,30): (1,2,3) -> (11,18,27)
+# --- transform_point (docs/tf2_semantics.md, "doTransform"): 180 deg about x, t=(10,20,30): (1,2,3) -> (11,18,27)
 ('{"op":"set","parent":"t","child":"s","stamp":2,"translation":{"x":10,"y":20,"z":30},"rotation":{"w":0,"x":1,"y":0,"z":0}}', '{"ok":true}'),
 ('{"op":"transform_point","target":"t","source":"s","time":0,"point":{"x":1,"y":2,"z":3}}',
  '{"ok":true,"stamp":2.0,"point":{"x":11.0,"y":18.0,"z":27.0}}'),
@@ -132,9 +132,16 @@ pairs += [
 ('{"op":"lookup","target":"a","source":"b","time":1e300}',
  '{"ok":false,"error":{"code":"INVALID_ARGUMENT","message":"field \\"time\\" is out of range: 1e+300 s (times are seconds since 1970, at most 9.2e9 in magnitude)"}}'),
 ('{"op":"lookup","target":"a","source":"b","time":-1}',
- '{"ok":false,"error":{"code":"INVALID_ARGUMENT","message":"time must not be negative, got -1.000000 s"}}'),
+ '{"ok":false,"error":{"code":"INVALID_ARGUMENT","message":"field \\"time\\" must not be negative, got -1.000000 s"}}'),
 ('[1,2,3]', '{"ok":false,"error":{"code":"PARSE","message":"a request must be a JSON object, got array"}}'),
 ('{"op":"frames","id":true}', '{"ok":false,"error":{"code":"PARSE","message":"field \\"id\\" must be a string or a number, got boolean"}}'),
+# issue 11 §5: a stamp past the wire's int32 seconds is refused as the service refuses it (it
+# used to wrap to 1.25 s on the wire); a big integer id comes back byte for byte; a name holding
+# Unicode whitespace (U+00A0) is refused, named with the bad bytes escaped
+('{"op":"set","parent":"w","child":"far","stamp":4294967297.25,"id":123456789012345678901234567890}',
+ '{"ok":false,"id":123456789012345678901234567890,"error":{"code":"INVALID_ARGUMENT","message":"field \\"stamp\\" is outside the range the DDS wire carries: 4294967297.250000 s is not in [-2147483648, 2147483648) s (int32 seconds, as ROS 2 stamps)"}}'),
+('{"op":"set","parent":"w","child":"a\u00a0b","static":true}',
+ '{"ok":false,"error":{"code":"INVALID_ARGUMENT","message":"child frame name \\"a\\\\xC2\\\\xA0b\\" is invalid: frame names must not contain whitespace (U+00A0 at byte 1)"}}'),
 # the stream still answers at the end
 ('{"op":"lookup","target":"w","source":"c"}',
  '{"ok":true,"stamp":4.0,"translation":{"x":14.0,"y":0.0,"z":0.0},"rotation":{"w":1.0,"x":0.0,"y":0.0,"z":0.0}}'),

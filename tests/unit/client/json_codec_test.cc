@@ -408,6 +408,34 @@ TEST(JsonCodecIdTest, IdIsKeptAsJsonText) {
   EXPECT_FALSE(ParseLine(R"({"op":"frames"})").id.has_value());
 }
 
+// Issue 11 §5: 123456789012345678901234567890 came back as 1.2345678901234568e+29. An id is
+// echoed exactly as the request spelled it, whatever the parser makes of its value.
+TEST(JsonCodecIdTest, IdIsEchoedByteForByte) {
+  for (const char* id : {"123456789012345678901234567890", "-123456789012345678901234567890", "18446744073709551616",
+                         "1.50", "1E2", "-0", "0.1000000000000000055511151231257827", "1e-400", "\"\\u0041\\n\"",
+                         "\"caméra\"", "\"\"", "7"}) {
+    const std::string line = std::string(R"({"op":"frames","id":)") + id + "}";
+    const ParsedLine p = ParseLine(line);
+    ASSERT_TRUE(p.request.ok()) << line;
+    EXPECT_EQ(p.id, id);
+    EXPECT_EQ(FormatReply(core::FramesReply{}, p.id), std::string(R"({"ok":true,"id":)") + id + R"(,"frames":[]})");
+  }
+  // Wherever the id sits, with spaces around it, and after members holding its own text.
+  const ParsedLine nested =
+      ParseLine(R"(  { "note" : {"id":1,"x":"\",\"id\":2"} , "op":"frames" , "id" : 123456789012345678901234567890 } )");
+  EXPECT_EQ(nested.request.error().message, "unknown field \"note\" in frames request");
+  EXPECT_EQ(nested.id, "123456789012345678901234567890");
+  EXPECT_EQ(ParseLine(R"(  { "op" : "frames" , "id" : 123456789012345678901234567890 } )").id,
+            "123456789012345678901234567890");
+  EXPECT_EQ(ParseLine(R"({"op":"frames","\u0069d":1.250})").id, "1.250");  // an escaped key
+  EXPECT_EQ(ParseLine(R"({"id":["x"],"op":"frames"})").id, std::nullopt);   // not a string or number
+  // And on an error reply.
+  const ParsedLine bad = ParseLine(R"({"op":"lookup","target":"a","id":99999999999999999999})");
+  ASSERT_FALSE(bad.request.ok());
+  EXPECT_EQ(FormatReply(bad.request.error(), bad.id),
+            R"({"ok":false,"id":99999999999999999999,"error":{"code":"PARSE","message":"missing field \"source\" in lookup request"}})");
+}
+
 TEST(JsonCodecIdTest, IdIsKeptWhenTheRequestFails) {
   const ParsedLine p = ParseLine(R"({"op":"lookup","id":9,"target":"a"})");
   EXPECT_FALSE(p.request.ok());
@@ -541,6 +569,10 @@ TEST(JsonCodecFormatTest, IdIsEchoedAfterOk) {
   // Round trip through ParseLine.
   const ParsedLine p = ParseLine(R"({"op":"frames","id":"q-12"})");
   EXPECT_EQ(FormatReply(core::FramesReply{}, p.id), R"({"ok":true,"id":"q-12","frames":[]})");
+  // Text that is not a JSON string or number is echoed as a string, so the line stays JSON.
+  EXPECT_EQ(FormatReply(core::SetReply{}, std::string("not json")), R"({"ok":true,"id":"not json"})");
+  EXPECT_EQ(FormatReply(core::SetReply{}, std::string("[1]")), R"({"ok":true,"id":"[1]"})");
+  EXPECT_EQ(FormatReply(core::SetReply{}, std::string("1,\"x\":2")), R"({"ok":true,"id":"1,\"x\":2"})");
 }
 
 TEST(JsonCodecFormatTest, NonFiniteNumbersBecomeAnErrorReply) {

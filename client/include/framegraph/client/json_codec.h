@@ -21,13 +21,15 @@ namespace framegraph::client {
 
 /// One parsed request line.
 struct ParsedLine {
-  /// The request's "id", as compact JSON text (`7`, `"abc"`), when the line was a JSON object with
-  /// a valid id; echoed into the reply by FormatReply. It is kept even when `request` is an error,
-  /// so a client can match the error to its request.
+  /// The request's "id" exactly as the line spelled it (`7`, `"abc"`, `123456789012345678901234567890`,
+  /// `1.50`, `"\u0041"`), when the line was a JSON object with a valid id; echoed into the reply by
+  /// FormatReply byte for byte. It is kept even when `request` is an error, so a client can match
+  /// the error to its request.
   std::optional<std::string> id;
   /// The request, or kParse (the line does not follow the request grammar: not JSON, not an
   /// object, unknown op or field, missing field, wrong type, duplicate key) or kInvalidArgument (a
-  /// well-formed field with a value out of its domain, e.g. a time beyond year 2262). Messages name
+  /// well-formed field with a value out of its domain, e.g. a time beyond year 2262, or NaN from a
+  /// more lenient parser: core::CheckFinite's and core::TimeFromSeconds's texts). Messages name
   /// the field, e.g. `field "translation.x" must be a number, got string`.
   core::Result<core::Request> request;
 };
@@ -40,7 +42,8 @@ core::Result<core::Request> ParseRequestLine(std::string_view line);
 
 /// Formats `reply` as one line of compact JSON, without a trailing newline. Doubles are printed
 /// in their shortest form that reads back to the same double, so replies compare exactly. `id`,
-/// if given, is JSON text from ParsedLine::id and is echoed as the reply's "id".
+/// if given, is JSON text from ParsedLine::id and is written as the reply's "id" as it is, right
+/// after "ok"; a text that is not a JSON string or number is written as a JSON string.
 std::string FormatReply(const core::Reply& reply, const std::optional<std::string>& id = std::nullopt);
 
 }  // namespace framegraph::client
