@@ -1,5 +1,5 @@
 # framegraph::proto — configuration schema. protobuf_generate runs here so that includes read
-# "framegraph/config.pb.h" (STYLE.md §9).
+# "framegraph/config.pb.h" (its default -I is CMAKE_CURRENT_SOURCE_DIR, this folder).
 add_library(framegraph_proto STATIC framegraph/config.proto)
 protobuf_generate(TARGET framegraph_proto LANGUAGE cpp)
 target_include_directories(framegraph_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- Loopback-only Cyclone DDS config for load runs (MACHINE.md rule): no multicast, unicast
+<!-- Loopback-only Cyclone DDS config for load runs (docs/conventions.md, "Network: loopback only"): no multicast, unicast
      discovery to 127.0.0.1, and room for 64 clients + the server + the publisher + consumers
      (each participant takes one auto participant index). -->
 <CycloneDDS>

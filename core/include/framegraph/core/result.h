@@ -7,8 +7,8 @@
 
 namespace framegraph::core {
 
-/// The error classes of framegraph. They mirror tf2's exception classes (see
-/// shared/design/TF2_REFERENCE.md §1.3) plus the two the service needs on its own.
+/// The error classes of framegraph. They mirror tf2's exception classes (docs/tf2_semantics.md,
+/// "Error classes") plus the two the service needs on its own.
 enum class ErrorCode {
   kLookup,           ///< unknown frame, or a loop in the tree (tf2::LookupException)
   kConnectivity,     ///< frames are in different trees (tf2::ConnectivityException)
@@ -39,7 +39,8 @@ inline Error InvalidArgument(std::string message) {
   return Error{ErrorCode::kInvalidArgument, std::move(message), ExtrapolationKind::kNone};
 }
 
-/// A value or an Error: the one error channel for expected runtime outcomes (STYLE.md §4).
+/// A value or an Error: the one error channel for expected runtime outcomes. (Bugs and broken
+/// invariants are FRAMEGRAPH_ASSERT / FRAMEGRAPH_DEMAND, assert.h; setup errors throw.)
 /// A small stand-in for C++23 std::expected, which g++ 12 in C++20 mode does not have.
 template <typename T>
 class [[nodiscard]] Result {

@@ -11,8 +11,9 @@
 
 namespace framegraph::core {
 
-// Conventions (shared/seed/CORRECTIONS.md): right-handed frames, column vectors, active rotations
-// (v_A = R_AB · v_B), Hamilton quaternions (ij = k) with components named w, x, y, z.
+// Conventions (docs/conventions.md, which also lists the formula mistakes to avoid): right-handed
+// frames, column vectors, active rotations (v_A = R_AB · v_B), Hamilton quaternions (ij = k) with
+// components named w, x, y, z.
 
 /// One of the 24 Euler sequences, in scipy's notation: three letters from {x,y,z}, no two
 /// neighbours equal. Upper case ("ZYX") is intrinsic (rotating axes), lower case ("xyz") is

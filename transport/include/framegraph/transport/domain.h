@@ -9,7 +9,8 @@
 
 namespace framegraph::transport {
 
-/// MACHINE.md's loopback rule: bind to `lo`, no multicast, unicast discovery to 127.0.0.1.
+/// The loopback rule (docs/conventions.md, "Network: loopback only"): bind to `lo`, no
+/// multicast, unicast discovery to 127.0.0.1.
 /// MaxAutoParticipantIndex is sized for the load tests (up to ~120 participants per host).
 std::string EmbeddedLoopbackConfig();
 
