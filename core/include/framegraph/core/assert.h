@@ -42,20 +42,18 @@ namespace internal {
 
 }  // namespace framegraph::core
 
-#define FRAMEGRAPH_DEMAND(condition)                                                                \
-  do {                                                                                              \
-    if (!(condition)) [[unlikely]] {                                                                \
-      ::framegraph::core::internal::AssertionFailed("FRAMEGRAPH_DEMAND", #condition, __FILE__, __LINE__); \
-    }                                                                                               \
+// One check, named by the macro that made it.
+#define FRAMEGRAPH_INTERNAL_CHECK(kind, condition)                                               \
+  do {                                                                                           \
+    if (!(condition)) [[unlikely]] {                                                             \
+      ::framegraph::core::internal::AssertionFailed(kind, #condition, __FILE__, __LINE__);       \
+    }                                                                                            \
   } while (false)
 
+#define FRAMEGRAPH_DEMAND(condition) FRAMEGRAPH_INTERNAL_CHECK("FRAMEGRAPH_DEMAND", condition)
+
 #if FRAMEGRAPH_ASSERT_IS_ARMED
-#define FRAMEGRAPH_ASSERT(condition)                                                                \
-  do {                                                                                              \
-    if (!(condition)) [[unlikely]] {                                                                \
-      ::framegraph::core::internal::AssertionFailed("FRAMEGRAPH_ASSERT", #condition, __FILE__, __LINE__); \
-    }                                                                                               \
-  } while (false)
+#define FRAMEGRAPH_ASSERT(condition) FRAMEGRAPH_INTERNAL_CHECK("FRAMEGRAPH_ASSERT", condition)
 #else
 // sizeof keeps the condition compiled (it must stay valid code) without evaluating it.
 #define FRAMEGRAPH_ASSERT(condition) static_cast<void>(sizeof(static_cast<bool>(condition)))
