@@ -354,7 +354,9 @@ TEST(CliLookupTest, TimesTheWireCannotCarryAreUsageErrorsNamingTheFlag) {
       {"--time -inf", "framegraph lookup: --time" + range + "-inf"},
   };
   for (const auto& [args, message] : cases) {
-    const RunResult r = RunCli("lookup a b --timeout 0.1 " + args);
+    // A Cyclone config that cannot be read: should the check ever let a time through, the lookup
+    // fails to join any DDS domain (exit 1) instead of starting a participant on one.
+    const RunResult r = RunCli("lookup a b --timeout 0.1 --cyclone-config /nonexistent/framegraph.xml " + args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_THAT(r.err, HasSubstr(message)) << args;
     EXPECT_EQ(r.out, "") << args;

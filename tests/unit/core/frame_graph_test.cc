@@ -198,11 +198,11 @@ TEST(FrameGraphTest, LatestCommonTimeCountsADynamicStampOfZero) {
 }
 
 TEST(FrameGraphTest, SiblingsComposeThroughTheCommonAncestorOnly) {
-  // Frames: w world; r robot; a, b two sensors on r. w->r has data only at 10 s: a lookup between
+  // Frames: w world; r robot; a, b two sensors on r. w->r has data only at 0.5 s: a lookup between
   // a and b never needs it, at a time or for the latest (tf2: links above the common ancestor
-  // play no part, in the transform or in the latest common time).
+  // play no part, in the transform or in the latest common time, which would otherwise be 0.5).
   FrameGraph g;
-  MustSet(g, "w", "r", 10, Xyz(100, 0, 0, 1.0));
+  MustSet(g, "w", "r", 0.5, Xyz(100, 0, 0, 1.0));
   for (int s = 1; s <= 3; ++s) {
     MustSet(g, "r", "a", s, Xyz(s, 0, 0, 0.1 * s));
     MustSet(g, "r", "b", s, Xyz(0, 2.0 * s, 0, -0.2 * s));
@@ -229,11 +229,16 @@ TEST(FrameGraphTest, SiblingsComposeThroughTheCommonAncestorOnly) {
   EXPECT_EQ(behind->stamp, S(3));
   const RigidTransform X3_inverse = X3.inverse();
   ExpectTranslation(behind, X3_inverse.translation().x(), X3_inverse.translation().y(), X3_inverse.translation().z());
-  // And across the top: w->r is needed now, and only has data at 10.
+  // And across the top: w->r is needed now, and only has data at 0.5.
   ExpectError(g.Lookup("w", "a", S(2)), ErrorCode::kExtrapolation,
-              "Lookup would require extrapolation at time 2.000000, but only time 10.000000 is in the buffer, when "
+              "Lookup would require extrapolation at time 2.000000, but only time 0.500000 is in the buffer, when "
               "looking up transform from frame [a] to frame [w]",
               ExtrapolationKind::kNoData);
+  // Its latest common time does count w->r: 0.5, before b's data.
+  ExpectError(g.LookupLatest("w", "b"), ErrorCode::kExtrapolation,
+              "Lookup would require extrapolation into the past.  Requested time 0.500000 but the earliest data is "
+              "at time 1.000000, when looking up transform from frame [b] to frame [w]",
+              ExtrapolationKind::kPast);
 }
 
 TEST(FrameGraphTest, ChainsDeeperThanTheInlineStorageWalkTheSame) {
