@@ -3,7 +3,10 @@ project(framegraph VERSION 0.1.0 LANGUAGES C CXX)
 
 option(FRAMEGRAPH_BUILD_TESTS "Build unit and integration tests" ON)
 option(FRAMEGRAPH_BUILD_BENCHMARKS "Build framegraph-bench" ON)
-option(FRAMEGRAPH_WERROR "Treat warnings in project code as errors" ON)
+# -Werror is for the project's own checks (scripts/build.sh, hence CI and the README's commands,
+# turn it on), not for someone who builds the project: a new compiler's new warning must not break
+# their build. The code is kept warning-free on g++ 12 and clang 14 in every build type anyway.
+option(FRAMEGRAPH_WERROR "Treat warnings in project code as errors" OFF)
 set(FRAMEGRAPH_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined or thread")
 
 set(CMAKE_CXX_STANDARD 20)
