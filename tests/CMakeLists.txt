@@ -1,7 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Shared test support (header-only): test_domain.h claims DDS domain ids unique on this machine.
+# Shared test support (header-only): test_domain.h claims DDS domain ids unique on this machine;
+# server_process.h starts and stops a framegraphd (integration tests, benchmarks, framegraph-load).
 add_library(framegraph_testing INTERFACE)
 target_include_directories(framegraph_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/testing/include)
 add_library(framegraph::testing ALIAS framegraph_testing)
@@ -16,6 +17,14 @@ if(core_test_sources)
   target_compile_definitions(framegraph_core_test PRIVATE
     FRAMEGRAPH_SCIPY_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/unit/core/scipy_crosscheck.py")
   gtest_discover_tests(framegraph_core_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endif()
+
+# tf2 as the reference (framegraph_bench_tf2, when libtf2-dev is installed): the core tests
+# cross-check FrameGraph against it on random scenarios, and GTEST_SKIP that test without it.
+include(${PROJECT_SOURCE_DIR}/cmake/FramegraphTf2.cmake)
+if(TARGET framegraph_bench_tf2 AND TARGET framegraph_core_test)
+  target_link_libraries(framegraph_core_test PRIVATE framegraph_bench_tf2)
+  target_compile_definitions(framegraph_core_test PRIVATE FRAMEGRAPH_TEST_WITH_TF2=1)
 endif()
 
 # Unit tests of the client libraries (the JSON-lines codec): tests/unit/client/*_test.cc.
@@ -72,7 +81,7 @@ endif()
 
 # framegraph-service-bench: client round trip against framegraphd (compare with ddsperf ping/pong).
 add_executable(framegraph-service-bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/service_latency.cc)
-target_link_libraries(framegraph-service-bench PRIVATE framegraph::client)
+target_link_libraries(framegraph-service-bench PRIVATE framegraph::client framegraph::testing)
 target_compile_definitions(framegraph-service-bench PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>")
 add_dependencies(framegraph-service-bench framegraphd)
 framegraph_set_warnings(framegraph-service-bench)
@@ -81,7 +90,7 @@ framegraph_set_warnings(framegraph-service-bench)
 file(GLOB server_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/server/*_test.cc)
 if(server_test_sources)
   add_executable(framegraph_server_test ${server_test_sources})
-  target_link_libraries(framegraph_server_test PRIVATE framegraph::server_lib GTest::gtest GTest::gtest_main)
+  target_link_libraries(framegraph_server_test PRIVATE framegraph::server_lib GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(framegraph_server_test PRIVATE FRAMEGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   framegraph_set_warnings(framegraph_server_test)
   gtest_discover_tests(framegraph_server_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

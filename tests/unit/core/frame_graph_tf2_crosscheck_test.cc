@@ -2,17 +2,30 @@
 // benchmark's C++17 wrapper) on random scenarios: the same inserts into both, then random lookups
 // (interpolated, exact, latest, outside the data); both must agree on success or failure and on
 // the transform. Only behaviours where ROS 1 and ROS 2 agree are exercised (unique stamps per
-// link, everything inside cache_time, no static frames). Built when libtf2-dev is found.
-#ifdef FRAMEGRAPH_TEST_WITH_TF2
+// link, everything inside cache_time, no static frames). Without libtf2-dev (cmake prints so) the
+// test is built as a GTEST_SKIP that says why, so a missing reference never reads as a pass.
+#include <gtest/gtest.h>
+
+#ifndef FRAMEGRAPH_TEST_WITH_TF2
+
+namespace framegraph::core {
+namespace {
+TEST(FrameGraphTf2CrossCheckTest, RandomScenariosAgreeWithTf2) {
+  GTEST_SKIP() << "built without ROS 1 tf2: install Debian's libtf2-dev (scripts/setup.sh does) and re-run cmake "
+                  "to cross-check FrameGraph against tf2::BufferCore";
+}
+}  // namespace
+}  // namespace framegraph::core
+
+#else
 
 #include <cmath>
 #include <random>
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-
 #include "framegraph/core/frame_graph.h"
+#include "framegraph/core/str_cat.h"
 #include "tf2_baseline.h"
 
 namespace framegraph::core {
@@ -29,7 +42,9 @@ TEST(FrameGraphTf2CrossCheckTest, RandomScenariosAgreeWithTf2) {
     // A random tree of 7 frames (frame i's parent is a random earlier frame) ...
     constexpr int kFrames = 7;
     std::vector<std::string> names;
-    for (int i = 0; i < kFrames; ++i) names.push_back("f" + std::to_string(i));
+    // StrCat, not "f" + std::to_string(i): g++ 12 at -O3 misreports that under -Wrestrict
+    // (GCC bug 105329), which broke the Release build.
+    for (int i = 0; i < kFrames; ++i) names.push_back(StrCat("f", std::to_string(i)));
     std::vector<int> parent(kFrames, -1);
     for (int i = 1; i < kFrames; ++i) parent[static_cast<std::size_t>(i)] = static_cast<int>(rng() % static_cast<unsigned>(i));
     // ... and a second tree, to get connectivity failures.

@@ -6,7 +6,6 @@
 #include <cctype>
 #include <limits>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -587,23 +586,6 @@ TEST(RotationSlerpTest, ExactlyHalfTurnApartFollowsStoredSign) {
   const Rotation b = *Rotation::FromQuaternion(0, 0, 0, 1);
   const Rotation mid = Rotation::Slerp(a, b, 0.5);
   EXPECT_LE(mid.AngleTo(*Rotation::FromAxisAngle(Eigen::Vector3d::UnitZ(), kPi / 2)), kTol);
-}
-
-TEST(RotationSlerpTest, RoughCost) {
-  std::mt19937_64 rng(1);
-  std::vector<Rotation> rs;
-  for (int n = 0; n < 64; ++n) rs.push_back(*Rotation::FromAxisAngle(RandomUnitVector(rng), 1.0 + 0.01 * n));
-  constexpr int kIterations = 2'000'000;
-  double sink = 0;
-  const auto start = std::chrono::steady_clock::now();
-  for (int n = 0; n < kIterations; ++n) {
-    const auto i = static_cast<std::size_t>(n & 63);
-    const auto j = static_cast<std::size_t>((n + 17) & 63);
-    sink += Rotation::Slerp(rs[i], rs[j], 0.37).quaternion().w();
-  }
-  const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count();
-  std::cout << "Slerp: ~" << ns / kIterations << " ns per call (rough, shared machine; sink " << sink << ")\n";
-  SUCCEED();
 }
 
 // ---------------------------------------------------------------------------------------------
