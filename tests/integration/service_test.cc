@@ -358,6 +358,49 @@ TEST(ServiceTest, ConcurrentClientsGetOnlyTheirOwnReplies) {
   }
 }
 
+// The client's reader-side reply filter (transport::ClientChannel::Filter) on its own: partitions
+// keep other clients' replies away already, so the other tests cannot tell whether the filter
+// works. Here a raw writer in this client's own reply partition writes a reply keyed with another
+// client id, then one keyed with this client's id for a call it never made: once the second has
+// arrived (counted as a late reply), the first has been delivered too (one writer, reliable, in
+// order), and the filter must have dropped it before the client took it (foreign_replies()
+// counts what got through).
+TEST(ServiceTest, ReplyFilterDropsRepliesKeyedForAnotherClient) {
+  Client client(Options(TestDomain()));  // no server: the raw writer below is the only one replying
+  const transport::Guid128 self = client.id();
+  transport::Participant participant(static_cast<dds_domainid_t>(TestDomain()));
+  transport::Entity topic = transport::CreateTopic(participant.get(), &framegraph_wire_Reply_desc, transport::kReplyTopic);
+  const std::string partition = transport::ReplyPartition(self);
+  transport::Entity publisher(
+      dds_create_publisher(participant.get(), transport::Qos().Partition(partition.c_str()).get(), nullptr),
+      "dds_create_publisher(reply)");
+  transport::Entity writer(dds_create_writer(publisher.get(), topic.get(), transport::ReplyWriterQos().get(), nullptr),
+                           "dds_create_writer(reply)");
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  dds_publication_matched_status_t matched{};
+  while (dds_get_publication_matched_status(writer.get(), &matched) >= 0 && matched.current_count == 0 &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_GT(matched.current_count, 0u) << "the raw reply writer never matched the client's reply reader";
+
+  // Another client whose id shares this one's GUID prefix: its replies go to this very partition.
+  framegraph_wire_Reply foreign{};
+  foreign.client_hi = self.hi;
+  foreign.client_lo = self.lo ^ 0x1;
+  foreign.seq = 1;
+  ASSERT_EQ(transport::ReplyPartition({foreign.client_hi, foreign.client_lo}), partition);
+  framegraph_wire_Reply own{};
+  own.client_hi = self.hi;
+  own.client_lo = self.lo;
+  own.seq = std::uint64_t{1} << 62;  // a call this client never made: counted as a late reply
+  for (int i = 0; i < 3; ++i) transport::CheckDds(dds_write(writer.get(), &foreign), "dds_write(foreign reply)");
+  transport::CheckDds(dds_write(writer.get(), &own), "dds_write(own reply)");
+  while (client.late_replies() == 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(client.late_replies(), 1u) << "the reply keyed for this client never arrived";
+  EXPECT_EQ(client.foreign_replies(), 0u) << "replies keyed for another client got past the filter";
+}
+
 TEST(ServiceTest, ClientRecoversAfterServerRestart) {
   ServerProcess server(TestDomain());
   Client client(Options(TestDomain()));
@@ -868,9 +911,10 @@ TEST(ServiceTest, StatsArePublishedAtOneHertz) {
                            "dds_create_reader(stats)");
   ASSERT_OK(client.Set("world", "a", Sec(1), Tr(1, 0, 0), false, kTimeout));
   for (int i = 0; i < 50; ++i) (void)client.Lookup("world", "a", core::kTimeZero, kTimeout);
+  // Four samples: three periods to measure.
   std::vector<core::StatsSnapshot> got;
-  const auto deadline = std::chrono::steady_clock::now() + 4s;
-  while (got.size() < 2 && std::chrono::steady_clock::now() < deadline) {
+  const auto deadline = std::chrono::steady_clock::now() + 8s;
+  while (got.size() < 4 && std::chrono::steady_clock::now() < deadline) {
     void* samples[1] = {};
     dds_sample_info_t info;
     if (dds_take(reader.get(), samples, &info, 1, 1) == 1) {
@@ -880,7 +924,14 @@ TEST(ServiceTest, StatsArePublishedAtOneHertz) {
       std::this_thread::sleep_for(20ms);
     }
   }
-  ASSERT_GE(got.size(), 2u);
+  ASSERT_GE(got.size(), 4u);
+  // The period, from the server's own stamps (not delivery times): about 1 s, with bounds wide
+  // enough for a loaded 2-core machine (a late timer) but that a wrong period fails.
+  for (std::size_t i = 1; i < got.size(); ++i) {
+    const double period_s = core::ToSeconds(got[i].stamp) - core::ToSeconds(got[i - 1].stamp);
+    EXPECT_GE(period_s, 0.5) << "sample " << i;
+    EXPECT_LE(period_s, 2.0) << "sample " << i;
+  }
   EXPECT_GE(got.back().frames, 1u);
   EXPECT_GE(got.back().requests_total, 51u);
   EXPECT_FALSE(got.back().server_id.empty());

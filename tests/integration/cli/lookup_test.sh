@@ -59,9 +59,11 @@ expect_exit 1 "$FG" lookup odom nowhere --domain "$D" --timeout 0.5
 expect_in "$WORK/err" "framegraph lookup: odom <- nowhere"
 pass "unknown frame: exit 1"
 
-# Time in the far past of a dynamic frame: extrapolation error.
+# Time in the far past of a dynamic frame: tf2's extrapolation error, naming the time asked for.
 expect_exit 1 "$FG" lookup odom base_link --time 1000 --domain "$D" --timeout 0.5
-pass "--time outside the data: exit 1"
+expect_in "$WORK/err" "framegraph lookup: odom <- base_link: EXTRAPOLATION: Lookup would require extrapolation into the past."
+expect_in "$WORK/err" "Requested time 1000.000000 but the earliest data is at time"
+pass "--time outside the data: exit 1, extrapolation into the past"
 
 # Time travel through a fixed frame (base_link stands still in odom: same answer).
 expect_exit 0 "$FG" lookup odom laser --source-time 0 --fixed odom --domain "$D" --timeout 5

@@ -3,12 +3,16 @@
 #include <stdexcept>
 #include <string>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "framegraph/server/config.h"
 
 namespace framegraph::server {
 namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
 
 std::string ErrorOf(const std::string& json) {
   try {
@@ -34,21 +38,41 @@ TEST(ConfigTest, EmptyObjectGivesDefaults) {
   EXPECT_EQ(cfg.static_transforms_size(), 0);
 }
 
+// Each message names the field and says what is wrong with it. Every assertion looks for that
+// pair, not for a word every message holds ("config"), so a message that names the wrong field or
+// drops the complaint fails here. Protobuf's JSON parser writes the first four; ParseConfig the rest.
 TEST(ConfigTest, ErrorsNameTheField) {
-  EXPECT_NE(ErrorOf(R"({"domainIdd": 3})").find("domainIdd"), std::string::npos);
-  EXPECT_NE(ErrorOf(R"({"cacheTimeS": "ten"})").find("cache_time_s"), std::string::npos);
-  EXPECT_NE(ErrorOf(R"({"cacheTimeS": -1})").find("cache_time_s"), std::string::npos);
-  EXPECT_NE(ErrorOf(R"({"logLevel": "LOUD"})").find("log_level"), std::string::npos);
-  EXPECT_NE(ErrorOf(R"({"staticTransforms": [{"parent": "/a", "child": "b"}]})").find("static_transforms[0].parent"),
-            std::string::npos);
-  EXPECT_NE(ErrorOf(R"({"poseStreams": [{"name": "s", "target": "a", "source": "b", "rateHz": -2}]})")
-                .find("pose_streams[0].rate_hz"),
-            std::string::npos);
-  EXPECT_NE(ErrorOf(R"({"poseStreams": [{"name": "s", "target": "a", "source": "b"},
-                                         {"name": "s", "target": "a", "source": "c"}]})")
-                .find("used twice"),
-            std::string::npos);
-  EXPECT_NE(ErrorOf("not json").find("config"), std::string::npos);
+  EXPECT_THAT(ErrorOf(R"({"domainIdd": 3})"), HasSubstr("domainIdd: Cannot find field"));
+  EXPECT_THAT(ErrorOf(R"({"cacheTimeS": "ten"})"), HasSubstr("(cache_time_s): invalid value \"ten\""));
+  EXPECT_THAT(ErrorOf(R"({"logLevel": "LOUD"})"), HasSubstr("(log_level): invalid value \"LOUD\""));
+  EXPECT_THAT(ErrorOf("not json"), StartsWith("config: "));
+  EXPECT_THAT(ErrorOf("not json"), HasSubstr("Unexpected token"));
+  EXPECT_THAT(ErrorOf(R"({"cacheTimeS": -1})"), HasSubstr("cache_time_s must be a positive number of seconds"));
+  EXPECT_THAT(ErrorOf(R"({"frameExpiryS": -1})"), HasSubstr("frame_expiry_s must be >= 0"));
+  EXPECT_THAT(ErrorOf(R"({"domainId": 233})"), HasSubstr("domain_id must be <= 232"));
+  EXPECT_THAT(ErrorOf(R"({"requestDispatch": "threads"})"),
+              HasSubstr("request_dispatch must be \"listener\" or \"waitset\", got \"threads\""));
+  const std::string bad_parent = ErrorOf(R"({"staticTransforms": [{"parent": "/a", "child": "b"}]})");
+  EXPECT_THAT(bad_parent, HasSubstr("static_transforms[0].parent: "));
+  EXPECT_THAT(bad_parent, HasSubstr("\"/a\""));
+  EXPECT_THAT(ErrorOf(R"({"staticTransforms": [{"parent": "a", "child": "b", "translation": {"y": "NaN"}}]})"),
+              HasSubstr("static_transforms[0].translation.y must be finite"));
+  EXPECT_THAT(ErrorOf(R"({"poseStreams": [{"name": "s", "target": "a", "source": "b", "rateHz": -2}]})"),
+              HasSubstr("pose_streams[0].rate_hz must be in [0, 1000]"));
+  EXPECT_THAT(ErrorOf(R"({"poseStreams": [{"name": "", "target": "a", "source": "b"}]})"),
+              HasSubstr("pose_streams[0].name must not be empty"));
+  EXPECT_THAT(ErrorOf(R"({"poseStreams": [{"name": "s", "target": "a", "source": "b"},
+                                         {"name": "s", "target": "a", "source": "c"}]})"),
+              HasSubstr("pose_streams[1].name 's' is used twice"));
+}
+
+TEST(ConfigTest, AnUnreadableFileIsNamed) {
+  try {
+    LoadConfigFile("/nonexistent/framegraphd.json");
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("cannot read '/nonexistent/framegraphd.json'"));
+  }
 }
 
 }  // namespace
