@@ -10,6 +10,7 @@
 #include <future>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <thread>
 #include <unordered_map>
 
@@ -801,9 +802,20 @@ std::unique_ptr<PoseSubscription> Client::SubscribePose(const std::string& name,
 // ---- broadcasters --------------------------------------------------------------------------
 class Broadcaster::Impl {
  public:
-  Impl(dds_entity_t participant, std::string authority) : authority_(std::move(authority)) {
+  Impl(dds_entity_t participant, std::string authority, const BroadcasterQos& qos)
+      : authority_(std::move(authority)) {
+    if (qos.history_depth < 0) throw std::invalid_argument("BroadcasterQos: negative history_depth");
+    if (qos.max_blocking.count() < 0) throw std::invalid_argument("BroadcasterQos: negative max_blocking");
+    // The framegraph/tf writer QoS with the caller's history and blocking time.
+    transport::Qos writer_qos = transport::TfWriterQos();
+    writer_qos.Reliable(DDS_MSECS(qos.max_blocking.count()));
+    if (qos.history_depth > 0) {
+      writer_qos.KeepLast(qos.history_depth);
+    } else {
+      writer_qos.KeepAll();
+    }
     topic_ = transport::CreateTopic(participant, &framegraph_wire_TransformBatch_desc, transport::kTfTopic);
-    writer_ = transport::Entity(dds_create_writer(participant, topic_.get(), transport::TfWriterQos().get(), nullptr),
+    writer_ = transport::Entity(dds_create_writer(participant, topic_.get(), writer_qos.get(), nullptr),
                                 "dds_create_writer(tf)");
   }
   std::string authority_;
@@ -811,8 +823,8 @@ class Broadcaster::Impl {
   transport::Entity writer_;
 };
 
-Broadcaster::Broadcaster(Client& client, std::string authority)
-    : impl_(std::make_unique<Impl>(client.participant(), std::move(authority))) {}
+Broadcaster::Broadcaster(Client& client, std::string authority, BroadcasterQos qos)
+    : impl_(std::make_unique<Impl>(client.participant(), std::move(authority), qos)) {}
 Broadcaster::~Broadcaster() = default;
 
 void Broadcaster::SendTransforms(const std::vector<core::SetRequest>& transforms) {

@@ -22,7 +22,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "../integration/server_process.h"
+#include "framegraph/testing/server_process.h"
 #include "framegraph/client/client.h"
 #include "framegraph/transport/domain.h"
 

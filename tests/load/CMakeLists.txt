@@ -1,7 +1,15 @@
 # framegraph-load (the load generator), its consumer-cost companion framegraph-tf2-listener, the
 # in-process scale/memory probe framegraph-scale, and the ctest load test (label `load`).
+# The load tool in pieces (load_main.cc lists them), as a library its unit tests link.
+add_library(framegraph_load_lib STATIC checker.cc clients.cc machine.cc options.cc publisher.cc report.cc run.cc
+                                       server_launcher.cc worker.cc)
+target_link_libraries(framegraph_load_lib PUBLIC framegraph::client framegraph::testing CLI11::CLI11
+                                                 nlohmann_json::nlohmann_json Threads::Threads)
+target_include_directories(framegraph_load_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+framegraph_set_warnings(framegraph_load_lib)
+
 add_executable(framegraph-load load_main.cc)
-target_link_libraries(framegraph-load PRIVATE framegraph::client CLI11::CLI11 Threads::Threads)
+target_link_libraries(framegraph-load PRIVATE framegraph_load_lib)
 framegraph_set_warnings(framegraph-load)
 # --server spawn starts the framegraphd next to this binary.
 add_dependencies(framegraph-load framegraphd)
@@ -39,3 +47,21 @@ add_test(NAME load.pipelined_callback_clients
                  --frames 40 --publish-hz 50 --duration 4 --timeout-ms 10000 --check)
 set_tests_properties(load.pipelined_callback_clients PROPERTIES LABELS load TIMEOUT 90
                      ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/loopback.xml")
+
+# The fairness run's machinery (--flooder: two phases, the second beside one flooding client),
+# checked for correctness only: every reply of both phases right, nothing lost. Never timing.
+add_test(NAME load.flooder_phases_checked
+         COMMAND ${with_test_domain} $<TARGET_FILE:framegraph-load> --server spawn --domain @DOMAIN@ --clients 3 --flooder
+                 --flooder-batch-size 256 --flooder-pipeline 2 --mix mixed --frames 20 --publish-hz 50 --duration 2
+                 --timeout-ms 10000 --check)
+set_tests_properties(load.flooder_phases_checked PROPERTIES LABELS load TIMEOUT 90
+                     ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/loopback.xml")
+
+# Unit tests of the load tool's pieces (no DDS): the checker, the counter arithmetic, the worker
+# handshake's encoding, the options and the report's keys.
+add_executable(framegraph_load_test load_test.cc)
+target_link_libraries(framegraph_load_test PRIVATE framegraph_load_lib GTest::gtest GTest::gtest_main)
+framegraph_set_warnings(framegraph_load_test)
+gtest_discover_tests(framegraph_load_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+# The container image builds only framegraph_unit_tests and then runs every unit-labelled test.
+add_dependencies(framegraph_unit_tests framegraph_load_test)

@@ -161,11 +161,23 @@ class PoseSubscription {
   virtual std::uint64_t received() const = 0;
 };
 
+/// The writer QoS of a Broadcaster. The default is tf2_ros's TransformBroadcaster: RELIABLE,
+/// VOLATILE, KEEP_LAST 100, so a reader that falls behind loses the oldest unacknowledged samples.
+struct BroadcasterQos {
+  /// KEEP_LAST depth; 0 = KEEP_ALL, where a reader that falls behind flow-controls the writer
+  /// instead (a send blocks, up to max_blocking) and nothing is lost.
+  int history_depth = 100;
+  /// How long a send may block on a full history before it fails with a DdsError.
+  std::chrono::milliseconds max_blocking{1000};
+};
+
 /// Publishes dynamic transforms on framegraph/tf, like tf2_ros::TransformBroadcaster.
 /// Thread-safe. Uses the client's participant (keep the Client alive longer).
 class Broadcaster {
  public:
-  explicit Broadcaster(Client& client, std::string authority = "broadcaster");
+  /// Throws std::invalid_argument on a negative depth or blocking time, transport::DdsError when
+  /// the writer cannot be created.
+  explicit Broadcaster(Client& client, std::string authority = "broadcaster", BroadcasterQos qos = {});
   ~Broadcaster();
   Broadcaster(const Broadcaster&) = delete;
   Broadcaster& operator=(const Broadcaster&) = delete;
