@@ -7,6 +7,13 @@ add_library(framegraph_testing INTERFACE)
 target_include_directories(framegraph_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/testing/include)
 add_library(framegraph::testing ALIAS framegraph_testing)
 
+# ::testing::TempDir() for every GoogleTest program run by ctest: a directory of this build tree,
+# not /tmp, so that two suites (two clones, two build trees) never write the same file
+# (e.g. service_test's fg_pose_streams.json). GoogleTest reads TEST_TMPDIR.
+set(FRAMEGRAPH_TEST_TMPDIR ${PROJECT_BINARY_DIR}/test-tmp)
+file(MAKE_DIRECTORY ${FRAMEGRAPH_TEST_TMPDIR})
+set(framegraph_gtest_env "TEST_TMPDIR=${FRAMEGRAPH_TEST_TMPDIR}/")
+
 # Unit tests of the core: one binary, every file tests/unit/core/*_test.cc.
 file(GLOB core_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/core/*_test.cc)
 if(core_test_sources)
@@ -16,7 +23,7 @@ if(core_test_sources)
   # rotation_test.cc cross-checks against Debian's scipy (/usr/bin/python3) with this script.
   target_compile_definitions(framegraph_core_test PRIVATE
     FRAMEGRAPH_SCIPY_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/unit/core/scipy_crosscheck.py")
-  gtest_discover_tests(framegraph_core_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(framegraph_core_test PROPERTIES ENVIRONMENT "${framegraph_gtest_env}" LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
 
 # tf2 as the reference (framegraph_bench_tf2, when libtf2-dev is installed): the core tests
@@ -34,7 +41,7 @@ if(client_test_sources)
   target_link_libraries(framegraph_client_test PRIVATE framegraph::json framegraph::core GTest::gtest GTest::gmock
                                                        GTest::gtest_main)
   framegraph_set_warnings(framegraph_client_test)
-  gtest_discover_tests(framegraph_client_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(framegraph_client_test PROPERTIES ENVIRONMENT "${framegraph_gtest_env}" LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
 
 if(FRAMEGRAPH_BUILD_BENCHMARKS)
@@ -49,7 +56,7 @@ target_compile_definitions(framegraph_cli_test PRIVATE FRAMEGRAPH_CLI="$<TARGET_
                                                        FRAMEGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_dependencies(framegraph_cli_test framegraph)
 framegraph_set_warnings(framegraph_cli_test)
-gtest_discover_tests(framegraph_cli_test PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(framegraph_cli_test PROPERTIES ENVIRONMENT "${framegraph_gtest_env}" LABELS cli DISCOVERY_TIMEOUT 60)
 
 # Unit tests of the transport (DDS on loopback, each test process on a domain it claims).
 file(GLOB transport_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/transport/*_test.cc)
@@ -58,7 +65,7 @@ if(transport_test_sources)
   target_link_libraries(framegraph_transport_test PRIVATE framegraph::transport framegraph::testing GTest::gtest
                                                           GTest::gtest_main)
   framegraph_set_warnings(framegraph_transport_test)
-  gtest_discover_tests(framegraph_transport_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(framegraph_transport_test PROPERTIES ENVIRONMENT "${framegraph_gtest_env}" LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
 
 # Integration tests: real framegraphd processes on loopback, one claimed domain id per test.
@@ -76,7 +83,7 @@ if(integration_test_sources)
                              FRAMEGRAPH_ABUSE_CLIENT_PATH="$<TARGET_FILE:framegraph-abuse-client>")
   add_dependencies(framegraph_integration_test framegraphd framegraph-abuse-client)
   framegraph_set_warnings(framegraph_integration_test)
-  gtest_discover_tests(framegraph_integration_test PROPERTIES LABELS integration TIMEOUT 60 DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(framegraph_integration_test PROPERTIES ENVIRONMENT "${framegraph_gtest_env}" LABELS integration TIMEOUT 60 DISCOVERY_TIMEOUT 60)
 endif()
 
 # framegraph-service-bench: client round trip against framegraphd (compare with ddsperf ping/pong).
@@ -93,7 +100,7 @@ if(server_test_sources)
   target_link_libraries(framegraph_server_test PRIVATE framegraph::server_lib GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(framegraph_server_test PRIVATE FRAMEGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   framegraph_set_warnings(framegraph_server_test)
-  gtest_discover_tests(framegraph_server_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(framegraph_server_test PROPERTIES ENVIRONMENT "${framegraph_gtest_env}" LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
 
 # Integration tests of the framegraph CLI against real framegraphd processes (label integration).

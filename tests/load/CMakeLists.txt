@@ -62,6 +62,6 @@ set_tests_properties(load.flooder_phases_checked PROPERTIES LABELS load TIMEOUT 
 add_executable(framegraph_load_test load_test.cc)
 target_link_libraries(framegraph_load_test PRIVATE framegraph_load_lib GTest::gtest GTest::gtest_main)
 framegraph_set_warnings(framegraph_load_test)
-gtest_discover_tests(framegraph_load_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(framegraph_load_test PROPERTIES ENVIRONMENT "${framegraph_gtest_env}" LABELS unit DISCOVERY_TIMEOUT 60)
 # The container image builds only framegraph_unit_tests and then runs every unit-labelled test.
 add_dependencies(framegraph_unit_tests framegraph_load_test)

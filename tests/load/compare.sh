@@ -21,6 +21,10 @@ D=${DURATION:-5}
 RAW=${RAW:-$BUILD/perf}
 DOC=${DOC:-$ROOT/docs/performance.md}
 export CYCLONEDDS_URI=file://$ROOT/tests/load/loopback.xml
+# DDS domains claimed like the tests' own (tests/testing/test_domain.sh), held until this script
+# exits: a test suite or another report running beside this one never shares a domain with it.
+source "$ROOT/tests/testing/test_domain.sh"
+for v in DOM_DDSPERF DOM_LOAD DOM_CONSUMERS DOM_INGEST DOM_SCALE; do claim_test_domain "$v" || exit 1; done
 mkdir -p "$RAW" "$(dirname "$DOC")"
 rm -f "$RAW"/*.json "$RAW"/*.txt
 LOG=$RAW/commands.txt
@@ -42,11 +46,11 @@ run() {
 # ---- 1. framegraph-load: 1/4/16/64 clients, lookup and mixed (the tables and plots) ----------
 for mix in lookup mixed; do
   for n in 1 4 16 64; do
-    run "load_${mix}_${n}" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" --mix "$mix" \
+    run "load_${mix}_${n}" "$BIN/framegraph-load" --server spawn --domain "$DOM_LOAD" --clients "$n" --mix "$mix" \
       --frames 100 --publish-hz 100 --duration "$D" --json
   done
 done
-run "load_batch_4" "$BIN/framegraph-load" --server spawn --domain 134 --clients 4 --mix batch --batch-size 16 \
+run "load_batch_4" "$BIN/framegraph-load" --server spawn --domain "$DOM_LOAD" --clients 4 --mix batch --batch-size 16 \
   --frames 100 --publish-hz 100 --duration "$D" --json
 
 # ---- 2. the targets: ddsperf and five client models, in interleaved rounds --------------------
@@ -68,17 +72,17 @@ model_args() {  # model_args MODEL: framegraph-load's client-model options
     pinned) echo "--client-mode threads --server-cpus 1 --client-cpus 0" ;;
   esac
 }
-echo "ddsperf_rR: CYCLONEDDS_URI=tests/load/loopback.xml ddsperf -i 133 pong & ddsperf -i 133 -D $((MD + 1)) ping" >>"$LOG"
+echo "ddsperf_rR: CYCLONEDDS_URI=tests/load/loopback.xml ddsperf -i $DOM_DDSPERF pong & ddsperf -i $DOM_DDSPERF -D $((MD + 1)) ping" >>"$LOG"
 for round in $(seq 1 "$ROUNDS"); do
   note "ddsperf round $round"
-  ddsperf -i 133 pong >"$RAW/ddsperf_pong_r$round.txt" 2>&1 &
+  ddsperf -i "$DOM_DDSPERF" pong >"$RAW/ddsperf_pong_r$round.txt" 2>&1 &
   PONG=$!
-  timeout -k 5 60 ddsperf -i 133 -D $((MD + 1)) ping >"$RAW/ddsperf_ping_r$round.txt" 2>&1
+  timeout -k 5 60 ddsperf -i "$DOM_DDSPERF" -D $((MD + 1)) ping >"$RAW/ddsperf_ping_r$round.txt" 2>&1
   kill $PONG 2>/dev/null; wait $PONG 2>/dev/null
   for model in processes threads pipelined threads_pipelined pinned; do
     for n in 1 16 64; do
       # shellcheck disable=SC2046  # model_args is a list of options
-      run "load_lookup_${n}_${model}_r$round" "$BIN/framegraph-load" --server spawn --domain 134 --clients "$n" \
+      run "load_lookup_${n}_${model}_r$round" "$BIN/framegraph-load" --server spawn --domain "$DOM_LOAD" --clients "$n" \
         $(model_args "$model") --mix lookup --frames 100 --publish-hz 100 --duration "$MD" --json
     done
   done
@@ -97,7 +101,7 @@ consumers() {  # consumers MODEL: 16 consumer processes for $CD s, their JSON li
   local CD=$((D * 2))
   # tf2_ros's broadcaster QoS (RELIABLE, KEEP_LAST 100): a KEEP_ALL writer would let 16 slow
   # tf2 listeners throttle the publisher far below 100k transforms/s.
-  "$BIN/framegraph-load" --server spawn --domain 135 --clients 0 --frames 1000 --publish-hz 100 \
+  "$BIN/framegraph-load" --server spawn --domain "$DOM_CONSUMERS" --clients 0 --frames 1000 --publish-hz 100 \
     --publisher-history 100 --t0-ns "$T0" --warmup 0.5 --duration $((CD + 6)) --json >"$RAW/consumers_${model}_publisher.json" \
     2>"$RAW/consumers_${model}_publisher.err" &
   local PUB=$!
@@ -105,11 +109,11 @@ consumers() {  # consumers MODEL: 16 consumer processes for $CD s, their JSON li
   : >"$RAW/consumers_$model.json"
   for i in $(seq 1 16); do
     if [ "$model" = framegraph ]; then
-      timeout -k 5 120 "$BIN/framegraph-load" --server connect --domain 135 --clients 1 --client-mode threads \
+      timeout -k 5 120 "$BIN/framegraph-load" --server connect --domain "$DOM_CONSUMERS" --clients 1 --client-mode threads \
         --no-publisher --frames 1000 --publish-hz 100 --t0-ns "$T0" --warmup 0 --mix lookup --rate 10 \
         --duration "$CD" --seed "$i" --json >>"$RAW/consumers_$model.json" 2>>"$RAW/consumers_$model.err" &
     else
-      timeout -k 5 120 "$BIN/framegraph-tf2-listener" --domain 135 --buffer "$model" --frames 1000 --lookup-hz 10 \
+      timeout -k 5 120 "$BIN/framegraph-tf2-listener" --domain "$DOM_CONSUMERS" --buffer "$model" --frames 1000 --lookup-hz 10 \
         --duration "$CD" >>"$RAW/consumers_$model.json" 2>>"$RAW/consumers_$model.err" &
     fi
     pids+=($!)
@@ -117,21 +121,21 @@ consumers() {  # consumers MODEL: 16 consumer processes for $CD s, their JSON li
   wait "${pids[@]}"
   wait $PUB
 }
-echo "consumers_tf2: framegraph-load --server spawn --domain 135 --clients 0 --frames 1000 --publish-hz 100 --publisher-history 100 --t0-ns T0 --duration $((D * 2 + 6)) & 16 x framegraph-tf2-listener --domain 135 --buffer tf2 --frames 1000 --lookup-hz 10 --duration $((D * 2))" >>"$LOG"
+echo "consumers_tf2: framegraph-load --server spawn --domain $DOM_CONSUMERS --clients 0 --frames 1000 --publish-hz 100 --publisher-history 100 --t0-ns T0 --duration $((D * 2 + 6)) & 16 x framegraph-tf2-listener --domain $DOM_CONSUMERS --buffer tf2 --frames 1000 --lookup-hz 10 --duration $((D * 2))" >>"$LOG"
 note consumers_tf2
 consumers tf2
-echo "consumers_framegraph: (same publisher) & 16 x framegraph-load --server connect --domain 135 --clients 1 --client-mode threads --no-publisher --frames 1000 --publish-hz 100 --t0-ns T0 --mix lookup --rate 10 --duration $((D * 2))" >>"$LOG"
+echo "consumers_framegraph: (same publisher) & 16 x framegraph-load --server connect --domain $DOM_CONSUMERS --clients 1 --client-mode threads --no-publisher --frames 1000 --publish-hz 100 --t0-ns T0 --mix lookup --rate 10 --duration $((D * 2))" >>"$LOG"
 note consumers_framegraph
 consumers framegraph
 
 # ---- 5. ingest: 100,000 transforms/s (1000 frames at 100 Hz) while 16 clients query ----------
-run ingest_16 "$BIN/framegraph-load" --server spawn --domain 136 --clients 16 --mix lookup --frames 1000 \
+run ingest_16 "$BIN/framegraph-load" --server spawn --domain "$DOM_INGEST" --clients 16 --mix lookup --frames 1000 \
   --publish-hz 100 --publish-batch 100 --duration $((D * 2)) --timeout-ms 5000 --json
 
 # ---- 6. scale: 10 vs 10,000 frames over DDS, in-process lookup cost vs frames, memory --------
-run scale_dds_10 "$BIN/framegraph-load" --server spawn --domain 137 --clients 1 --mix lookup-interp --frames 10 \
+run scale_dds_10 "$BIN/framegraph-load" --server spawn --domain "$DOM_SCALE" --clients 1 --mix lookup-interp --frames 10 \
   --publish-hz 2 --warmup 3 --duration "$D" --json
-run scale_dds_10000 "$BIN/framegraph-load" --server spawn --domain 137 --clients 1 --mix lookup-interp \
+run scale_dds_10000 "$BIN/framegraph-load" --server spawn --domain "$DOM_SCALE" --clients 1 --mix lookup-interp \
   --frames 10000 --publish-hz 2 --publish-batch 500 --warmup 3 --duration "$D" --json
 for impl in framegraph tf2; do
   for f in 10 100 1000 10000; do
