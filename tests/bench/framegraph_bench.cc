@@ -18,6 +18,7 @@
 #include <benchmark/benchmark.h>
 
 #include "framegraph/core/frame_graph.h"
+#include "framegraph/core/str_cat.h"
 
 #ifdef FRAMEGRAPH_BENCH_WITH_TF2
 #include "tf2_baseline.h"
@@ -47,8 +48,10 @@ struct Edge {
 /// Link i (1-based) at time t: smooth, non-trivial motion.
 Edge MakeEdge(int i, double t) {
   Edge e;
-  e.parent = i == 1 ? "world" : "f" + std::to_string(i - 1);
-  e.child = "f" + std::to_string(i);
+  // StrCat, not "f" + std::to_string(i): g++ 12 misreports that under -Wrestrict in Release
+  // (GCC bug 105329).
+  e.parent = i == 1 ? std::string("world") : framegraph::core::StrCat("f", std::to_string(i - 1));
+  e.child = framegraph::core::StrCat("f", std::to_string(i));
   e.t = t;
   const double di = static_cast<double>(i);
   e.p[0] = 0.5 + 0.1 * di + 0.2 * std::sin(0.7 * t + di);

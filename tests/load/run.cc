@@ -196,6 +196,75 @@ class ThreadFleet : public ClientFleet {
   std::uint64_t setup_failures_ = 0;
 };
 
+/// The publisher of a run (none with --no-publisher or --frames 0), started once its writer has
+/// matched the server (or after 10 s).
+std::unique_ptr<LoadPublisher> StartPublisher(const Options& o, Client& control) {
+  if (!o.publisher || o.frames == 0) return nullptr;
+  auto publisher = std::make_unique<LoadPublisher>(o, control);
+  const auto deadline = Clock::now() + 10s;
+  while (!publisher->Matched() && Clock::now() < deadline) std::this_thread::sleep_for(1ms);
+  publisher->Start();
+  return publisher;
+}
+
+/// What the clients did, phase by phase.
+struct PhaseOutcome {
+  std::vector<ClientResult> normal_by_phase;  // the normal clients' merged result of each phase
+  ClientResult flooder;                        // the flooder's (its one phase)
+  std::uint64_t setup_failures = 0;
+  double busy_cores = -1;
+};
+
+/// Runs the phases: one, or for --flooder the normal clients alone and then beside the flooder,
+/// each --duration long (or --requests per client); then ends the clients.
+PhaseOutcome RunPhases(const Options& o, ClientFleet* fleet) {
+  const int phases = o.flooder.enabled ? 2 : 1;
+  const std::int64_t per_client_requests =
+      o.requests > 0 && o.clients > 0 ? std::max<std::int64_t>(1, o.requests / o.clients) : 0;
+  const std::int64_t phase_ns = static_cast<std::int64_t>(o.duration_s * 1e9);
+  const std::int64_t first_start_ns = SteadyNs() + 20'000'000;
+  std::optional<MachineBusySampler> busy_sampler;  // duration-bounded runs only
+  if (o.requests <= 0) busy_sampler.emplace(first_start_ns, first_start_ns + phases * phase_ns);
+  PhaseOutcome out;
+  for (int p = 0; p < phases; ++p) {
+    Phase phase;
+    phase.start_ns = p == 0 ? first_start_ns : std::max(first_start_ns + p * phase_ns, SteadyNs() + 20'000'000);
+    phase.end_ns = o.requests > 0 ? INT64_MAX / 2 : phase.start_ns + phase_ns;
+    phase.max_requests = per_client_requests;
+    const bool with_flooder = o.flooder.enabled && p == 1;
+    if (fleet != nullptr) {
+      out.normal_by_phase.push_back(
+          MergeAll(fleet->RunPhase(phase, with_flooder, &out.flooder), RunReport::kMaxReportedFailures));
+    } else {
+      std::this_thread::sleep_until(SteadyAt(phase.end_ns));
+      out.normal_by_phase.emplace_back();
+    }
+  }
+  out.setup_failures = fleet != nullptr ? fleet->Finish() : 0;
+  out.busy_cores = busy_sampler ? busy_sampler->Join() : -1;
+  return out;
+}
+
+/// The server after the run: once the publisher has stopped, waits (up to 5 s) until the server
+/// has counted every transform sent, and whether it stayed healthy and the same server.
+ServerReport SettleServer(Client& control, const ServerCounters& before, std::uint64_t sent,
+                          testing::ServerProcess* server) {
+  ServerReport r;
+  const auto settle_deadline = Clock::now() + 5s;
+  for (;;) {
+    auto s = control.Stats(2s);
+    r.healthy = s.ok();
+    if (!s) break;
+    r.transforms = AccountTransforms(sent, before, CountersOf(*s));
+    r.errors = s->errors;
+    if (r.transforms.Settled(sent) || Clock::now() > settle_deadline) break;
+    std::this_thread::sleep_for(20ms);
+  }
+  if (!r.transforms.consistent) r.healthy = false;
+  if (server != nullptr && !server->Running()) r.healthy = false;
+  return r;
+}
+
 }  // namespace
 
 void KillAllTracked() {
@@ -242,8 +311,8 @@ int Run(Options o) {
   // A spawned server gets a domain claimed like the tests' own (tests/testing/test_domain.h), so
   // a run never shares its domain with a test suite or another run on this machine.
   if (o.domain < 0) o.domain = spawn ? testing::TestDomain() : 0;
-  const int phases = o.flooder.enabled ? 2 : 1;
   // Setup (discovery of up to 64 participants on a busy 2-core VM) + run + teardown, generously.
+  const int phases = o.flooder.enabled ? 2 : 1;
   StartWatchdog(60.0 + 2.0 * o.duration_s * phases + 0.5 * o.clients + (o.requests > 0 ? 120.0 : 0.0));
 
   std::unique_ptr<testing::ServerProcess> server;
@@ -270,13 +339,7 @@ int Run(Options o) {
   // Stamps on a grid starting at t0 (a round second, so the numbers read well).
   // Given with --t0-ns when another process publishes (or several runs share one publisher).
   if (o.t0_ns == 0) o.t0_ns = (SystemNs() / 1'000'000'000 + 1) * 1'000'000'000;
-  std::unique_ptr<LoadPublisher> publisher;
-  if (o.publisher && o.frames > 0) {
-    publisher = std::make_unique<LoadPublisher>(o, control);
-    const auto deadline = Clock::now() + 10s;
-    while (!publisher->Matched() && Clock::now() < deadline) std::this_thread::sleep_for(1ms);
-    publisher->Start();
-  }
+  std::unique_ptr<LoadPublisher> publisher = StartPublisher(o, control);
 
   std::unique_ptr<ClientFleet> fleet;
   if (o.clients > 0 || o.flooder.enabled) {
@@ -294,55 +357,22 @@ int Run(Options o) {
   const double server_cpu0 = server_pid > 0 ? ReadProcStats(server_pid).cpu_s : 0;
   const double self_cpu0 = CpuSeconds(RUSAGE_SELF);
 
-  // The phases: one, or for --flooder the normal clients alone and then beside the flooder.
-  const std::int64_t per_client_requests =
-      o.requests > 0 && o.clients > 0 ? std::max<std::int64_t>(1, o.requests / o.clients) : 0;
-  const std::int64_t phase_ns = static_cast<std::int64_t>(o.duration_s * 1e9);
-  const std::int64_t first_start_ns = SteadyNs() + 20'000'000;
-  std::optional<MachineBusySampler> busy_sampler;  // duration-bounded runs only
-  if (o.requests <= 0) busy_sampler.emplace(first_start_ns, first_start_ns + phases * phase_ns);
-  std::vector<ClientResult> normal_by_phase;
-  ClientResult flooder_result;
-  for (int p = 0; p < phases; ++p) {
-    Phase phase;
-    phase.start_ns = p == 0 ? first_start_ns : std::max(first_start_ns + p * phase_ns, SteadyNs() + 20'000'000);
-    phase.end_ns = o.requests > 0 ? INT64_MAX / 2 : phase.start_ns + phase_ns;
-    phase.max_requests = per_client_requests;
-    const bool with_flooder = o.flooder.enabled && p == 1;
-    if (fleet) {
-      normal_by_phase.push_back(MergeAll(fleet->RunPhase(phase, with_flooder, &flooder_result), RunReport::kMaxReportedFailures));
-    } else {
-      std::this_thread::sleep_until(SteadyAt(phase.end_ns));
-      normal_by_phase.emplace_back();
-    }
-  }
-  const std::uint64_t setup_failures = fleet ? fleet->Finish() : 0;
-  const double children_cpu_s = CpuSeconds(RUSAGE_CHILDREN);  // the workers, reaped by Finish
-  const double self_cpu_s = CpuSeconds(RUSAGE_SELF) - self_cpu0;
-  const double server_cpu_run = server_pid > 0 ? ReadProcStats(server_pid).cpu_s - server_cpu0 : -1;
-  const double busy_cores = busy_sampler ? busy_sampler->Join() : -1;
+  const PhaseOutcome outcome = RunPhases(o, fleet.get());
 
-  // The publisher stops; then every transform it sent must show up in the server's count.
-  if (publisher) publisher->Stop();
   RunReport report;
   report.options = o;
+  report.children_cpu_s = CpuSeconds(RUSAGE_CHILDREN);  // the workers, reaped by RunPhases
+  report.self_cpu_s = CpuSeconds(RUSAGE_SELF) - self_cpu0;
+  report.busy_cores = outcome.busy_cores;
+  const double server_cpu_run = server_pid > 0 ? ReadProcStats(server_pid).cpu_s - server_cpu0 : -1;
+
+  // The publisher stops; then every transform it sent must show up in the server's count.
   if (publisher) {
+    publisher->Stop();
     report.publisher = PublisherReport{publisher->sent(), publisher->samples(), publisher->late_ticks(),
                                        publisher->send_errors(), publisher->active_s()};
   }
-  const std::uint64_t sent = report.publisher.transforms_sent;
-  const auto settle_deadline = Clock::now() + 5s;
-  for (;;) {
-    auto s = control.Stats(2s);
-    report.server.healthy = s.ok();
-    if (!s) break;
-    report.server.transforms = AccountTransforms(sent, before, CountersOf(*s));
-    report.server.errors = s->errors;
-    if (report.server.transforms.Settled(sent) || Clock::now() > settle_deadline) break;
-    std::this_thread::sleep_for(20ms);
-  }
-  if (!report.server.transforms.consistent) report.server.healthy = false;
-  if (server && !server->Running()) report.server.healthy = false;
+  report.server = SettleServer(control, before, report.publisher.transforms_sent, server.get());
   const ProcStats server_stats = server_pid > 0 ? ReadProcStats(server_pid) : ProcStats{};
   report.server.cpu_s = server_stats.cpu_s;
   report.server.cpu_s_during_run = server_cpu_run;
@@ -352,25 +382,22 @@ int Run(Options o) {
     server->Stop();
   }
 
-  ClientResult all = MergeAll(normal_by_phase, RunReport::kMaxReportedFailures);
-  all.Merge(flooder_result, RunReport::kMaxReportedFailures);
-  all.counts.connect_failures += setup_failures;
+  ClientResult all = MergeAll(outcome.normal_by_phase, RunReport::kMaxReportedFailures);
+  all.Merge(outcome.flooder, RunReport::kMaxReportedFailures);
+  all.counts.connect_failures += outcome.setup_failures;
   report.all = Summarise(all);
   report.failures = all.samples_of_failures;
   if (!report.server.transforms.consistent && report.failures.size() < RunReport::kMaxReportedFailures) {
     report.failures.push_back(report.server.transforms.why);
   }
-  report.self_cpu_s = self_cpu_s;
-  report.children_cpu_s = children_cpu_s;
   report.process_total_cpu_s = CpuSeconds(RUSAGE_SELF);
-  report.busy_cores = busy_cores;
   if (o.flooder.enabled) {
     FairnessReport f;
     f.flooder = o.flooder;
     f.phase_s = o.duration_s;
-    f.unloaded = Summarise(normal_by_phase[0]);
-    f.loaded = Summarise(normal_by_phase[1]);
-    f.flooder_client = Summarise(flooder_result);
+    f.unloaded = Summarise(outcome.normal_by_phase[0]);
+    f.loaded = Summarise(outcome.normal_by_phase[1]);
+    f.flooder_client = Summarise(outcome.flooder);
     report.fairness = f;
   }
 
@@ -379,12 +406,10 @@ int Run(Options o) {
   } else {
     PrintTable(report, stdout);
   }
-  if (o.check) {
-    const bool pass = Passed(report);
-    if (!pass) std::fprintf(stderr, "framegraph-load: CHECK FAILED\n");
-    return pass ? 0 : 1;
-  }
-  return 0;
+  if (!o.check) return 0;
+  const bool pass = Passed(report);
+  if (!pass) std::fprintf(stderr, "framegraph-load: CHECK FAILED\n");
+  return pass ? 0 : 1;
 }
 
 }  // namespace framegraph::load

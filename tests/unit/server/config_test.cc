@@ -47,8 +47,8 @@ TEST(ConfigTest, ErrorsNameTheField) {
   EXPECT_THAT(ErrorOf(R"({"logLevel": "LOUD"})"), HasSubstr("(log_level): invalid value \"LOUD\""));
   EXPECT_THAT(ErrorOf("not json"), StartsWith("config: "));
   EXPECT_THAT(ErrorOf("not json"), HasSubstr("Unexpected token"));
-  EXPECT_THAT(ErrorOf(R"({"cacheTimeS": -1})"), HasSubstr("cache_time_s must be a positive number of seconds"));
-  EXPECT_THAT(ErrorOf(R"({"frameExpiryS": -1})"), HasSubstr("frame_expiry_s must be >= 0"));
+  EXPECT_THAT(ErrorOf(R"({"cacheTimeS": -1})"), HasSubstr("cache_time_s must be in [1e-09, 3.1536e+07] s, got -1"));
+  EXPECT_THAT(ErrorOf(R"({"frameExpiryS": -1})"), HasSubstr("frame_expiry_s must be in [0, 3.1536e+07] s, got -1"));
   EXPECT_THAT(ErrorOf(R"({"domainId": 233})"), HasSubstr("domain_id must be <= 232"));
   EXPECT_THAT(ErrorOf(R"({"requestDispatch": "threads"})"),
               HasSubstr("request_dispatch must be \"listener\" or \"waitset\", got \"threads\""));
