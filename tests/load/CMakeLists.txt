@@ -1,5 +1,6 @@
 # framegraph-load (the load generator), its consumer-cost companion framegraph-tf2-listener, the
-# in-process scale/memory probe framegraph-scale, and the ctest load test (label `load`).
+# in-process scale/memory probe framegraph-scale, and the ctest load tests (label `load`).
+
 # The load tool in pieces (load_main.cc lists them), as a library its unit tests link.
 add_library(framegraph_load_lib STATIC checker.cc clients.cc machine.cc options.cc publisher.cc report.cc run.cc
                                        server_launcher.cc worker.cc)
@@ -22,7 +23,7 @@ add_executable(framegraph-scale scale_main.cc)
 target_link_libraries(framegraph-scale PRIVATE framegraph::core)
 framegraph_set_warnings(framegraph-scale)
 
-# tf2::BufferCore (ROS 1) through the C++17 wrapper of tests/bench, when it was found there.
+# tf2::BufferCore (ROS 1) through the C++17 wrapper (cmake/FramegraphTf2.cmake), when it was found.
 if(TARGET framegraph_bench_tf2)
   target_link_libraries(framegraph-tf2-listener PRIVATE framegraph_bench_tf2)
   target_compile_definitions(framegraph-tf2-listener PRIVATE FRAMEGRAPH_LOAD_WITH_TF2=1)
