@@ -70,13 +70,28 @@ core::SetRequest MakeSet(const std::string& parent, const std::string& child, co
 // ---- Broadcaster -----------------------------------------------------------------------------
 class Broadcaster::Impl {
  public:
-  Impl(dds_entity_t participant, std::string authority)
-      : writer(participant, transport::kTfTopic, transport::TfWriterQos(), std::move(authority)) {}
+  Impl(dds_entity_t participant, std::string authority, const BroadcasterQos& qos)
+      : writer(participant, transport::kTfTopic, WriterQos(qos), std::move(authority)) {}
   BatchWriter writer;
+
+ private:
+  // The framegraph/tf writer QoS with the caller's history and blocking time.
+  static transport::Qos WriterQos(const BroadcasterQos& qos) {
+    if (qos.history_depth < 0) throw std::invalid_argument("BroadcasterQos: negative history_depth");
+    if (qos.max_blocking.count() < 0) throw std::invalid_argument("BroadcasterQos: negative max_blocking");
+    transport::Qos q = transport::TfWriterQos();
+    q.Reliable(DDS_MSECS(qos.max_blocking.count()));
+    if (qos.history_depth > 0) {
+      q.KeepLast(qos.history_depth);
+    } else {
+      q.KeepAll();
+    }
+    return q;
+  }
 };
 
-Broadcaster::Broadcaster(Client& client, std::string authority)
-    : impl_(std::make_unique<Impl>(internal::ClientAccess::Participant(client), std::move(authority))) {}
+Broadcaster::Broadcaster(Client& client, std::string authority, BroadcasterQos qos)
+    : impl_(std::make_unique<Impl>(internal::ClientAccess::Participant(client), std::move(authority), qos)) {}
 Broadcaster::~Broadcaster() = default;
 
 void Broadcaster::SendTransforms(const std::vector<core::SetRequest>& transforms) { impl_->writer.Write(transforms); }

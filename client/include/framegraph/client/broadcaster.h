@@ -4,6 +4,7 @@
 // framegraph/tf_static, as tf2_ros's TransformBroadcaster and StaticTransformBroadcaster do on
 // /tf and /tf_static. The server ingests them without an acknowledgement (use Client::Set for one).
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
@@ -20,13 +21,24 @@ namespace framegraph::client {
 core::SetRequest MakeSet(const std::string& parent, const std::string& child, core::TimePoint stamp,
                          const core::RigidTransform& X_PC, bool is_static);
 
-/// Publishes dynamic transforms on framegraph/tf (RELIABLE, VOLATILE, KEEP_LAST 100, like
-/// tf2_ros::TransformBroadcaster). Thread-safe. Uses the client's participant: keep the Client
+/// The writer QoS of a Broadcaster. The default is tf2_ros's TransformBroadcaster: RELIABLE,
+/// VOLATILE, KEEP_LAST 100, so a reader that falls behind loses the oldest unacknowledged samples.
+struct BroadcasterQos {
+  /// KEEP_LAST depth; 0 = KEEP_ALL, where a reader that falls behind flow-controls the writer
+  /// instead (a send blocks, up to max_blocking) and nothing is lost.
+  int history_depth = 100;
+  /// How long a send may block on a full history before it fails.
+  std::chrono::milliseconds max_blocking{1000};
+};
+
+/// Publishes dynamic transforms on framegraph/tf (by default RELIABLE, VOLATILE, KEEP_LAST 100,
+/// like tf2_ros::TransformBroadcaster). Thread-safe. Uses the client's participant: keep the Client
 /// alive longer. Non-copyable, non-movable.
 class Broadcaster {
  public:
-  /// Throws std::runtime_error (transport::DdsError) if the writer cannot be created.
-  explicit Broadcaster(Client& client, std::string authority = "broadcaster");
+  /// Throws std::invalid_argument on a negative depth or blocking time, std::runtime_error
+  /// (transport::DdsError) if the writer cannot be created.
+  explicit Broadcaster(Client& client, std::string authority = "broadcaster", BroadcasterQos qos = {});
   ~Broadcaster();
   Broadcaster(const Broadcaster&) = delete;
   Broadcaster& operator=(const Broadcaster&) = delete;
