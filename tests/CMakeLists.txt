@@ -118,3 +118,6 @@ add_subdirectory(load)
 add_test(NAME idl.fastddsgen_accepts_the_contract
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/idl/fastddsgen_test.sh ${PROJECT_SOURCE_DIR}/idl)
 set_tests_properties(idl.fastddsgen_accepts_the_contract PROPERTIES LABELS unit TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+# DDS Security: the PKI of deploy/security/make-pki.sh end to end (label security, docs/security.md).
+add_subdirectory(security)

@@ -1,0 +1,194 @@
+// Issue 14, item 4 research (authenticated_subject.h says what and why): with the test PKI, a
+// participant playing framegraphd's request side (the `server` identity) identifies which
+// identity wrote each request, from the writer's participant GUID alone.
+#include "authenticated_subject.h"
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <dds/dds.h>
+#include <gtest/gtest.h>
+
+#include "framegraph.h"
+#include "framegraph/testing/test_domain.h"
+#include "framegraph/transport/domain.h"
+#include "framegraph/transport/topics.h"
+
+namespace framegraph::security_research {
+namespace {
+
+std::string Pki() {
+  const char* pki = std::getenv("FRAMEGRAPH_SECURITY_PKI");
+  return pki != nullptr ? pki : "";
+}
+
+std::string Subject(const std::string& name, const std::string& org = "framegraph") {
+  return "CN=" + name + ",O=" + org;
+}
+
+const std::vector<std::string> kRoleSubjects = {Subject("server"), Subject("client"), Subject("publisher"),
+                                                Subject("admin")};
+
+// `framegraph health` as `identity` (CYCLONEDDS_URI; "" = no security) on `domain`, in the
+// background: its pings are the requests the tests look at. Killed by the destructor.
+class HealthProbe {
+ public:
+  HealthProbe(int domain, const std::string& identity) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      if (identity.empty()) {
+        unsetenv("CYCLONEDDS_URI");
+      } else {
+        setenv("CYCLONEDDS_URI", ("file://" + Pki() + "/" + identity + "/cyclonedds.xml").c_str(), 1);
+      }
+      const std::string d = std::to_string(domain);
+      std::freopen("/dev/null", "w", stderr);
+      std::freopen("/dev/null", "w", stdout);
+      execl(FRAMEGRAPH_CLI, FRAMEGRAPH_CLI, "health", "--domain", d.c_str(), "--timeout", "20",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+  }
+  HealthProbe(const HealthProbe&) = delete;
+  HealthProbe& operator=(const HealthProbe&) = delete;
+  ~HealthProbe() {
+    if (pid_ > 0) {
+      kill(pid_, SIGTERM);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+class RequestSubjectTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (Pki().empty()) GTEST_SKIP() << "FRAMEGRAPH_SECURITY_PKI is not set (ctest's security_pki fixture sets it)";
+    domain_ = framegraph::testing::TestDomain();
+    participant_ = std::make_unique<transport::Participant>(static_cast<dds_domainid_t>(domain_),
+                                                            Pki() + "/main/server/cyclonedds.xml");
+    topic_ = transport::CreateTopic(participant_->get(), &framegraph_wire_Request_desc, transport::kRequestTopic);
+    reader_ = transport::Entity(
+        dds_create_reader(participant_->get(), topic_.get(), transport::RequestReaderQos().get(), nullptr),
+        "dds_create_reader(request)");
+  }
+
+  // The participant GUID of the writer of the next request within `timeout`, or nullopt.
+  std::optional<dds_guid_t> NextRequestWriter(std::chrono::seconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      void* samples[1] = {nullptr};
+      dds_sample_info_t info[1];
+      const dds_return_t n = dds_take(reader_.get(), samples, info, 1, 1);
+      if (n > 0) {
+        const bool valid = info[0].valid_data;
+        const dds_instance_handle_t writer = info[0].publication_handle;
+        dds_return_loan(reader_.get(), samples, n);
+        if (!valid) continue;
+        return WriterParticipant(reader_.get(), writer);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return std::nullopt;
+  }
+
+  int domain_ = 0;
+  std::unique_ptr<transport::Participant> participant_;
+  transport::Entity topic_;
+  transport::Entity reader_;
+};
+
+TEST(SubjectGuidPrefixTest, FromTheSubjectTextEqualsFromTheCertificate) {
+  if (Pki().empty()) GTEST_SKIP() << "FRAMEGRAPH_SECURITY_PKI is not set";
+  for (const char* role : {"server", "client", "publisher", "admin"}) {
+    EXPECT_EQ(SubjectGuidPrefix(Subject(role)), CertificateGuidPrefix(Pki() + "/main/" + role + "/identity.pem"))
+        << role;
+    EXPECT_EQ(SubjectGuidPrefix(Subject(role, "foreign org")),
+              CertificateGuidPrefix(Pki() + "/foreign/" + role + "/identity.pem"))
+        << role;
+  }
+  // Different subjects, different prefixes (the check has something to tell apart).
+  EXPECT_NE(SubjectGuidPrefix(Subject("client")), SubjectGuidPrefix(Subject("admin")));
+  EXPECT_NE(SubjectGuidPrefix(Subject("client")), SubjectGuidPrefix(Subject("client", "foreign org")));
+  EXPECT_THROW(SubjectGuidPrefix("CN=a+OU=b,O=c"), std::invalid_argument);
+  EXPECT_THROW(SubjectGuidPrefix("no equals sign"), std::invalid_argument);
+}
+
+TEST_F(RequestSubjectTest, OwnParticipantGuidCarriesItsSubject) {
+  dds_guid_t own;
+  ASSERT_EQ(dds_get_guid(participant_->get(), &own), DDS_RETCODE_OK);
+  EXPECT_EQ(MatchSubject(own, kRoleSubjects), Subject("server"));
+}
+
+TEST_F(RequestSubjectTest, EachRequestWriterIsIdentified) {
+  for (const char* identity : {"client", "admin", "publisher"}) {
+    HealthProbe probe(domain_, std::string("main/") + identity);
+    const auto writer = NextRequestWriter(std::chrono::seconds(20));
+    ASSERT_TRUE(writer.has_value()) << "no request from the " << identity << " identity";
+    EXPECT_EQ(MatchSubject(*writer, kRoleSubjects), Subject(identity));
+    // Drain what is left of this probe's pings before the next identity's.
+    while (NextRequestWriter(std::chrono::seconds(0)).has_value()) {
+    }
+  }
+}
+
+TEST_F(RequestSubjectTest, BuiltinParticipantTopicCarriesNoSubject) {
+  // What a server would read if Cyclone exposed the identity: the DCPSParticipant sample of the
+  // peer. Printed for the record; asserted only that the GUID route works where this does not.
+  HealthProbe probe(domain_, "main/client");
+  const auto writer = NextRequestWriter(std::chrono::seconds(20));
+  ASSERT_TRUE(writer.has_value());
+  transport::Entity builtin(dds_create_reader(participant_->get(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr),
+                            "dds_create_reader(DCPSParticipant)");
+  bool found = false;
+  std::vector<std::string> names;
+  for (int attempt = 0; attempt < 200 && !found; ++attempt) {
+    void* samples[16] = {nullptr};
+    dds_sample_info_t info[16];
+    const dds_return_t n = dds_read(builtin.get(), samples, info, 16, 16);
+    for (dds_return_t i = 0; i < n; ++i) {
+      const auto* p = static_cast<const dds_builtintopic_participant_t*>(samples[i]);
+      if (!info[i].valid_data || std::memcmp(p->key.v, writer->v, 12) != 0) continue;
+      found = true;
+      uint32_t count = 0;
+      char** props = nullptr;
+      if (dds_qget_propnames(p->qos, &count, &props)) {
+        for (uint32_t k = 0; k < count; ++k) {
+          names.emplace_back(props[k]);
+          dds_free(props[k]);
+        }
+        dds_free(props);
+      }
+    }
+    if (n > 0) dds_return_loan(builtin.get(), samples, n);
+    if (!found) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(found) << "the requesting participant is not in DCPSParticipant";
+  std::string listed;
+  for (const auto& name : names) listed += " " + name;
+  std::printf("DCPSParticipant properties of the client:%s\n", listed.empty() ? " (none)" : listed.c_str());
+  for (const auto& name : names) EXPECT_EQ(name.find("dds.cert.sn"), std::string::npos) << "Cyclone exposes it after all";
+}
+
+TEST_F(RequestSubjectTest, UnauthenticatedRequestsNeverArrive) {
+  HealthProbe probe(domain_, "");  // the embedded loopback config: no security
+  EXPECT_FALSE(NextRequestWriter(std::chrono::seconds(4)).has_value());
+  HealthProbe foreign(domain_, "foreign/admin");  // authenticated by another CA
+  EXPECT_FALSE(NextRequestWriter(std::chrono::seconds(4)).has_value());
+}
+
+}  // namespace
+}  // namespace framegraph::security_research
