@@ -19,6 +19,7 @@ packages=(
   libtf2-dev python3-scipy
   graphviz gnuplot-nox
   fastddsgen  # tests/idl: another vendor's generator must take the wire contract verbatim
+  openssl tcpdump libssl-dev  # tests/security: make-pki.sh, the capture test, the subject prototype
 )
 # Extra sets, named on the command line (e.g. `setup.sh containers`).
 for extra in "$@"; do

@@ -5,7 +5,6 @@
 if(NOT TARGET framegraphd OR NOT TARGET framegraph)
   return()
 endif()
-find_package(OpenSSL REQUIRED)  # the item-4 prototype (authenticated_subject.cc) hashes subject names
 
 set(security_pki_dir ${CMAKE_CURRENT_BINARY_DIR}/pki)
 add_test(NAME security_make_pki COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/make_test_pki.sh ${security_pki_dir})
@@ -22,8 +21,17 @@ foreach(name IN LISTS security_shell_tests)
     FIXTURES_REQUIRED security_pki
     ENVIRONMENT "FRAMEGRAPH_BIN=${PROJECT_BINARY_DIR}/bin;FRAMEGRAPH_SECURITY_PKI=${security_pki_dir}")
 endforeach()
+# The capture test skips (77) where tcpdump cannot capture on lo (not root, no CAP_NET_RAW).
+set_tests_properties(security_encrypted PROPERTIES SKIP_RETURN_CODE 77)
 
-# Issue 14 item 4 research: which identity wrote a request (authenticated_subject.h).
+# Issue 14 item 4 research: which identity wrote a request (authenticated_subject.h). It hashes
+# subject names with OpenSSL (libssl-dev, scripts/setup.sh); the container's build stage, which
+# installs only the build packages, leaves it out.
+find_package(OpenSSL)
+if(NOT OpenSSL_FOUND)
+  message(STATUS "framegraph_security_test not built: OpenSSL (libssl-dev) not found")
+  return()
+endif()
 add_executable(framegraph_security_test request_subject_test.cc authenticated_subject.cc)
 target_link_libraries(framegraph_security_test PRIVATE framegraph::transport framegraph::testing OpenSSL::Crypto
                                                        GTest::gtest GTest::gtest_main)
