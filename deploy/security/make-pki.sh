@@ -32,6 +32,9 @@
 #   --expired NAME:ROLE  the same, but its certificate's validity ended yesterday (for tests)
 #   --expires-in NAME:ROLE:SECONDS  the same, but its certificate expires SECONDS from now (for
 #                        tests of what happens at expiry)
+#   --owner UID[:GID]    give each identity's directory and files to UID (e.g. 10001, the user of
+#                        framegraph's image, so a container that mounts OUT/<role>/ can read its
+#                        key; needs root); the CA keys stay with the user running the script
 #   --plugin-dir DIR     where libdds_security_{auth,ac,crypto}.so are (default: Debian's
 #                        libddsc0debian folder, found with dpkg -L)
 #   --force              replace existing keys and certificates (new CAs: every participant then
@@ -65,6 +68,7 @@ days=365
 org=framegraph
 protection=ENCRYPT
 plugin_dir=""
+owner=""
 force=0
 extra=()       # NAME:ROLE
 expired=()     # NAME:ROLE
@@ -82,6 +86,7 @@ while (($#)); do
     --expired) expired+=("${2:?--expired needs NAME:ROLE}"); shift 2 ;;
     --expires-in) expires_in+=("${2:?--expires-in needs NAME:ROLE:SECONDS}"); shift 2 ;;
     --plugin-dir) plugin_dir=${2:?}; shift 2 ;;
+    --owner) owner=${2:?--owner needs UID[:GID]}; shift 2 ;;
     --force) force=1; shift ;;
     -h | --help) usage; exit 0 ;;
     -*) die "unknown option '$1' (--help lists them)" ;;
@@ -103,6 +108,7 @@ if [[ -n $interface ]]; then
   [[ $interface =~ ^[A-Za-z0-9_.:@-]{1,15}$ || $interface =~ ^\$\{[A-Z_][A-Z0-9_]*\}$ ]] ||
     die "--interface: an interface name such as eth0 or \${VAR} (got '$interface')"
 fi
+[[ -z $owner || $owner =~ ^[0-9]+(:[0-9]+)?$ ]] || die "--owner wants a numeric UID[:GID] (got '$owner')"
 for p in "${peers[@]}"; do
   [[ $p =~ ^[A-Za-z0-9_.:-]+$ ]] || die "--peer: a host name or address (got '$p')"
 done
@@ -511,6 +517,9 @@ for i in "${!id_names[@]}"; do
   copy_public "$ca_dir/permissions_ca.pem" "$dir/permissions_ca.pem"
   copy_public "$out/governance.p7s" "$dir/governance.p7s"
   cyclone_xml "$name" "$role" "$dir" | write_if_changed "$dir/cyclonedds.xml"
+  if [[ -n $owner ]]; then
+    chown -R "$owner" "$dir" || die "cannot give $dir to $owner (--owner needs root)"
+  fi
   printf '  %-10s role %-9s subject %s, valid %s .. %s%s\n' "$name" "$role" "$subject" "$not_before" "$not_after" \
     "$(case "$validity_kind" in expired) echo ' (EXPIRED, for tests)' ;; in:*) echo " (expires in ${validity_kind#in:} s, for tests)" ;; esac)"
 done
