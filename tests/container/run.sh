@@ -5,6 +5,9 @@
 #   3. builds the image (deploy/Containerfile; its build stage runs the unit tests);
 #   4. runs the compose stack (framegraphd, demo, checker) and checks the checker's exit code,
 #      then stops framegraphd with SIGTERM and checks it exits 0, quickly;
+#   4b. runs the same stack with DDS Security (deploy/compose.security.yaml over a PKI made by
+#      deploy/security/make-pki.sh, mounted read-only): the checker's verdict again, framegraphd's
+#      log names its identity, the host CLI is answered with the client identity and not without;
 #   5. runs the Pod manifest deploy/k8s/pod-test.yaml with `podman play kube` and queries it from
 #      the host with the host-built `framegraph lookup`, then tears it down;
 #      and runs the Kubernetes Deployment (deploy/k8s/) the same way, on loopback;
@@ -31,6 +34,7 @@ source "$repo/tests/testing/test_domain.sh"
 for d in $compose_domain $pod_domain $deployment_domain; do claim_fixed_test_domain "$d"; done
 readonly tag=localhost/framegraph:ctest-$$
 readonly project=framegraph-ctest-$$
+readonly secure_project=framegraph-ctest-secure-$$
 readonly pod=framegraph-ctest-$$
 work=$(mktemp -d /tmp/framegraph-container-test.XXXXXX)
 start=$SECONDS
@@ -50,6 +54,8 @@ cleanup() {
     podman pod rm -f "$pod" >/dev/null 2>&1
     local ids
     ids=$(podman ps -aq --filter "label=io.podman.compose.project=$project" 2>/dev/null)
+    [[ -n $ids ]] && podman rm -f $ids >/dev/null 2>&1
+    ids=$(podman ps -aq --filter "label=io.podman.compose.project=$secure_project" 2>/dev/null)
     [[ -n $ids ]] && podman rm -f $ids >/dev/null 2>&1
     podman image exists "$tag" && podman rmi -f "$tag" >/dev/null 2>&1
     if ((pause_image_existed == 0)); then
@@ -129,6 +135,42 @@ grep -q 'signal 15: shutting down' "$work/server.log" || fail "framegraphd did n
 log "4. SIGTERM: framegraphd exited 0 in $stop_ms ms"
 FRAMEGRAPH_IMAGE=$tag FRAMEGRAPH_DOMAIN=$compose_domain "${compose[@]}" down -t 5 >>"$work/compose.log" 2>&1 ||
   fail "podman-compose down failed"
+
+# 4b. The stack with DDS Security: each container mounts its own identity's directory (the image's
+# user, uid 10001, owns it: make-pki.sh --owner). Same domain as step 4, whose stack is down.
+t=$SECONDS
+./deploy/security/make-pki.sh "$work/pki" --days 1 --owner 10001:10001 >"$work/make-pki.log" 2>&1 || {
+  cat "$work/make-pki.log"
+  fail "make-pki.sh failed"
+}
+secure_compose=(podman-compose -p "$secure_project" -f deploy/compose.yaml -f deploy/compose.security.yaml)
+FRAMEGRAPH_IMAGE=$tag FRAMEGRAPH_DOMAIN=$compose_domain FRAMEGRAPH_PKI=$work/pki "${secure_compose[@]}" up -d --no-build \
+  >"$work/secure-compose.log" 2>&1 || {
+  cat "$work/secure-compose.log"
+  fail "podman-compose up (compose.security.yaml) failed"
+}
+secure_checker=${secure_project}_checker_1
+secure_server=${secure_project}_framegraphd_1
+rc=$(timeout 120 podman wait "$secure_checker") || rc=timeout
+podman logs "$secure_checker" 2>&1 | tail -3 | sed 's/^/    secure checker: /'
+podman logs "$secure_server" >"$work/secure-server.log" 2>&1
+if [[ $rc != 0 ]]; then
+  tail -30 "$work/secure-server.log" | sed 's/^/    framegraphd: /'
+  podman logs "${secure_project}_demo_1" 2>&1 | tail -10 | sed 's/^/    demo: /'
+  fail "secured compose checker exit code $rc"
+fi
+grep -q 'DDS Security on: identity CN=server,O=framegraph' "$work/secure-server.log" ||
+  fail "the secured framegraphd does not log its identity: $(grep -i security "$work/secure-server.log")"
+(unset CYCLONEDDS_URI; "$cli" health --domain "$compose_domain" --timeout 3 >/dev/null 2>&1) &&
+  fail "the secured stack answered a host client without security"
+CYCLONEDDS_URI=file://$work/pki/client/cyclonedds.xml "$cli" lookup --domain "$compose_domain" --timeout 10 map dock \
+  >"$work/secure-dock.txt" 2>&1 && grep -Eq 'translation \[m\] +x 3\.000000  y -1\.500000' "$work/secure-dock.txt" || {
+  cat "$work/secure-dock.txt"
+  fail "the host CLI with the client identity did not get map->dock from the secured stack"
+}
+log "4b. secured compose stack: checker exit 0, identity logged, host client answered with the client identity only, in $((SECONDS - t)) s"
+FRAMEGRAPH_IMAGE=$tag FRAMEGRAPH_DOMAIN=$compose_domain FRAMEGRAPH_PKI=$work/pki "${secure_compose[@]}" down -t 5 \
+  >>"$work/secure-compose.log" 2>&1 || fail "podman-compose down (compose.security.yaml) failed"
 
 # 5. The Pod manifest with podman play kube, queried from the host.
 t=$SECONDS
