@@ -35,25 +35,19 @@ while (($#)); do
     *) echo "cost.sh: unknown argument '$1' (--help)" >&2; exit 2 ;;
   esac
 done
+((seconds >= 3)) || { echo "cost.sh: --seconds must be at least 3 (the first of ddsperf's 1 s intervals includes discovery)" >&2; exit 2; }
 bin=$build/bin
 for b in framegraphd framegraph-service-bench framegraph-load; do
   [[ -x $bin/$b ]] || { echo "cost.sh: $bin/$b missing (build first, or --build DIR)" >&2; exit 1; }
 done
 command -v ddsperf >/dev/null || { echo "cost.sh: ddsperf missing (apt-get install cyclonedds-tools)" >&2; exit 1; }
 
-source "$repo/tests/testing/test_domain.sh"
-claim_test_domain
+# The CLI tests' helpers: a claimed domain ($D), a work directory ($WORK), every process in PIDS
+# stopped at exit.
+export FRAMEGRAPH_BIN=$bin
+source "$repo/tests/integration/cli/lib.sh"
 claim_test_domain PERF_DOMAIN
-D=$FRAMEGRAPH_TEST_DOMAIN
-work=$(mktemp -d /tmp/framegraph-security-cost.XXXXXX)
-pids=()
-cleanup() {
-  local p
-  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done
-  for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
-  rm -rf "$work"
-}
-trap cleanup EXIT
+work=$WORK
 
 "$repo/deploy/security/make-pki.sh" "$work/pki" --days 1 --protection "$protection" >"$work/make-pki.log"
 # The embedded loopback configuration, for ddsperf without security (it reads only CYCLONEDDS_URI).
@@ -71,7 +65,7 @@ ddsperf_run() {
   u=$(uri "$1" admin)
   CYCLONEDDS_URI=$u timeout $((seconds + 20)) ddsperf -i "$PERF_DOMAIN" pong >/dev/null 2>&1 &
   local pong=$!
-  pids+=("$pong")
+  PIDS+=("$pong")
   CYCLONEDDS_URI=$u timeout $((seconds + 20)) ddsperf -i "$PERF_DOMAIN" -D "$seconds" ping >"$work/ddsperf.txt" 2>&1 || true
   kill -TERM "$pong" 2>/dev/null || true
   wait "$pong" 2>/dev/null || true
@@ -91,7 +85,7 @@ framegraph_run() {
   env -u CYCLONEDDS_URI timeout 300 "$bin/framegraphd" --domain "$D" --no-ros2 --log-level warn "${server_args[@]}" \
     >"$work/server.log" 2>&1 &
   local server=$!
-  pids+=("$server")
+  PIDS+=("$server")
   CYCLONEDDS_URI=$(uri "$mode" admin) timeout 240 "$bin/framegraph-service-bench" --domain "$D" --requests "$requests" \
     --fresh 0 >"$work/bench.txt" 2>&1 || { cat "$work/bench.txt" "$work/server.log" >&2; echo "cost.sh: bench ($mode) failed" >&2; exit 1; }
   CYCLONEDDS_URI=$(uri "$mode" publisher) timeout 240 "$bin/framegraph-load" --server connect --domain "$D" --clients 4 \
