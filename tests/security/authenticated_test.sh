@@ -34,3 +34,16 @@ rm "$WORK/mounted-client/identity_key.pem"
 expect_exit 1 env CYCLONEDDS_URI="file://$WORK/mounted-client/cyclonedds.xml" FRAMEGRAPH_PKI_DIR="$WORK/mounted-client" \
   "$FG" lookup world "$frame" --domain "$D" --timeout 5
 pass "FRAMEGRAPH_PKI_DIR relocates the identity's files (and a missing key is refused)"
+
+# And without security, framegraphd says so (on a second domain of its own).
+claim_test_domain PLAIN_DOMAIN
+env -u CYCLONEDDS_URI timeout 60 "$FGD" --domain "$PLAIN_DOMAIN" --no-ros2 >"$WORK/plain-server.log" 2>&1 &
+plain_pid=$!
+PIDS+=("$plain_pid")
+deadline=$((SECONDS + 15))
+until grep -q "serving on domain" "$WORK/plain-server.log"; do
+  ((SECONDS < deadline)) || { cat "$WORK/plain-server.log" >&2; fail "the plain framegraphd did not start"; }
+  sleep 0.2
+done
+expect_in "$WORK/plain-server.log" "DDS Security off: any participant on DDS domain $PLAIN_DOMAIN can read and write"
+pass "framegraphd without security logs that it is off"
