@@ -134,14 +134,32 @@ TEST_F(RequestSubjectTest, OwnParticipantGuidCarriesItsSubject) {
 }
 
 TEST_F(RequestSubjectTest, EachRequestWriterIsIdentified) {
+  // One probe process after the other: the first request from a participant not seen before is
+  // the new probe's (a previous probe's last pings may still arrive, from its own participant).
+  std::vector<dds_guid_t> seen;
+  auto is_new = [&seen](const dds_guid_t& g) {
+    for (const auto& s : seen) {
+      if (std::memcmp(s.v, g.v, sizeof g.v) == 0) return false;
+    }
+    return true;
+  };
   for (const char* identity : {"client", "admin", "publisher"}) {
     HealthProbe probe(domain_, std::string("main/") + identity);
-    const auto writer = NextRequestWriter(std::chrono::seconds(20));
+    std::optional<dds_guid_t> writer;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (std::chrono::steady_clock::now() < deadline) {
+      const auto w = NextRequestWriter(std::chrono::seconds(1));
+      if (!w) continue;
+      // Every request comes from an identity of the PKI, never from an unknown one.
+      ASSERT_TRUE(MatchSubject(*w, kRoleSubjects).has_value());
+      if (is_new(*w)) {
+        writer = w;
+        break;
+      }
+    }
     ASSERT_TRUE(writer.has_value()) << "no request from the " << identity << " identity";
     EXPECT_EQ(MatchSubject(*writer, kRoleSubjects), Subject(identity));
-    // Drain what is left of this probe's pings before the next identity's.
-    while (NextRequestWriter(std::chrono::seconds(0)).has_value()) {
-    }
+    seen.push_back(*writer);
   }
 }
 
