@@ -22,7 +22,10 @@
 #                        loopback only: lo, no multicast, unicast peer 127.0.0.1)
 #   --peer ADDR          a unicast discovery peer (repeatable); with --interface, turns multicast off
 #   --max-participants N MaxAutoParticipantIndex of the XMLs (default 160, as the embedded config)
-#   --days N             validity of new certificates and the permissions in them (default 365)
+#   --days N             validity of new identity certificates and of the permissions, which follow
+#                        them (default 365)
+#   --ca-days N          validity of new CA certificates (default 3650: identities are renewed
+#                        under the same CAs)
 #   --org NAME           O= of every subject (default framegraph)
 #   --protection KIND    ENCRYPT (default), SIGN or NONE: how discovery, liveliness, every RTPS
 #                        message and the topics' data are protected (NONE still authenticates and
@@ -41,7 +44,7 @@
 #                        needs the new files)
 #
 # Idempotent: keys and certificates that exist are kept (and checked against their CA), documents
-# are re-signed only when their content changes, the XMLs are rewritten. Without --force it never
+# are re-signed only when their content changes, the XMLs are rewritten when theirs does. Without --force it never
 # overwrites a key. Prints what it made or kept.
 #
 # The file paths in each cyclonedds.xml are ${FRAMEGRAPH_PKI_DIR:-OUT/<role>}/...: unset, they name
@@ -65,6 +68,7 @@ interface=""
 peers=()
 max_participants=160
 days=365
+ca_days=3650
 org=framegraph
 protection=ENCRYPT
 plugin_dir=""
@@ -80,6 +84,7 @@ while (($#)); do
     --peer) peers+=("${2:?--peer needs an address}"); shift 2 ;;
     --max-participants) max_participants=${2:?}; shift 2 ;;
     --days) days=${2:?--days needs a number}; shift 2 ;;
+    --ca-days) ca_days=${2:?--ca-days needs a number}; shift 2 ;;
     --org) org=${2:?--org needs a name}; shift 2 ;;
     --protection) protection=${2:?--protection needs ENCRYPT, SIGN or NONE}; shift 2 ;;
     --identity) extra+=("${2:?--identity needs NAME:ROLE}"); shift 2 ;;
@@ -101,6 +106,7 @@ done
 command -v openssl >/dev/null || die "openssl is not installed (apt-get install openssl; scripts/setup.sh does)"
 
 [[ $days =~ ^[1-9][0-9]{0,4}$ ]] || die "--days must be a whole number of days, 1-99999 (got '$days')"
+[[ $ca_days =~ ^[1-9][0-9]{0,4}$ ]] || die "--ca-days must be a whole number of days, 1-99999 (got '$ca_days')"
 [[ $max_participants =~ ^[1-9][0-9]{0,3}$ ]] || die "--max-participants must be 1-9999 (got '$max_participants')"
 [[ $org =~ ^[A-Za-z0-9][A-Za-z0-9\ ._-]*$ ]] || die "--org: letters, digits, space, . _ - only (got '$org')"
 case "$protection" in ENCRYPT | SIGN | NONE) ;; *) die "--protection must be ENCRYPT, SIGN or NONE (got '$protection')" ;; esac
@@ -197,14 +203,14 @@ new_key() {
   made "$1"
 }
 
-# new_ca NAME FILE KEY: a self-signed CA certificate, valid for --days.
+# new_ca NAME FILE KEY: a self-signed CA certificate, valid for --ca-days.
 new_ca() {
   local cn=$1 cert=$2 key=$3
   if [[ -f $cert && $force == 0 ]]; then
     kept "$cert"
     return
   fi
-  openssl req -x509 -new -sha256 -key "$key" -days "$days" -subj "/O=$org/CN=$cn" \
+  openssl req -x509 -new -sha256 -key "$key" -days "$ca_days" -subj "/O=$org/CN=$cn" \
     -addext "basicConstraints=critical,CA:TRUE" -addext "keyUsage=critical,keyCertSign,cRLSign,digitalSignature" \
     -out "$cert" 2>"$tmp/err" || { cat "$tmp/err" >&2; exit 1; }
   chmod 644 "$cert"

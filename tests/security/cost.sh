@@ -49,7 +49,7 @@ source "$repo/tests/integration/cli/lib.sh"
 claim_test_domain PERF_DOMAIN
 work=$WORK
 
-"$repo/deploy/security/make-pki.sh" "$work/pki" --days 1 --protection "$protection" >"$work/make-pki.log"
+"$repo/deploy/security/make-pki.sh" "$work/pki" --days 1 --ca-days 1 --protection "$protection" >"$work/make-pki.log"
 # The embedded loopback configuration, for ddsperf without security (it reads only CYCLONEDDS_URI).
 plain_xml='<CycloneDDS><Domain id="any"><General><Interfaces><NetworkInterface name="lo"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>160</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers></Discovery></Domain></CycloneDDS>'
 

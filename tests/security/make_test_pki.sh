@@ -13,9 +13,9 @@ make_pki=$(cd "$(dirname "$0")/../../deploy/security" && pwd)/make-pki.sh
 rm -rf "$dir"
 mkdir -p "$dir"
 # Short validity: these identities live for one test run.
-"$make_pki" "$dir/main" --days 2 --expired expired:client --identity rogue:client >"$dir/main.log"
-"$make_pki" "$dir/foreign" --days 2 --org "foreign org" >"$dir/foreign.log"
-"$make_pki" "$dir/plain" --days 2 --protection NONE >"$dir/plain.log"
+"$make_pki" "$dir/main" --days 2 --ca-days 2 --expired expired:client --identity rogue:client >"$dir/main.log"
+"$make_pki" "$dir/foreign" --days 2 --ca-days 2 --org "foreign org" >"$dir/foreign.log"
+"$make_pki" "$dir/plain" --days 2 --ca-days 2 --protection NONE >"$dir/plain.log"
 for p in main foreign plain; do
   for role in server client publisher admin; do
     [[ -f $dir/$p/$role/cyclonedds.xml ]] || { cat "$dir/$p.log"; echo "make_test_pki: $p/$role missing" >&2; exit 1; }
