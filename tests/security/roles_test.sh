@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # What each role may do on the topics (docs/security.md): a `client`'s transforms on
 # framegraph/tf and framegraph/tf_static never reach the graph (its permissions have no
-# transform writing, so Cyclone refuses the writer), a `publisher`'s static and dynamic
+# transform writing, so Cyclone refuses even to create the topic), a `publisher`'s static and dynamic
 # transforms do, and a `client` cannot read the transform topics.
 # (A client's `set` request is the server-side authorization of issue 14, item 4: not tested here.)
 source "$(dirname "$0")/lib.sh"
@@ -22,7 +22,7 @@ as client timeout 30 "$FG" publish --parent world --child "${frame}_dyn" --x 666
 expect_in "$WORK/err" "Not Allowed By Security"
 expect_unknown_frame "$frame"
 expect_unknown_frame "${frame}_dyn"
-pass "a client cannot write transforms (Cyclone refuses its writers; nothing reaches the graph)"
+pass "a client cannot write transforms (Cyclone refuses the topic; nothing reaches the graph)"
 
 # publisher: its static reaches the graph and stays (TRANSIENT_LOCAL); its dynamic too.
 frame=$(unique_frame publisher_static)
