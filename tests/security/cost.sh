@@ -86,8 +86,20 @@ framegraph_run() {
     >"$work/server.log" 2>&1 &
   local server=$!
   PIDS+=("$server")
+  # The bench's exit status also counts its ping phase, which this script does not use and which
+  # main's bench counts as errors throughout (a pong is not a core reply): exactly K errors are
+  # those; any other count means failed lookups. framegraph-load --check below asserts correct
+  # replies under the same configuration.
   CYCLONEDDS_URI=$(uri "$mode" admin) timeout 240 "$bin/framegraph-service-bench" --domain "$D" --requests "$requests" \
-    --fresh 0 >"$work/bench.txt" 2>&1 || { cat "$work/bench.txt" "$work/server.log" >&2; echo "cost.sh: bench ($mode) failed" >&2; exit 1; }
+    --fresh 0 >"$work/bench.txt" 2>&1 || true
+  grep -q '^lookup (sync)' "$work/bench.txt" || { cat "$work/bench.txt" "$work/server.log" >&2; echo "cost.sh: bench ($mode) failed" >&2; exit 1; }
+  local bench_errors
+  bench_errors=$(awk '/^errors:/ {print $2}' "$work/bench.txt")
+  if [[ -n $bench_errors && $bench_errors != "$requests" ]]; then
+    cat "$work/bench.txt" >&2
+    echo "cost.sh: bench ($mode): $bench_errors errors, more than its miscounted ping phase ($requests)" >&2
+    exit 1
+  fi
   CYCLONEDDS_URI=$(uri "$mode" publisher) timeout 240 "$bin/framegraph-load" --server connect --domain "$D" --clients 4 \
     --client-mode threads --api callback --pipeline 4 --mix lookup --frames 10 --publish-hz 50 --duration "$seconds" \
     --timeout-ms 10000 --check >"$work/load.txt" 2>&1 ||
@@ -142,8 +154,11 @@ row "lookups/s (1 blocking client)" 6
 row "load req/s (4x4 in flight)" 7
 row "load p50" 8
 row "load p99" 9
+# The ratio to the floor two ways: of the medians, and the median of each round's own ratio (its
+# ddsperf and its lookups ran seconds apart, so a noisy moment weighs on both alike).
 for mode in off on; do
-  printf '  security %-3s: lookup p50 / ddsperf round trip p50 = %.2fx, p99 / p99 = %.2fx\n' "$mode" \
-    "$(awk -v a="$(col "$mode" 4)" -v b="$(col "$mode" 1)" 'BEGIN {print a / b}')" \
+  per_round=$(awk -v m="$mode" '$1 == m {print $5 / $2}' "$work/results" | median)
+  printf '  security %-3s: lookup p50 / ddsperf round trip p50 = %.2fx (median of the rounds'"'"' own ratios %.2fx), p99 / p99 = %.2fx\n' \
+    "$mode" "$(awk -v a="$(col "$mode" 4)" -v b="$(col "$mode" 1)" 'BEGIN {print a / b}')" "$per_round" \
     "$(awk -v a="$(col "$mode" 5)" -v b="$(col "$mode" 2)" 'BEGIN {print a / b}')"
 done
