@@ -143,7 +143,8 @@ domains_xml() {
   done
 }
 domains_xml >/dev/null  # validate before touching anything
-readonly domain_ids_xml=$(domains_xml)
+domain_ids_xml=$(domains_xml)
+readonly domain_ids_xml
 
 # Identities to issue: NAME ROLE VALIDITY ("" = --days, "expired", or "in:SECONDS").
 declare -a id_names=() id_roles=() id_validity=()

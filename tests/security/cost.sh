@@ -129,6 +129,7 @@ for ((r = 1; r <= rounds; r++)); do
     dp=$(ddsperf_run "$mode")
     fg=$(framegraph_run "$mode")
     echo "$mode $dp $fg" >>"$work/results"
+    # shellcheck disable=SC2086 # $dp and $fg are the numbers, one word each
     printf '  round %d %-3s ddsperf rtt p50 %6.1f p99 %6.1f us %6.0f rt/s | lookup p50 %6.1f p99 %6.1f us %6.0f/s | load %7.0f req/s p50 %6.1f p99 %7.1f us\n' \
       "$r" "$mode" $dp $fg
   done

@@ -27,8 +27,8 @@ capture() {
   timeout 90 tcpdump -i lo -U -s 0 -w "$cap" "udp and portrange $port_lo-$port_hi" 2>"$WORK/tcpdump-$label.err" &
   local tcpdump_pid=$!
   PIDS+=("$tcpdump_pid")
-  local i
-  for i in $(seq 50); do grep -q "listening on" "$WORK/tcpdump-$label.err" && break; sleep 0.1; done
+
+  for _ in $(seq 50); do grep -q "listening on" "$WORK/tcpdump-$label.err" && break; sleep 0.1; done
   grep -q "listening on" "$WORK/tcpdump-$label.err" || fail "tcpdump did not start: $(cat "$WORK/tcpdump-$label.err")"
   if [[ $pki == none ]]; then
     PROBE_IDENTITY=none start_server

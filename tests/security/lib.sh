@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Shared helpers of the DDS Security tests (sourced). On top of the CLI integration tests' helpers
 # (tests/integration/cli/lib.sh: a claimed DDS domain, a work directory, every started process
 # stopped at exit, expect_exit/expect_in/fail/pass), the PKI that the ctest fixture security_pki
@@ -45,10 +46,10 @@ bg_as() {
 }
 
 # Probes (wait_healthy in lib.sh, used by start_server) need an identity the server answers.
-PROBE_IDENTITY=admin
+PROBE_IDENTITY="admin"
 wait_healthy() {
-  local i
-  for i in $(seq 15); do
+  local _
+  for _ in $(seq 15); do
     as "$PROBE_IDENTITY" "$FG" health --domain "$D" --timeout 1 >/dev/null 2>&1 && return 0
   done
   return 1

@@ -38,7 +38,7 @@ wait "$rogue_pid" || rogue_rc=$?
 [[ $rogue_rc -ne 0 && $rogue_rc -ne 124 ]] || { cat "$rogue_log" >&2; fail "the rogue (client identity) server exited $rogue_rc"; }
 pass "the rogue with a client identity cannot even start (exit $rogue_rc); the foreign-CA one runs"
 
-for i in $(seq 10); do
+for _ in $(seq 10); do
   expect_exit 0 as client "$FG" lookup map dock --domain "$D" --timeout 5
   expect_in "$WORK/out" "translation [m]      x 3.000000  y 0.000000  z 0.000000"
 done
