@@ -21,9 +21,9 @@ framegraph_set_warnings(framegraph_json)
 # The framegraph CLI: main.cc wires CLI11 subcommands; each subcommand lives in its own
 # <name>_command.{h,cc} in cli/ (globbed), so new subcommands add files, not conflicts.
 # `batch --local` and `convert` use the core and the codec only; the service subcommands use
-# framegraph::client.
+# framegraph::client; record, replay and --mcap use framegraph::recording.
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_executable(framegraph ${cli_sources})
-target_link_libraries(framegraph PRIVATE framegraph::client framegraph::core framegraph::json CLI11::CLI11
-                                         nlohmann_json::nlohmann_json)
+target_link_libraries(framegraph PRIVATE framegraph::client framegraph::core framegraph::json framegraph::recording
+                                         CLI11::CLI11 nlohmann_json::nlohmann_json)
 framegraph_set_warnings(framegraph)

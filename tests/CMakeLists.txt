@@ -18,6 +18,16 @@ if(core_test_sources)
   gtest_discover_tests(framegraph_core_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
 
+# Unit tests of the recording library (MCAP writer/reader, CRC-32, CDR codec, loader): no DDS.
+file(GLOB recording_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/recording/*_test.cc)
+if(recording_test_sources)
+  add_executable(framegraph_recording_test ${recording_test_sources})
+  target_link_libraries(framegraph_recording_test PRIVATE framegraph::recording GTest::gtest GTest::gmock
+                                                          GTest::gtest_main)
+  framegraph_set_warnings(framegraph_recording_test)
+  gtest_discover_tests(framegraph_recording_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endif()
+
 # Unit tests of the client libraries (the JSON-lines codec): tests/unit/client/*_test.cc.
 file(GLOB client_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/client/*_test.cc)
 if(client_test_sources)
@@ -56,16 +66,18 @@ endif()
 file(GLOB integration_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cc)
 if(integration_test_sources)
   add_executable(framegraph_integration_test ${integration_test_sources})
-  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client framegraph::testing GTest::gtest
-                                                            GTest::gtest_main)
+  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client framegraph::recording
+                                                            framegraph::testing GTest::gtest GTest::gtest_main)
   # framegraph-abuse-client: the flooding, lying and vanishing peers of abuse_test.cc and
   # tests/bench/abuse.sh, as a process of its own.
   add_executable(framegraph-abuse-client ${CMAKE_CURRENT_SOURCE_DIR}/integration/abuse_client.cc)
   target_link_libraries(framegraph-abuse-client PRIVATE framegraph::client)
   framegraph_set_warnings(framegraph-abuse-client)
   target_compile_definitions(framegraph_integration_test PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>"
-                             FRAMEGRAPH_ABUSE_CLIENT_PATH="$<TARGET_FILE:framegraph-abuse-client>")
-  add_dependencies(framegraph_integration_test framegraphd framegraph-abuse-client)
+                             FRAMEGRAPH_ABUSE_CLIENT_PATH="$<TARGET_FILE:framegraph-abuse-client>"
+                             FRAMEGRAPH_CLI_PATH="$<TARGET_FILE:framegraph>"
+                             FRAMEGRAPH_FOXGLOVE_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/integration/recording/foxglove_check.cjs")
+  add_dependencies(framegraph_integration_test framegraphd framegraph-abuse-client framegraph)
   framegraph_set_warnings(framegraph_integration_test)
   gtest_discover_tests(framegraph_integration_test PROPERTIES LABELS integration TIMEOUT 60 DISCOVERY_TIMEOUT 60)
 endif()

@@ -2,10 +2,12 @@
 
 #include <cmath>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "framegraph/client/json_codec.h"
 #include "framegraph/core/frame_graph.h"
+#include "offline_recording.h"
 #include "remote_batch.h"
 
 namespace framegraph::cli {
@@ -27,9 +29,14 @@ CLI::App* BatchCommand::Register(CLI::App& parent) {
       "Answer JSON requests, one per line on stdin, with one JSON reply line each on stdout "
       "(contract: docs/batch.md).");
   app->add_flag("--local", local_, "Answer from an in-process frame graph instead of the framegraphd service");
-  app->add_option("--cache-time", cache_time_s_, "With --local: seconds of dynamic history kept per frame")
-      ->capture_default_str()
-      ->check(CLI::Range(1e-9, 9.2e9));
+  cache_time_option_ =
+      app->add_option("--cache-time", cache_time_s_,
+                      "With --local: seconds of dynamic history kept per frame (with --mcap: default the whole "
+                      "recording)")
+          ->capture_default_str()
+          ->check(CLI::Range(1e-9, 9.2e9));
+  app->add_option("--mcap", mcap_,
+                  "With --local: start from the frame graph of this MCAP recording (framegraph record), offline");
   flags_.Add(app, "Without --local: seconds to wait for the service, and for each reply");
   app->footer(
       "Example:\n"
@@ -41,13 +48,26 @@ CLI::App* BatchCommand::Register(CLI::App& parent) {
 }
 
 int BatchCommand::Run() {
+  if (!local_ && !mcap_.empty()) {
+    std::cerr << "framegraph batch: --mcap answers offline, from the recording: add --local\n";
+    return 2;
+  }
   if (!local_) {
     std::ios::sync_with_stdio(false);
     return RunRemoteBatch(flags_, std::cin, std::cout);
   }
   core::FrameGraphOptions options;
   options.cache_time = core::Duration(static_cast<std::int64_t>(std::llround(cache_time_s_ * 1e9)));
-  core::FrameGraph graph(options);
+  std::optional<recording::LoadedRecording> recorded;
+  if (!mcap_.empty()) {
+    const bool cache_time_given = cache_time_option_ != nullptr && cache_time_option_->count() > 0;
+    recorded = LoadRecordingForCommand(mcap_, cache_time_given ? std::optional(options.cache_time) : std::nullopt,
+                                       "batch");
+    if (!recorded) return 1;
+  }
+  std::optional<core::FrameGraph> fresh;
+  if (!recorded) fresh.emplace(options);
+  core::FrameGraph& graph = recorded ? *recorded->graph : *fresh;
   std::ios::sync_with_stdio(false);
   const bool ok = RunBatchLoop(std::cin, std::cout,
                                [&graph](const core::Request& request) { return core::Execute(graph, request); });

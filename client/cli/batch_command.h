@@ -28,6 +28,8 @@ class BatchCommand final : public Command {
  private:
   bool local_ = false;
   double cache_time_s_ = 10.0;
+  CLI::Option* cache_time_option_ = nullptr;
+  std::string mcap_;  // with --local: the graph starts as this recording
   ServiceFlags flags_{.domain = 0, .cyclone_config = {}, .timeout_s = 5.0};  // without --local
 };
 

@@ -66,6 +66,7 @@ CLI::App* LookupCommand::Register(CLI::App& parent) {
                   "Time travel: SOURCE at this time (0 = latest), TARGET at --time, through --fixed")
       ->check(CLI::NonNegativeNumber);
   app->add_option("--fixed", fixed_, "Time travel: the frame assumed not to move between the two times");
+  app->add_option("--mcap", mcap_, "Answer offline from this MCAP recording instead of the service (no --watch)");
   flags_.Add(app, "Seconds to wait for the service and for the frames to become connected");
   app->footer(
       "Examples:\n"
@@ -83,6 +84,7 @@ int LookupCommand::Run() {
     std::cerr << "framegraph lookup: --source-time needs --fixed (the frame assumed not to move)\n";
     return 2;
   }
+  if (!mcap_.empty()) return RunFromRecording();
   InstallStopHandler();
   std::unique_ptr<Client> client = ConnectToServer(flags_, "lookup");
   if (client == nullptr) return 1;

@@ -21,6 +21,9 @@ class LookupCommand final : public Command {
   int Run() override;
 
  private:
+  /// --mcap FILE: the same lookup, answered from the graph loaded from a recording (no DDS).
+  int RunFromRecording() const;
+
   ServiceFlags flags_{.domain = 0, .cyclone_config = {}, .timeout_s = 5.0};
   std::string target_;
   std::string source_;
@@ -31,6 +34,7 @@ class LookupCommand final : public Command {
   std::string fixed_;
   long count_ = 0;
   double duration_s_ = 0;
+  std::string mcap_;
 };
 
 }  // namespace framegraph::cli

@@ -14,6 +14,8 @@
 #include "lookup_command.h"
 #include "monitor_command.h"
 #include "publish_command.h"
+#include "record_command.h"
+#include "replay_command.h"
 #include "stats_command.h"
 
 int main(int argc, char** argv) {
@@ -30,6 +32,8 @@ int main(int argc, char** argv) {
   commands.push_back(std::make_unique<framegraph::cli::StatsCommand>());
   commands.push_back(std::make_unique<framegraph::cli::HealthCommand>());
   commands.push_back(std::make_unique<framegraph::cli::DemoCommand>());
+  commands.push_back(std::make_unique<framegraph::cli::RecordCommand>());
+  commands.push_back(std::make_unique<framegraph::cli::ReplayCommand>());
   std::vector<CLI::App*> subcommands;
   for (const auto& command : commands) subcommands.push_back(command->Register(app));
 

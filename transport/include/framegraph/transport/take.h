@@ -1,11 +1,15 @@
 #pragma once
 
-// The one dds_take loop: every reader in framegraph drains its samples through TakeEach.
+// The one dds_take loop: every reader in framegraph drains its samples through TakeEach (or,
+// for the serialized bytes, TakeEachSerialized).
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
+#include <vector>
 
 #include <dds/dds.h>
+#include <dds/ddsi/ddsi_serdata.h>
 
 namespace framegraph::transport {
 
@@ -73,6 +77,43 @@ std::size_t TakeEachWithInfo(dds_entity_t reader, OnSample&& on_sample, OnInvali
           continue;
         }
         on_sample(*static_cast<const Sample*>(samples[i]), infos[i]);
+        ++handled;
+      }
+    }
+    if (static_cast<std::uint32_t>(n) < Batch) break;
+  }
+  return handled;
+}
+
+/// TakeEach for recorders: takes every sample available on `reader` in its serialized form, the
+/// bytes as Cyclone received them (the 4-byte encapsulation header included; dds_takecdr), and
+/// calls `on_sample(std::span<const std::uint8_t> bytes, const dds_sample_info_t& info)` for each
+/// that carries data. The bytes live in `scratch` and are valid only during the call. Returns the
+/// number handled. If on_sample throws, every serdata is still released.
+template <std::uint32_t Batch = 16, typename OnSample>
+std::size_t TakeEachSerialized(dds_entity_t reader, std::vector<std::uint8_t>& scratch, OnSample&& on_sample) {
+  static_assert(Batch > 0);
+  std::size_t handled = 0;
+  ddsi_serdata* samples[Batch] = {};
+  dds_sample_info_t infos[Batch];
+  for (;;) {
+    const dds_return_t n = dds_takecdr(reader, samples, Batch, infos, DDS_ANY_STATE);
+    if (n <= 0) break;
+    struct Unref {
+      ddsi_serdata** samples;
+      dds_return_t n;
+      ~Unref() {
+        for (dds_return_t i = 0; i < n; ++i) ddsi_serdata_unref(samples[i]);
+      }
+    };
+    {
+      const Unref guard{samples, n};
+      for (dds_return_t i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
+        const std::uint32_t size = ddsi_serdata_size(samples[i]);
+        scratch.resize(size);
+        ddsi_serdata_to_ser(samples[i], 0, size, scratch.data());
+        on_sample(std::span<const std::uint8_t>(scratch.data(), size), infos[i]);
         ++handled;
       }
     }
