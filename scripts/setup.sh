@@ -19,6 +19,11 @@ packages=(
   libtf2-dev python3-scipy
   graphviz gnuplot-nox
   fastddsgen  # tests/idl: another vendor's generator must take the wire contract verbatim
+  # The fuzz test (scripts/fuzz.sh: clang + libFuzzer, in a build directory of its own).
+  clang-14 libfuzzer-14-dev libclang-rt-14-dev
+  # The recording test's check with Foxglove's MCAP readers (installed by the test with npm);
+  # test-time only, the product never uses them.
+  nodejs npm
 )
 # Extra sets, named on the command line (e.g. `setup.sh containers`).
 for extra in "$@"; do
