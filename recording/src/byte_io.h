@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "framegraph/core/str_cat.h"
+#include "framegraph/recording/mcap_format.h"
 
 namespace framegraph::recording::internal {
 
@@ -77,11 +78,21 @@ class ByteWriter {
   std::vector<std::uint8_t>& out_;
 };
 
+/// Which record a ByteReader reads, for error messages ("Chunk record at offset 123"), formatted
+/// only when an error happens: parsing a message must not cost a string.
+struct RecordContext {
+  std::uint8_t opcode = 0;
+  std::uint64_t offset = 0;
+  std::string Describe() const {
+    return core::StrCat(mcap::OpcodeName(opcode), " record at offset ", std::to_string(offset));
+  }
+};
+
 class ByteReader {
  public:
-  /// `bytes` start at absolute file offset `base`; `what` names the record in error messages.
-  ByteReader(std::span<const std::uint8_t> bytes, std::uint64_t base, std::string_view what)
-      : bytes_(bytes), base_(base), what_(what) {}
+  /// `bytes` start at absolute file offset `base`; `context` names the record in error messages.
+  ByteReader(std::span<const std::uint8_t> bytes, std::uint64_t base, RecordContext context)
+      : bytes_(bytes), base_(base), context_(context) {}
 
   std::uint8_t U8(std::string_view field) { return static_cast<std::uint8_t>(Le(field, 1)); }
   std::uint16_t U16(std::string_view field) { return static_cast<std::uint16_t>(Le(field, 2)); }
@@ -104,7 +115,7 @@ class ByteReader {
     const std::uint64_t at = offset();
     const std::uint32_t n = U32(field);
     const auto b = Bytes(n, field);
-    ByteReader sub(b, at + 4, what_);
+    ByteReader sub(b, at + 4, context_);
     if (!ok()) sub.Fail(error_);
     return sub;
   }
@@ -133,6 +144,7 @@ class ByteReader {
   std::span<const std::uint8_t> Rest() { return Bytes(remaining(), "data"); }
 
   bool ok() const { return error_.empty(); }
+  const RecordContext& context() const { return context_; }
   const std::string& error() const { return error_; }
   std::uint64_t offset() const { return base_ + pos_; }
   std::size_t remaining() const { return bytes_.size() - pos_; }
@@ -146,7 +158,7 @@ class ByteReader {
   bool Need(std::uint64_t n, std::string_view field) {
     if (!ok()) return false;
     if (n > remaining()) {
-      Fail(core::StrCat(what_, ": field ", field, " at offset ", std::to_string(offset()), " needs ",
+      Fail(core::StrCat(context_.Describe(), ": field ", field, " at offset ", std::to_string(offset()), " needs ",
                         std::to_string(n), " bytes but only ", std::to_string(remaining()), " are left"));
       return false;
     }
@@ -166,7 +178,7 @@ class ByteReader {
   std::span<const std::uint8_t> bytes_;
   std::size_t pos_ = 0;
   std::uint64_t base_;
-  std::string_view what_;
+  RecordContext context_;
   std::string error_;
 };
 

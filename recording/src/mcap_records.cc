@@ -23,7 +23,8 @@ core::Result<T> Finish(const ByteReader& in, T value) {
   return value;
 }
 
-std::string What(const RawRecord& r) { return StrCat(mcap::OpcodeName(r.opcode), " record at offset ", At(r.offset)); }
+/// A reader of a record's content fields.
+ByteReader Fields(const RawRecord& r) { return ByteReader(r.content, r.offset + 9, RecordContext{r.opcode, r.offset}); }
 
 }  // namespace
 
@@ -197,8 +198,7 @@ core::Result<RawRecord> NextRecord(std::span<const std::uint8_t> bytes, std::siz
 }
 
 core::Result<mcap::Header> ParseHeader(const RawRecord& r) {
-  const std::string what = What(r);
-  ByteReader in(r.content, r.offset + 9, what);
+  ByteReader in = Fields(r);
   mcap::Header h;
   h.profile = in.String("profile");
   h.library = in.String("library");
@@ -206,8 +206,7 @@ core::Result<mcap::Header> ParseHeader(const RawRecord& r) {
 }
 
 core::Result<mcap::Footer> ParseFooter(const RawRecord& r) {
-  const std::string what = What(r);
-  ByteReader in(r.content, r.offset + 9, what);
+  ByteReader in = Fields(r);
   mcap::Footer f;
   f.summary_start = in.U64("summary_start");
   f.summary_offset_start = in.U64("summary_offset_start");
@@ -216,21 +215,19 @@ core::Result<mcap::Footer> ParseFooter(const RawRecord& r) {
 }
 
 core::Result<mcap::Schema> ParseSchema(const RawRecord& r) {
-  const std::string what = What(r);
-  ByteReader in(r.content, r.offset + 9, what);
+  ByteReader in = Fields(r);
   mcap::Schema s;
   s.offset = r.offset;
   s.id = in.U16("id");
   s.name = in.String("name");
   s.encoding = in.String("encoding");
   s.data = in.String("data");
-  if (in.ok() && s.id == 0) in.Fail(StrCat(what, ": schema id 0 is reserved (it means \"no schema\")"));
+  if (in.ok() && s.id == 0) in.Fail(StrCat(in.context().Describe(), ": schema id 0 is reserved (it means \"no schema\")"));
   return Finish(in, std::move(s));
 }
 
 core::Result<mcap::Channel> ParseChannel(const RawRecord& r) {
-  const std::string what = What(r);
-  ByteReader in(r.content, r.offset + 9, what);
+  ByteReader in = Fields(r);
   mcap::Channel c;
   c.offset = r.offset;
   c.id = in.U16("id");
@@ -242,8 +239,7 @@ core::Result<mcap::Channel> ParseChannel(const RawRecord& r) {
 }
 
 core::Result<mcap::MessageView> ParseMessage(const RawRecord& r) {
-  const std::string what = What(r);
-  ByteReader in(r.content, r.offset + 9, what);
+  ByteReader in = Fields(r);
   mcap::MessageView m;
   m.offset = r.offset;
   m.channel_id = in.U16("channel_id");
@@ -255,8 +251,7 @@ core::Result<mcap::MessageView> ParseMessage(const RawRecord& r) {
 }
 
 core::Result<mcap::ChunkIndex> ParseChunkIndex(const RawRecord& r) {
-  const std::string what = What(r);
-  ByteReader in(r.content, r.offset + 9, what);
+  ByteReader in = Fields(r);
   mcap::ChunkIndex c;
   c.message_start_time = in.U64("message_start_time");
   c.message_end_time = in.U64("message_end_time");
@@ -271,8 +266,7 @@ core::Result<mcap::ChunkIndex> ParseChunkIndex(const RawRecord& r) {
 }
 
 core::Result<mcap::Statistics> ParseStatistics(const RawRecord& r) {
-  const std::string what = What(r);
-  ByteReader in(r.content, r.offset + 9, what);
+  ByteReader in = Fields(r);
   mcap::Statistics s;
   s.message_count = in.U64("message_count");
   s.schema_count = in.U16("schema_count");
@@ -287,8 +281,7 @@ core::Result<mcap::Statistics> ParseStatistics(const RawRecord& r) {
 }
 
 core::Result<mcap::Metadata> ParseMetadata(const RawRecord& r) {
-  const std::string what = What(r);
-  ByteReader in(r.content, r.offset + 9, what);
+  ByteReader in = Fields(r);
   mcap::Metadata m;
   m.name = in.String("name");
   m.metadata = in.StringMap("metadata");
@@ -296,8 +289,7 @@ core::Result<mcap::Metadata> ParseMetadata(const RawRecord& r) {
 }
 
 core::Result<mcap::MetadataIndex> ParseMetadataIndex(const RawRecord& r) {
-  const std::string what = What(r);
-  ByteReader in(r.content, r.offset + 9, what);
+  ByteReader in = Fields(r);
   mcap::MetadataIndex m;
   m.offset = in.U64("offset");
   m.length = in.U64("length");
@@ -306,8 +298,7 @@ core::Result<mcap::MetadataIndex> ParseMetadataIndex(const RawRecord& r) {
 }
 
 core::Result<mcap::SummaryOffset> ParseSummaryOffset(const RawRecord& r) {
-  const std::string what = What(r);
-  ByteReader in(r.content, r.offset + 9, what);
+  ByteReader in = Fields(r);
   mcap::SummaryOffset s;
   s.group_opcode = in.U8("group_opcode");
   s.group_start = in.U64("group_start");
@@ -316,15 +307,13 @@ core::Result<mcap::SummaryOffset> ParseSummaryOffset(const RawRecord& r) {
 }
 
 core::Result<std::uint32_t> ParseDataEnd(const RawRecord& r) {
-  const std::string what = What(r);
-  ByteReader in(r.content, r.offset + 9, what);
+  ByteReader in = Fields(r);
   const std::uint32_t crc = in.U32("data_section_crc");
   return Finish(in, crc);
 }
 
 core::Result<ChunkView> ParseChunk(const RawRecord& r) {
-  const std::string what = What(r);
-  ByteReader in(r.content, r.offset + 9, what);
+  ByteReader in = Fields(r);
   ChunkView c;
   c.message_start_time = in.U64("message_start_time");
   c.message_end_time = in.U64("message_end_time");
@@ -338,13 +327,12 @@ core::Result<ChunkView> ParseChunk(const RawRecord& r) {
 }
 
 core::Result<MessageIndexView> ParseMessageIndex(const RawRecord& r) {
-  const std::string what = What(r);
-  ByteReader in(r.content, r.offset + 9, what);
+  ByteReader in = Fields(r);
   MessageIndexView m;
   m.channel_id = in.U16("channel_id");
   ByteReader array = in.Sub32("records");
   if (in.ok() && array.remaining() % 16 != 0) {
-    in.Fail(StrCat(what, ": records array of ", std::to_string(array.remaining()),
+    in.Fail(StrCat(in.context().Describe(), ": records array of ", std::to_string(array.remaining()),
                    " bytes is not a whole number of (log_time, offset) pairs"));
   }
   while (in.ok() && array.ok() && array.remaining() > 0) {
