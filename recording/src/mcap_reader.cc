@@ -23,10 +23,10 @@ std::string Hex(std::uint32_t v) {
   return text;
 }
 
-bool SameSchema(const mcap::Schema& a, const mcap::Schema& b) {
+bool Same(const mcap::Schema& a, const mcap::Schema& b) {
   return a.id == b.id && a.name == b.name && a.encoding == b.encoding && a.data == b.data;
 }
-bool SameChannel(const mcap::Channel& a, const mcap::Channel& b) {
+bool Same(const mcap::Channel& a, const mcap::Channel& b) {
   return a.id == b.id && a.schema_id == b.schema_id && a.topic == b.topic && a.message_encoding == b.message_encoding &&
          a.metadata == b.metadata;
 }
@@ -169,19 +169,27 @@ core::Status McapReader::ReadSummary() {
 
 namespace {
 
-/// Checks a definition against an earlier one with the same id and against the summary's.
-core::Status CheckSchema(const mcap::Schema& s, Definitions& defs, const McapSummary& summary) {
-  auto [it, inserted] = defs.schemas.emplace(s.id, s);
-  if (!inserted && !SameSchema(it->second, s)) {
-    return FormatError(StrCat("Schema record at offset ", At(s.offset), " redefines schema id ", std::to_string(s.id),
+/// Checks a definition (Schema or Channel) against an earlier one with the same id and against
+/// the summary's copy: MCAP requires every record of one id to be identical. `kind` is "Schema" or
+/// "Channel", `noun` "schema" or "channel".
+template <typename Record>
+core::Status CheckDefinition(const Record& r, const char* kind, const char* noun, std::map<std::uint16_t, Record>& seen,
+                             const std::map<std::uint16_t, Record>& summary) {
+  auto [it, inserted] = seen.emplace(r.id, r);
+  if (!inserted && !Same(it->second, r)) {
+    return FormatError(StrCat(kind, " record at offset ", At(r.offset), " redefines ", noun, " id ", std::to_string(r.id),
                               " differently from the one at offset ", At(it->second.offset)));
   }
-  const auto in_summary = summary.schemas.find(s.id);
-  if (in_summary != summary.schemas.end() && !SameSchema(in_summary->second, s)) {
-    return FormatError(StrCat("Schema record at offset ", At(s.offset), " differs from the summary's schema ",
-                              std::to_string(s.id), " at offset ", At(in_summary->second.offset)));
+  const auto in_summary = summary.find(r.id);
+  if (in_summary != summary.end() && !Same(in_summary->second, r)) {
+    return FormatError(StrCat(kind, " record at offset ", At(r.offset), " differs from the summary's ", noun, " ",
+                              std::to_string(r.id), " at offset ", At(in_summary->second.offset)));
   }
   return core::Ok{};
+}
+
+core::Status CheckSchema(const mcap::Schema& s, Definitions& defs, const McapSummary& summary) {
+  return CheckDefinition(s, "Schema", "schema", defs.schemas, summary.schemas);
 }
 
 core::Status CheckChannel(const mcap::Channel& c, Definitions& defs, const McapSummary& summary) {
@@ -189,17 +197,7 @@ core::Status CheckChannel(const mcap::Channel& c, Definitions& defs, const McapS
     return FormatError(StrCat("Channel record at offset ", At(c.offset), " (", c.topic, ") refers to schema id ",
                               std::to_string(c.schema_id), ", which no Schema record before it defines"));
   }
-  auto [it, inserted] = defs.channels.emplace(c.id, c);
-  if (!inserted && !SameChannel(it->second, c)) {
-    return FormatError(StrCat("Channel record at offset ", At(c.offset), " redefines channel id ", std::to_string(c.id),
-                              " differently from the one at offset ", At(it->second.offset)));
-  }
-  const auto in_summary = summary.channels.find(c.id);
-  if (in_summary != summary.channels.end() && !SameChannel(in_summary->second, c)) {
-    return FormatError(StrCat("Channel record at offset ", At(c.offset), " differs from the summary's channel ",
-                              std::to_string(c.id), " at offset ", At(in_summary->second.offset)));
-  }
-  return core::Ok{};
+  return CheckDefinition(c, "Channel", "channel", defs.channels, summary.channels);
 }
 
 core::Status CheckMessage(const mcap::MessageView& m, const Definitions& defs) {

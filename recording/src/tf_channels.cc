@@ -239,26 +239,34 @@ QosProfile DefaultTfQos(bool is_static) {
   return p;
 }
 
+namespace {
+
+/// One transform as a set request; `T` is RosTransformStamped or WireStampedTransform (same
+/// fields, other names for the frames).
+template <typename T>
+core::SetRequest ToSet(T& t, std::string parent, std::string child, bool is_static, std::string authority) {
+  core::SetRequest s;
+  s.parent = std::move(parent);
+  s.child = std::move(child);
+  s.stamp = core::FromNanoseconds(std::int64_t{t.stamp.sec} * 1'000'000'000 + std::int64_t{t.stamp.nanosec});
+  s.is_static = is_static;
+  s.p_PoCo_P = {t.tx, t.ty, t.tz};
+  s.q_PC = {t.qw, t.qx, t.qy, t.qz};
+  s.authority = std::move(authority);
+  return s;
+}
+
+}  // namespace
+
 core::Result<std::vector<core::SetRequest>> DecodeTransforms(TfSchema schema, std::span<const std::uint8_t> payload,
                                                              bool is_static, std::string_view topic) {
-  auto stamp = [](const RosTime& t) {
-    return core::FromNanoseconds(std::int64_t{t.sec} * 1'000'000'000 + std::int64_t{t.nanosec});
-  };
   std::vector<core::SetRequest> out;
   if (schema == TfSchema::kRosTfMessage) {
     core::Result<RosTfMessage> m = DecodeRosTfMessage(payload);
     if (!m) return m.error();
     out.reserve(m->transforms.size());
     for (RosTransformStamped& t : m->transforms) {
-      core::SetRequest s;
-      s.parent = std::move(t.frame_id);
-      s.child = std::move(t.child_frame_id);
-      s.stamp = stamp(t.stamp);
-      s.is_static = is_static;
-      s.p_PoCo_P = {t.tx, t.ty, t.tz};
-      s.q_PC = {t.qw, t.qx, t.qy, t.qz};
-      s.authority = std::string(topic);
-      out.push_back(std::move(s));
+      out.push_back(ToSet(t, std::move(t.frame_id), std::move(t.child_frame_id), is_static, std::string(topic)));
     }
     return out;
   }
@@ -266,15 +274,7 @@ core::Result<std::vector<core::SetRequest>> DecodeTransforms(TfSchema schema, st
   if (!b) return b.error();
   out.reserve(b->transforms.size());
   for (WireStampedTransform& t : b->transforms) {
-    core::SetRequest s;
-    s.parent = std::move(t.parent_frame);
-    s.child = std::move(t.child_frame);
-    s.stamp = stamp(t.stamp);
-    s.is_static = is_static;
-    s.p_PoCo_P = {t.tx, t.ty, t.tz};
-    s.q_PC = {t.qw, t.qx, t.qy, t.qz};
-    s.authority = b->authority;
-    out.push_back(std::move(s));
+    out.push_back(ToSet(t, std::move(t.parent_frame), std::move(t.child_frame), is_static, b->authority));
   }
   return out;
 }

@@ -41,7 +41,7 @@ endif()
 # framegraph-record-bench: what `framegraph record` keeps up with (live, against the CLI) and the
 # recording library's offline write/read/load rates. Figures only (docs/recording.md).
 add_executable(framegraph-record-bench record_bench.cc)
-target_link_libraries(framegraph-record-bench PRIVATE framegraph::recording framegraph::transport)
+target_link_libraries(framegraph-record-bench PRIVATE framegraph::recording framegraph::transport framegraph::testing)
 target_compile_definitions(framegraph-record-bench PRIVATE FRAMEGRAPH_CLI_PATH="$<TARGET_FILE:framegraph>")
 add_dependencies(framegraph-record-bench framegraph)
 framegraph_set_warnings(framegraph-record-bench)

@@ -32,6 +32,7 @@
 #include "framegraph/transport/domain.h"
 #include "framegraph/transport/entity.h"
 #include "framegraph/transport/topics.h"
+#include "framegraph/testing/ros_tf_sample.h"
 #include "ros2_tf.h"
 
 extern char** environ;
@@ -81,21 +82,10 @@ int Live(int domain, double rate, double seconds, int k) {
   }
   // Pre-built samples (the publisher's own cost is not what is measured).
   std::vector<recording::RosTfMessage> messages;
-  std::vector<std::vector<geometry_msgs_msg_dds__TransformStamped_>> items;
   for (int i = 0; i < 1000; ++i) messages.push_back(Message(k, static_cast<std::uint64_t>(i)));
-  for (const auto& m : messages) {
-    std::vector<geometry_msgs_msg_dds__TransformStamped_> v;
-    for (const auto& t : m.transforms) {
-      geometry_msgs_msg_dds__TransformStamped_ s{};
-      s.header.stamp = {t.stamp.sec, t.stamp.nanosec};
-      s.header.frame_id = const_cast<char*>(t.frame_id.c_str());
-      s.child_frame_id = const_cast<char*>(t.child_frame_id.c_str());
-      s.transform.translation = {t.tx, t.ty, t.tz};
-      s.transform.rotation = {t.qx, t.qy, t.qz, t.qw};
-      v.push_back(s);
-    }
-    items.push_back(std::move(v));
-  }
+  std::vector<testing::RosTfSample> samples;
+  samples.reserve(messages.size());
+  for (const auto& m : messages) samples.emplace_back(m);
   const std::size_t sample_bytes = recording::EncodeRosTfMessage(messages[0]).size();
   std::uint64_t sent = 0, failed = 0;
   const auto start = Clock::now();
@@ -103,11 +93,7 @@ int Live(int domain, double rate, double seconds, int k) {
   auto next = start;
   const auto period = rate > 0 ? std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / rate)) : std::chrono::nanoseconds(0);
   while (Clock::now() < end) {
-    auto& v = items[sent % items.size()];
-    tf2_msgs_msg_dds__TFMessage_ sample{};
-    sample.transforms._buffer = v.data();
-    sample.transforms._length = sample.transforms._maximum = static_cast<std::uint32_t>(v.size());
-    if (dds_write(writer.get(), &sample) >= 0) {
+    if (dds_write(writer.get(), samples[(sent + failed) % samples.size()].get()) >= 0) {
       ++sent;
     } else {
       ++failed;

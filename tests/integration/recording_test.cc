@@ -29,6 +29,7 @@
 #include "framegraph/recording/mcap_writer.h"
 #include "framegraph/recording/recording_loader.h"
 #include "framegraph/recording/tf_channels.h"
+#include "framegraph/testing/ros_tf_sample.h"
 #include "framegraph/testing/test_domain.h"
 #include "framegraph/transport/domain.h"
 #include "framegraph/transport/entity.h"
@@ -102,29 +103,6 @@ bool WaitMatched(dds_entity_t writer, std::chrono::milliseconds timeout) {
   return false;
 }
 
-/// A TFMessage borrowed from `message` for dds_write (the ROS 2 layout of idl/ros2_tf.idl).
-class RosSample {
- public:
-  explicit RosSample(const RosTfMessage& message) {
-    for (const RosTransformStamped& t : message.transforms) {
-      geometry_msgs_msg_dds__TransformStamped_ s{};
-      s.header.stamp = {t.stamp.sec, t.stamp.nanosec};
-      s.header.frame_id = const_cast<char*>(t.frame_id.c_str());
-      s.child_frame_id = const_cast<char*>(t.child_frame_id.c_str());
-      s.transform.translation = {t.tx, t.ty, t.tz};
-      s.transform.rotation = {t.qx, t.qy, t.qz, t.qw};
-      items_.push_back(s);
-    }
-    sample_.transforms._buffer = items_.data();
-    sample_.transforms._length = sample_.transforms._maximum = static_cast<std::uint32_t>(items_.size());
-  }
-  const tf2_msgs_msg_dds__TFMessage_* get() const { return &sample_; }
-
- private:
-  std::vector<geometry_msgs_msg_dds__TransformStamped_> items_;
-  tf2_msgs_msg_dds__TFMessage_ sample_{};
-};
-
 /// What the ROS 2-layout publisher sent: per topic, every message, with its source timestamp.
 struct Published {
   std::vector<RosTfMessage> tf;
@@ -168,7 +146,7 @@ Published RecordRosPublisher(int domain, const std::string& file) {
   statics.transforms.push_back(Transform("base_link", "laser", 0, 0, 0.2, 0, 0));
   statics.transforms.push_back(Transform("base_link", "camera", 0, 0, 0.25, -0.05, 0.1));
   const dds_time_t static_time = 1'700'000'000'123'456'789;  // a source timestamp of our choosing
-  EXPECT_GE(dds_write_ts(static_writer.get(), RosSample(statics).get(), static_time), 0);
+  EXPECT_GE(dds_write_ts(static_writer.get(), testing::RosTfSample(statics).get(), static_time), 0);
   out.tf_static.push_back(statics);
   out.tf_static_times.push_back(static_time);
   for (int i = 0; i < 60; ++i) {
@@ -178,7 +156,7 @@ Published RecordRosPublisher(int domain, const std::string& file) {
     m.transforms.push_back(Transform("map", "odom", sec, nanosec, 1.5, -2.5, 0.01 * i));
     m.transforms.push_back(Transform("odom", "base_link", sec, nanosec, 0.1 * i, 0.05 * i, -0.02 * i));
     const dds_time_t ts = 1'700'000'100'000'000'000 + i * 10'000'000 + 777;
-    EXPECT_GE(dds_write_ts(tf_writer.get(), RosSample(m).get(), ts), 0);
+    EXPECT_GE(dds_write_ts(tf_writer.get(), testing::RosTfSample(m).get(), ts), 0);
     out.tf.push_back(m);
     out.tf_times.push_back(ts);
     std::this_thread::sleep_for(10ms);
