@@ -33,7 +33,9 @@
 #include "framegraph/testing/test_domain.h"
 #include "framegraph/transport/domain.h"
 #include "framegraph/transport/entity.h"
+#include "framegraph/transport/take.h"
 #include "framegraph/transport/topics.h"
+#include "framegraph/transport/wire_mapping.h"
 #include "ros2_tf.h"
 #include "server_process.h"
 
@@ -47,6 +49,74 @@ using recording::RosTfMessage;
 using recording::RosTransformStamped;
 using testing::ServerProcess;
 using testing::TestDomain;
+
+// The codec against Cyclone itself: a sample written through the typed writer, taken raw
+// (TakeEachSerialized, as the recorder takes it), is byte for byte what EncodeRosTfMessage /
+// EncodeWireTransformBatch produce, and decodes to the values written.
+TEST(RecordingTest, CdrCodecMatchesCycloneForBothTypes) {
+  transport::Participant p(static_cast<dds_domainid_t>(TestDomain()));
+  std::vector<core::SetRequest> sets(2);
+  sets[0].parent = "map";
+  sets[0].child = "odom";
+  sets[0].stamp = core::FromNanoseconds(1'700'000'000'123'456'789);
+  sets[0].p_PoCo_P = {1.5, -2, 3.25};
+  sets[0].q_PC = {0.5, 0.5, -0.5, 0.5};
+  sets[1].parent = "odom";
+  sets[1].child = "a_rather_long_child_frame_name";
+  sets[1].stamp = core::FromNanoseconds(-1'700'000'000);
+  sets[1].p_PoCo_P = {0, 0, 1e-300};
+  for (const bool ros : {true, false}) {
+    SCOPED_TRACE(ros ? "TFMessage" : "TransformBatch");
+    transport::Entity topic = transport::CreateTopic(
+        p.get(), ros ? &tf2_msgs_msg_dds__TFMessage__desc : &framegraph_wire_TransformBatch_desc,
+        ros ? "rt/tf" : "framegraph/tf");
+    transport::Qos qos = ros ? transport::RosTfWriterQos() : transport::TfWriterQos();
+    transport::Entity writer(dds_create_writer(p.get(), topic.get(), qos.get(), nullptr), "dds_create_writer");
+    transport::Entity reader(dds_create_reader(p.get(), topic.get(), qos.get(), nullptr), "dds_create_reader");
+    if (ros) {
+      const transport::RosTfMessage sample(sets);
+      ASSERT_GE(dds_write(writer.get(), &sample.get()), 0);
+    } else {
+      const transport::WireTransformBatch sample("the authority", sets);
+      ASSERT_GE(dds_write(writer.get(), &sample.get()), 0);
+    }
+    std::vector<std::uint8_t> scratch, taken;
+    for (int i = 0; i < 200 && taken.empty(); ++i) {
+      transport::TakeEachSerialized(reader.get(), scratch, [&](std::span<const std::uint8_t> bytes, const dds_sample_info_t&) {
+        taken.assign(bytes.begin(), bytes.end());
+      });
+      if (taken.empty()) std::this_thread::sleep_for(10ms);
+    }
+    ASSERT_FALSE(taken.empty()) << "no sample came back";
+    core::Result<std::vector<core::SetRequest>> decoded = recording::DecodeTransforms(
+        ros ? recording::TfSchema::kRosTfMessage : recording::TfSchema::kWireTransformBatch, taken, false, "t");
+    ASSERT_TRUE(decoded.ok()) << decoded.error().message;
+    ASSERT_EQ(decoded->size(), 2u);
+    for (std::size_t k = 0; k < 2; ++k) {
+      EXPECT_EQ((*decoded)[k].parent, sets[k].parent);
+      EXPECT_EQ((*decoded)[k].child, sets[k].child);
+      EXPECT_EQ((*decoded)[k].stamp, sets[k].stamp);
+      EXPECT_EQ((*decoded)[k].p_PoCo_P, sets[k].p_PoCo_P);
+      EXPECT_EQ((*decoded)[k].q_PC, sets[k].q_PC);
+    }
+    if (ros) {
+      recording::RosTfMessage m;
+      for (const core::SetRequest& s : sets) {
+        const std::int64_t ns = core::ToNanoseconds(s.stamp);
+        const std::int64_t sec = ns >= 0 ? ns / 1'000'000'000 : -((-ns + 999'999'999) / 1'000'000'000);
+        m.transforms.push_back({{static_cast<std::int32_t>(sec), static_cast<std::uint32_t>(ns - sec * 1'000'000'000)},
+                                s.parent, s.child, s.p_PoCo_P.x(), s.p_PoCo_P.y(), s.p_PoCo_P.z(), s.q_PC.x, s.q_PC.y,
+                                s.q_PC.z, s.q_PC.w});
+      }
+      EXPECT_EQ(taken, recording::EncodeRosTfMessage(m));
+    } else {
+      core::Result<recording::WireTransformBatch> batch = recording::DecodeWireTransformBatch(taken);
+      ASSERT_TRUE(batch.ok());
+      EXPECT_EQ(batch->authority, "the authority");
+      EXPECT_EQ(taken, recording::EncodeWireTransformBatch(*batch));
+    }
+  }
+}
 
 /// A child process (the CLI), started with posix_spawn; SIGKILLed if still running at the end.
 class Process {
