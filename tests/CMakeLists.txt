@@ -126,12 +126,13 @@ endif()
 # A short fuzz run (label fuzz): scripts/fuzz.sh builds every fuzz/ target with clang into a
 # build directory of its own (never this one: the main build is g++) and runs each for 20 s on its
 # seed corpus; a finding fails the test and keeps the input. Exit 77 (skip) without clang or
-# libFuzzer. Cost: the first run compiles core and recording with clang and the sanitizers.
+# libFuzzer. Cost: the first run compiles core and recording with clang and the sanitizers (about
+# 2.5 CPU-minutes); later runs reuse that build directory (about 25 s in all).
 option(FRAMEGRAPH_FUZZ_TEST "Register the short fuzz run (label fuzz)" ON)
 if(FRAMEGRAPH_FUZZ_TEST)
   add_test(NAME fuzz.short_run
            COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --seconds 20 --build-dir ${PROJECT_BINARY_DIR}/fuzz-clang)
-  set_tests_properties(fuzz.short_run PROPERTIES LABELS fuzz TIMEOUT 900 SKIP_RETURN_CODE 77)
+  set_tests_properties(fuzz.short_run PROPERTIES LABELS fuzz TIMEOUT 1800 SKIP_RETURN_CODE 77)
 endif()
 
 # Load generator, consumer-cost and scale probes, and the ctest load tests (label load).

@@ -25,9 +25,12 @@ namespace {
 using recording::QosProfile;
 
 /// How deep each recorder reader's history is. Bounded (the recorder never holds more than this
-/// per topic) and never pushes back on publishers, who a KEEP_ALL reader would slow down; at
-/// 1 kHz it is a second of slack for a stalled disk.
-constexpr std::int32_t kReaderDepth = 1000;
+/// many samples per topic, a few MB) and never pushes back on publishers, which a KEEP_ALL reader
+/// would slow down. It is the slack for a recorder thread that is not scheduled: at 1 kHz ten
+/// seconds, at the ~30 k msg/s a single publisher reaches on loopback a third of a second
+/// (measured: depth 1000 lost 10-14% at 20-26 k msg/s on the loaded 2-core VM, 10000 lost 0.3-5.6%
+/// at 22-40 k msg/s, the rest at the publishers' own KEEP_LAST 100; docs/recording.md).
+constexpr std::int32_t kReaderDepth = 10000;
 
 std::optional<std::int64_t> Finite(dds_duration_t d) {
   if (d == DDS_INFINITY) return std::nullopt;

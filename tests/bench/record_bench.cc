@@ -1,7 +1,7 @@
 // framegraph-record-bench: what `framegraph record` keeps up with, and what the recording library
 // costs offline. Prints figures; asserts nothing (timing on a shared machine is not a test).
 //
-//   framegraph-record-bench --domain N [--rate HZ] [--seconds S] [--transforms K]
+//   framegraph-record-bench --domain N [--rate HZ] [--seconds S] [--transforms K] [--keep-all]
 //
 // Live: spawns `framegraph record`, publishes ROS 2-layout TFMessages (K transforms each) on
 // rt/tf at HZ (0 = as fast as dds_write goes) for S seconds, stops the recorder with SIGINT and
@@ -58,7 +58,7 @@ recording::RosTfMessage Message(int k, std::uint64_t i) {
   return m;
 }
 
-int Live(int domain, double rate, double seconds, int k) {
+int Live(int domain, double rate, double seconds, int k, bool keep_all) {
   char dir_pattern[] = "/tmp/framegraph-record-bench.XXXXXX";
   const std::string dir = mkdtemp(dir_pattern);
   const std::string file = dir + "/bench.mcap";
@@ -72,8 +72,11 @@ int Live(int domain, double rate, double seconds, int k) {
 
   transport::Participant participant(static_cast<dds_domainid_t>(domain));
   transport::Entity topic = transport::CreateTopic(participant.get(), &tf2_msgs_msg_dds__TFMessage__desc, "rt/tf");
-  transport::Entity writer(
-      dds_create_writer(participant.get(), topic.get(), transport::RosTfWriterQos().get(), nullptr), "dds_create_writer");
+  // tf2_ros's KEEP_LAST 100 by default; --keep-all makes the writer wait for the recorder instead
+  // of overwriting what it has not acknowledged (to tell the recorder's losses from the writer's).
+  transport::Qos qos = transport::RosTfWriterQos();
+  if (keep_all) qos.KeepAll();
+  transport::Entity writer(dds_create_writer(participant.get(), topic.get(), qos.get(), nullptr), "dds_create_writer");
   for (int i = 0; i < 1000; ++i) {
     dds_publication_matched_status_t s{};
     dds_get_publication_matched_status(writer.get(), &s);
@@ -141,10 +144,11 @@ int Live(int domain, double rate, double seconds, int k) {
   (void)reader->ReadAll(visitor);
   const double mb = static_cast<double>(mapped->bytes().size()) / 1e6;
   std::printf(
-      "live: target %s, %d transform(s) per message (%zu B CDR): sent %llu in %.2f s (%.0f msg/s, %llu write "
+      "live: target %s, %s writer, %d transform(s) per message (%zu B CDR): sent %llu in %.2f s (%.0f msg/s, %llu write "
       "errors), recorded %llu (%.3f%% missing); file %.2f MB = %.1f B/msg, %.2f MB/s; recorder CPU %.2f s = %.1f%% "
       "of one core over its %.2f s; %llu gap(s) in the sequence, the first at message %llu\n",
-      rate > 0 ? (std::to_string(static_cast<int>(rate)) + " Hz").c_str() : "as fast as possible", k, sample_bytes,
+      rate > 0 ? (std::to_string(static_cast<int>(rate)) + " Hz").c_str() : "as fast as possible",
+      keep_all ? "KEEP_ALL" : "KEEP_LAST 100", k, sample_bytes,
       static_cast<unsigned long long>(sent), publish_s, static_cast<double>(sent) / publish_s,
       static_cast<unsigned long long>(failed), static_cast<unsigned long long>(recorded),
       sent > 0 ? 100.0 * (static_cast<double>(sent) - static_cast<double>(recorded)) / static_cast<double>(sent) : 0.0, mb,
@@ -203,7 +207,7 @@ void Offline(int k) {
 int main(int argc, char** argv) {
   int domain = -1, k = 1;
   double rate = 1000, seconds = 10;
-  bool offline_only = false;
+  bool offline_only = false, keep_all = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto value = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
@@ -212,9 +216,10 @@ int main(int argc, char** argv) {
     else if (a == "--seconds") seconds = std::atof(value().c_str());
     else if (a == "--transforms") k = std::max(1, std::atoi(value().c_str()));
     else if (a == "--offline-only") offline_only = true;
+    else if (a == "--keep-all") keep_all = true;
     else {
       std::fprintf(stderr, "usage: framegraph-record-bench --domain N [--rate HZ (0 = max)] [--seconds S] "
-                           "[--transforms K] [--offline-only]\n");
+                           "[--transforms K] [--keep-all] [--offline-only]\n");
       return 2;
     }
   }
@@ -224,5 +229,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "framegraph-record-bench: --domain is required for the live part\n");
     return 2;
   }
-  return Live(domain, rate, seconds, k);
+  return Live(domain, rate, seconds, k, keep_all);
 }
