@@ -7,6 +7,7 @@ option(FRAMEGRAPH_BUILD_BENCHMARKS "Build framegraph-bench" ON)
 # turn it on), not for someone who builds the project: a new compiler's new warning must not break
 # their build. The code is kept warning-free on g++ 12 and clang 14 in every build type anyway.
 option(FRAMEGRAPH_WERROR "Treat warnings in project code as errors" OFF)
+option(FRAMEGRAPH_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only: see scripts/fuzz.sh)" OFF)
 set(FRAMEGRAPH_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined or thread")
 
 set(CMAKE_CXX_STANDARD 20)
@@ -29,11 +30,16 @@ find_package(Protobuf REQUIRED)
 find_package(spdlog REQUIRED)
 
 add_subdirectory(core)
+add_subdirectory(recording)
 add_subdirectory(idl)
 add_subdirectory(transport)
 add_subdirectory(proto)
 add_subdirectory(server)
 add_subdirectory(client)
+
+if(FRAMEGRAPH_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
 
 if(FRAMEGRAPH_BUILD_TESTS)
   enable_testing()

@@ -34,6 +34,16 @@ if(TARGET framegraph_bench_tf2 AND TARGET framegraph_core_test)
   target_compile_definitions(framegraph_core_test PRIVATE FRAMEGRAPH_TEST_WITH_TF2=1)
 endif()
 
+# Unit tests of the recording library (MCAP writer/reader, CRC-32, CDR codec, loader): no DDS.
+file(GLOB recording_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/recording/*_test.cc)
+if(recording_test_sources)
+  add_executable(framegraph_recording_test ${recording_test_sources})
+  target_link_libraries(framegraph_recording_test PRIVATE framegraph::recording GTest::gtest GTest::gmock
+                                                          GTest::gtest_main)
+  framegraph_set_warnings(framegraph_recording_test)
+  gtest_discover_tests(framegraph_recording_test PROPERTIES ENVIRONMENT "${framegraph_gtest_env}" LABELS unit DISCOVERY_TIMEOUT 60)
+endif()
+
 # Unit tests of the client libraries (the JSON-lines codec, the call engine and its executor):
 # tests/unit/client/*_test.cc. The engine's tests run a scripted server over DDS on loopback, on a
 # domain this process claims; the executor's read its internal header from client/src.
@@ -76,16 +86,19 @@ endif()
 file(GLOB integration_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cc)
 if(integration_test_sources)
   add_executable(framegraph_integration_test ${integration_test_sources})
-  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client framegraph::transport framegraph::testing
-                                                            GTest::gtest GTest::gtest_main)
+  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client framegraph::transport
+                                                            framegraph::recording framegraph::testing GTest::gtest
+                                                            GTest::gtest_main)
   # framegraph-abuse-client: the flooding, lying and vanishing peers of abuse_test.cc and
   # tests/bench/abuse.sh, as a process of its own.
   add_executable(framegraph-abuse-client ${CMAKE_CURRENT_SOURCE_DIR}/integration/abuse_client.cc)
   target_link_libraries(framegraph-abuse-client PRIVATE framegraph::client framegraph::transport)
   framegraph_set_warnings(framegraph-abuse-client)
   target_compile_definitions(framegraph_integration_test PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>"
-                             FRAMEGRAPH_ABUSE_CLIENT_PATH="$<TARGET_FILE:framegraph-abuse-client>")
-  add_dependencies(framegraph_integration_test framegraphd framegraph-abuse-client)
+                             FRAMEGRAPH_ABUSE_CLIENT_PATH="$<TARGET_FILE:framegraph-abuse-client>"
+                             FRAMEGRAPH_CLI_PATH="$<TARGET_FILE:framegraph>"
+                             FRAMEGRAPH_FOXGLOVE_CHECK="${CMAKE_CURRENT_SOURCE_DIR}/integration/recording/foxglove_check.cjs")
+  add_dependencies(framegraph_integration_test framegraphd framegraph-abuse-client framegraph)
   framegraph_set_warnings(framegraph_integration_test)
   gtest_discover_tests(framegraph_integration_test PROPERTIES ENVIRONMENT "${framegraph_gtest_env}" LABELS integration TIMEOUT 60 DISCOVERY_TIMEOUT 60)
 endif()
@@ -129,6 +142,18 @@ option(FRAMEGRAPH_CONTAINER_TEST "Register the container deployment test (label 
 if(FRAMEGRAPH_CONTAINER_TEST)
   add_test(NAME container_deploy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container/run.sh $<TARGET_FILE:framegraph>)
   set_tests_properties(container_deploy PROPERTIES LABELS container TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+endif()
+
+# A short fuzz run (label fuzz): scripts/fuzz.sh builds every fuzz/ target with clang into a
+# build directory of its own (never this one: the main build is g++) and runs each for 20 s on its
+# seed corpus; a finding fails the test and keeps the input. Exit 77 (skip) without clang or
+# libFuzzer. Cost: the first run compiles core and recording with clang and the sanitizers (about
+# 2.5 CPU-minutes); later runs reuse that build directory (about 25 s in all).
+option(FRAMEGRAPH_FUZZ_TEST "Register the short fuzz run (label fuzz)" ON)
+if(FRAMEGRAPH_FUZZ_TEST)
+  add_test(NAME fuzz.short_run
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --seconds 20 --build-dir ${PROJECT_BINARY_DIR}/fuzz-clang)
+  set_tests_properties(fuzz.short_run PROPERTIES LABELS fuzz TIMEOUT 1800 SKIP_RETURN_CODE 77)
 endif()
 
 # Load generator, consumer-cost and scale probes, and the ctest load tests (label load).

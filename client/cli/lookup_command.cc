@@ -84,6 +84,7 @@ CLI::App* LookupCommand::Register(CLI::App& parent) {
   app->add_option("--source-time", source_time_s_,
                   "Time travel: SOURCE at this time (0 = latest), TARGET at --time, through --fixed");
   app->add_option("--fixed", fixed_, "Time travel: the frame assumed not to move between the two times");
+  app->add_option("--mcap", mcap_, "Answer offline from this MCAP recording instead of the service (no --watch)");
   flags_.Add(app, "Seconds to wait for the service and for the frames to become connected");
   app->footer(
       "Examples:\n"
@@ -104,6 +105,7 @@ int LookupCommand::Run() {
   const std::optional<core::TimePoint> time = TimeFlag("--time", time_s_);
   const std::optional<core::TimePoint> source_time = TimeFlag("--source-time", source_time_s_);
   if (!time || !source_time) return 2;
+  if (!mcap_.empty()) return RunFromRecording();
   InstallStopHandler();
   std::unique_ptr<client::Client> client = ConnectToServer(flags_, "lookup");
   if (client == nullptr) return 1;
