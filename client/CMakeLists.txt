@@ -28,5 +28,6 @@ framegraph_set_warnings(framegraph_json)
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_executable(framegraph ${cli_sources})
 target_link_libraries(framegraph PRIVATE framegraph::client framegraph::core framegraph::json framegraph::recording
+                                         framegraph::transport
                                          CLI11::CLI11 nlohmann_json::nlohmann_json)
 framegraph_set_warnings(framegraph)

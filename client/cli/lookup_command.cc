@@ -105,7 +105,7 @@ int LookupCommand::Run() {
   const std::optional<core::TimePoint> time = TimeFlag("--time", time_s_);
   const std::optional<core::TimePoint> source_time = TimeFlag("--source-time", source_time_s_);
   if (!time || !source_time) return 2;
-  if (!mcap_.empty()) return RunFromRecording();
+  if (!mcap_.empty()) return RunFromRecording(*time, *source_time);
   InstallStopHandler();
   std::unique_ptr<client::Client> client = ConnectToServer(flags_, "lookup");
   if (client == nullptr) return 1;

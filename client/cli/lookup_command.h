@@ -22,7 +22,7 @@ class LookupCommand final : public Command {
 
  private:
   /// --mcap FILE: the same lookup, answered from the graph loaded from a recording (no DDS).
-  int RunFromRecording() const;
+  int RunFromRecording(core::TimePoint time, core::TimePoint source_time) const;
 
   ServiceFlags flags_{.domain = 0, .cyclone_config = {}, .timeout_s = 5.0};
   std::string target_;

@@ -6,7 +6,7 @@
 
 namespace framegraph::cli {
 
-int LookupCommand::RunFromRecording() const {
+int LookupCommand::RunFromRecording(core::TimePoint time, core::TimePoint source_time) const {
   if (watch_) {
     std::cerr << "framegraph lookup: --watch needs the live service (a recording does not change); drop --mcap or "
                  "--watch\n";
@@ -14,12 +14,12 @@ int LookupCommand::RunFromRecording() const {
   }
   const std::optional<recording::LoadedRecording> loaded = LoadRecordingForCommand(mcap_, std::nullopt, "lookup");
   if (!loaded) return 1;
-  // The same times as the live lookup (0 = latest common time).
-  const core::TimePoint time = time_s_ == 0 ? core::kTimeZero : core::FromSeconds(time_s_);
-  const core::TimePoint source_time = source_time_s_ == 0 ? core::kTimeZero : core::FromSeconds(source_time_s_);
+  // The same times as the live lookup, checked as it checks them (0 = latest common time).
   const core::FrameGraph& graph = *loaded->graph;
   const core::Result<core::StampedTransform> X =
-      fixed_.empty() ? graph.Lookup(target_, source_, time) : graph.Lookup(target_, time, source_, source_time, fixed_);
+      fixed_.empty() ? graph.Lookup(target_, source_, core::QueryTime::FromEdge(time))
+                     : graph.Lookup(target_, core::QueryTime::FromEdge(time), source_, core::QueryTime::FromEdge(source_time),
+                                    fixed_);
   if (!X) {
     std::cerr << "framegraph lookup: " << target_ << " <- " << source_ << ": " << core::ToString(X.error().code) << ": "
               << X.error().message << '\n';

@@ -39,15 +39,15 @@ int Usage() {
 }
 
 int Flood(int domain, int ms, int depth) {
-  framegraph::ClientOptions options;
+  framegraph::client::ClientOptions options;
   options.domain_id = domain;
-  auto* client = new framegraph::Client(options);  // never deleted: the process dies mid-flight
+  auto* client = new framegraph::client::Client(options);  // never deleted: the process dies mid-flight
   if (!client->WaitForServer(10s)) return 1;
   std::atomic<bool> running{true};
   std::function<void()> next;
   next = [&] {
     if (!running.load()) return;
-    client->LookupAsync("world", "base", kTimeZero, 5s, [&](framegraph::Client::StampedResult) { next(); });
+    client->LookupAsync("world", "base", kTimeZero, 5s, [&](framegraph::client::Client::StampedResult) { next(); });
   };
   for (int i = 0; i < depth; ++i) next();
   std::this_thread::sleep_for(std::chrono::milliseconds(ms));
@@ -73,9 +73,9 @@ int MadeUp(int domain, int count) {
 }
 
 int Waits(int domain, int count) {
-  framegraph::ClientOptions options;
+  framegraph::client::ClientOptions options;
   options.domain_id = domain;
-  framegraph::Client client(options);
+  framegraph::client::Client client(options);
   if (!client.WaitForServer(10s)) return 1;
   std::atomic<int> refused{0};
   for (int i = 0; i < count; ++i) {
@@ -94,9 +94,9 @@ int Waits(int domain, int count) {
 }
 
 int Batches(int domain, int ms, int depth, int size) {
-  framegraph::ClientOptions options;
+  framegraph::client::ClientOptions options;
   options.domain_id = domain;
-  framegraph::Client client(options);
+  framegraph::client::Client client(options);
   if (!client.WaitForServer(10s)) return 1;
   std::vector<framegraph::core::ServiceOp> batch;
   for (int i = 0; i < size; ++i) {
@@ -123,9 +123,9 @@ int Batches(int domain, int ms, int depth, int size) {
 }
 
 int Once(int domain) {
-  framegraph::ClientOptions options;
+  framegraph::client::ClientOptions options;
   options.domain_id = domain;
-  framegraph::Client client(options);
+  framegraph::client::Client client(options);
   return client.WaitForServer(10s) ? 0 : 1;
 }
 

@@ -23,6 +23,9 @@ extern char** environ;
 namespace framegraph {
 namespace {
 
+using client::Client;
+using client::ClientOptions;
+
 using namespace std::chrono_literals;
 using testing::ServerProcess;
 using testing::TestDomain;

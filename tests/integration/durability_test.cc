@@ -17,6 +17,9 @@
 namespace framegraph {
 namespace {
 
+using client::Client;
+using client::ClientOptions;
+
 using namespace std::chrono_literals;
 using testing::ServerProcess;
 using testing::TestDomain;

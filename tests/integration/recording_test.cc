@@ -44,6 +44,9 @@ extern char** environ;
 namespace framegraph {
 namespace {
 
+using client::Client;
+using client::ClientOptions;
+
 using namespace std::chrono_literals;
 using recording::RosTfMessage;
 using recording::RosTransformStamped;

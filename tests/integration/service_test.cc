@@ -1,6 +1,6 @@
 // Integration tests: real framegraphd processes on loopback, one DDS domain per test, claimed for it
 // (framegraph/testing/test_domain.h) so that suites running side by side never share one,
-// driven through framegraph::Client, raw transport endpoints and ROS 2-layout writers.
+// driven through framegraph::client::Client, raw transport endpoints and ROS 2-layout writers.
 #include <atomic>
 #include <cmath>
 #include <condition_variable>
@@ -375,7 +375,7 @@ TEST(ServiceTest, ConcurrentClientsGetOnlyTheirOwnReplies) {
 // counts what got through).
 TEST(ServiceTest, ReplyFilterDropsRepliesKeyedForAnotherClient) {
   Client client(Options(TestDomain()));  // no server: the raw writer below is the only one replying
-  const transport::Guid128 self = client.id();
+  const transport::Guid128 self{client.id().hi, client.id().lo};
   transport::Participant participant(static_cast<dds_domainid_t>(TestDomain()));
   transport::Entity topic = transport::CreateTopic(participant.get(), &framegraph_wire_Reply_desc, transport::kReplyTopic);
   const std::string partition = transport::ReplyPartition(self);

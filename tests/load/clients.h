@@ -1,6 +1,6 @@
 #pragma once
 
-// One load client: a framegraph::Client making the run's requests, phase after phase, every
+// One load client: a framegraph::client::Client making the run's requests, phase after phase, every
 // reply checked (checker.h).
 #include <condition_variable>
 #include <cstdint>
@@ -14,6 +14,9 @@
 #include "worker.h"
 
 namespace framegraph::load {
+
+using client::Client;
+using client::ClientOptions;
 
 /// The Client options of a run's clients.
 ClientOptions MakeClientOptions(const Options& o);

@@ -7,7 +7,7 @@
 //                   [--frames F] [--depth D] [--publish-hz R] [--duration S | --requests K] [--json]
 //                   [--flooder [--flooder-batch-size B] [--flooder-pipeline P]]
 //
-// Clients are each their own DDS participant (framegraph::Client). In --client-mode processes
+// Clients are each their own DDS participant (framegraph::client::Client). In --client-mode processes
 // (the default) each client is a child process (this binary re-executed with --worker-*; the
 // handshake is in worker.h), which gives every client its own Cyclone receive threads as separate
 // programs have; in threads mode all clients share one process (and so one Cyclone domain

@@ -1,15 +1,21 @@
 #pragma once
 
 // The load run's transform publisher: the trajectory's links (trajectory.h), every frame at
-// --publish-hz, through a framegraph::Broadcaster on the control client's participant.
+// --publish-hz, through a framegraph::client::Broadcaster on the control client's participant.
 #include <atomic>
 #include <cstdint>
 #include <thread>
 
+#include "framegraph/client/broadcaster.h"
 #include "framegraph/client/client.h"
 #include "options.h"
 
 namespace framegraph::load {
+
+using client::Broadcaster;
+using client::BroadcasterQos;
+using client::Client;
+using client::MakeSet;
 
 class LoadPublisher {
  public:
