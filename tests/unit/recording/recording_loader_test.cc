@@ -76,7 +76,7 @@ TEST(RecordingLoaderTest, FillsTheGraphFromEveryTransformTopic) {
   core::Result<core::StampedTransform> X_ML = graph.Lookup("map", "laser", core::FromSeconds(100.55));
   ASSERT_TRUE(X_ML.ok()) << X_ML.error().message;
   EXPECT_NEAR(X_ML->X_target_source.translation().x(), 10 + 0.55 + 0.25, 1e-9);
-  core::Result<core::StampedTransform> X_MC = graph.Lookup("map", "camera", core::kTimeZero);
+  core::Result<core::StampedTransform> X_MC = graph.LookupLatest("map", "camera");
   ASSERT_TRUE(X_MC.ok()) << X_MC.error().message;
   EXPECT_EQ(X_MC->stamp, core::FromSeconds(130));
   EXPECT_NEAR(X_MC->X_target_source.translation().x(), 10 + 30, 1e-9);

@@ -51,7 +51,7 @@ TEST(ConfigTest, ErrorsNameTheField) {
   EXPECT_THAT(ErrorOf(R"({"frameExpiryS": -1})"), HasSubstr("frame_expiry_s must be in [0, 3.1536e+07] s, got -1"));
   EXPECT_THAT(ErrorOf(R"({"domainId": 233})"), HasSubstr("domain_id must be <= 232"));
   EXPECT_THAT(ErrorOf(R"({"requestDispatch": "threads"})"),
-              HasSubstr("request_dispatch must be \"listener\" or \"waitset\", got \"threads\""));
+              HasSubstr("request_dispatch must be \"listener\" (\"waitset\" was removed), got \"threads\""));
   const std::string bad_parent = ErrorOf(R"({"staticTransforms": [{"parent": "/a", "child": "b"}]})");
   EXPECT_THAT(bad_parent, HasSubstr("static_transforms[0].parent: "));
   EXPECT_THAT(bad_parent, HasSubstr("\"/a\""));
