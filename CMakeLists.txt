@@ -24,6 +24,9 @@ find_package(Threads REQUIRED)
 find_package(CycloneDDS REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(spdlog REQUIRED)
+# framegraphd's HTTP endpoint (Debian's libcivetweb-dev; cmake/FindCivetweb.cmake says why a module).
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+find_package(Civetweb 1.15 REQUIRED MODULE)
 
 add_subdirectory(core)
 add_subdirectory(idl)

@@ -11,7 +11,9 @@
 #   podman-compose -f deploy/compose.yaml down
 #
 # Environment (all optional): FRAMEGRAPH_IMAGE (default localhost/framegraph:latest),
-# FRAMEGRAPH_DOMAIN (DDS domain id, default 0), FRAMEGRAPH_LOG_LEVEL (default info).
+# FRAMEGRAPH_DOMAIN (DDS domain id, default 0), FRAMEGRAPH_LOG_LEVEL (default info),
+# FRAMEGRAPH_HTTP (framegraphd's metrics, health and status page; default 127.0.0.1:9464, on the
+# host's loopback since the stack uses the host network: open http://127.0.0.1:9464/).
 # For a real network use the overlay compose.lan.yaml (docs/deploy.md).
 # No healthchecks: Podman 4.3 needs systemd for them; the checker waits with a retry loop.
 name: framegraph
@@ -34,6 +36,7 @@ services:
     environment:
       <<: *environment
       FRAMEGRAPH_LOG_LEVEL: ${FRAMEGRAPH_LOG_LEVEL:-info}
+      FRAMEGRAPH_HTTP: ${FRAMEGRAPH_HTTP:-127.0.0.1:9464}
     volumes:
       - ./cyclonedds/loopback.xml:/etc/framegraph/cyclonedds.xml:ro
       - ./config/framegraph.json:/etc/framegraph/config.json:ro

@@ -12,6 +12,8 @@
 #   FRAMEGRAPH_CONFIG_JSON  the JSON config itself; written to a private file and used instead
 #   FRAMEGRAPH_DOMAIN       DDS domain id                 (--domain)
 #   FRAMEGRAPH_LOG_LEVEL    trace|debug|info|warn|error|off (--log-level)
+#   FRAMEGRAPH_HTTP         HTTP endpoint, PORT or IPV4:PORT (--http; e.g. 0.0.0.0:9464 for probes
+#                           and scrapes from outside the pod)
 #   CYCLONEDDS_URI          Cyclone configuration (read by Cyclone itself; replaces the embedded
 #                           loopback default)
 # Everything framegraphd logs (spdlog writes to stderr) goes to stdout, the container log.
@@ -46,4 +48,5 @@ if [ -n "${FRAMEGRAPH_DOMAIN:-}" ] && ! has_flag --domain "$@"; then set -- --do
 if [ -n "${FRAMEGRAPH_LOG_LEVEL:-}" ] && ! has_flag --log-level "$@"; then
   set -- --log-level "$FRAMEGRAPH_LOG_LEVEL" "$@"
 fi
+if [ -n "${FRAMEGRAPH_HTTP:-}" ] && ! has_flag --http "$@"; then set -- --http "$FRAMEGRAPH_HTTP" "$@"; fi
 exec /usr/local/bin/framegraphd "$@" 2>&1

@@ -11,6 +11,7 @@ build_packages=(
   cyclonedds-dev cyclonedds-tools
   libprotobuf-dev protobuf-compiler
   libspdlog-dev libcli11-dev nlohmann-json3-dev
+  libcivetweb-dev  # framegraphd's HTTP endpoint: metrics, health probes, status page
   libgtest-dev libgmock-dev
 )
 packages=(
@@ -19,6 +20,8 @@ packages=(
   libtf2-dev python3-scipy
   graphviz gnuplot-nox
   fastddsgen  # tests/idl: another vendor's generator must take the wire contract verbatim
+  prometheus  # promtool check metrics (tests/integration/http_test.cc)
+  chromium    # headless browser for the status page test (tests/integration/http/)
 )
 # Extra sets, named on the command line (e.g. `setup.sh containers`).
 for extra in "$@"; do

@@ -4,7 +4,10 @@ list(REMOVE_ITEM server_lib_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cc)
 add_library(framegraph_server_lib STATIC ${server_lib_sources})
 add_library(framegraph::server_lib ALIAS framegraph_server_lib)
 target_include_directories(framegraph_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(framegraph_server_lib PUBLIC framegraph::transport framegraph::proto spdlog::spdlog)
+target_link_libraries(framegraph_server_lib PUBLIC framegraph::transport framegraph::proto spdlog::spdlog
+                                             PRIVATE Civetweb::civetweb nlohmann_json::nlohmann_json)
+# /metrics and the status page report it (metrics.cc).
+target_compile_definitions(framegraph_server_lib PRIVATE FRAMEGRAPH_VERSION="${PROJECT_VERSION}")
 framegraph_set_warnings(framegraph_server_lib)
 
 add_executable(framegraphd src/main.cc)

@@ -56,8 +56,9 @@ endif()
 file(GLOB integration_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*_test.cc)
 if(integration_test_sources)
   add_executable(framegraph_integration_test ${integration_test_sources})
-  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client framegraph::testing GTest::gtest
-                                                            GTest::gtest_main)
+  # civetweb: http_test.cc reads framegraphd's HTTP endpoint with civetweb's client (testing/http_get.h).
+  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client framegraph::testing Civetweb::civetweb
+                                                            GTest::gtest GTest::gtest_main)
   # framegraph-abuse-client: the flooding, lying and vanishing peers of abuse_test.cc and
   # tests/bench/abuse.sh, as a process of its own.
   add_executable(framegraph-abuse-client ${CMAKE_CURRENT_SOURCE_DIR}/integration/abuse_client.cc)
@@ -81,7 +82,9 @@ framegraph_set_warnings(framegraph-service-bench)
 file(GLOB server_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/server/*_test.cc)
 if(server_test_sources)
   add_executable(framegraph_server_test ${server_test_sources})
-  target_link_libraries(framegraph_server_test PRIVATE framegraph::server_lib GTest::gtest GTest::gtest_main)
+  # civetweb: http_server_test.cc talks to the server with civetweb's client (testing/http_get.h).
+  target_link_libraries(framegraph_server_test PRIVATE framegraph::server_lib framegraph::testing Civetweb::civetweb
+                                                       nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
   target_compile_definitions(framegraph_server_test PRIVATE FRAMEGRAPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   framegraph_set_warnings(framegraph_server_test)
   gtest_discover_tests(framegraph_server_test PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
@@ -89,6 +92,8 @@ endif()
 
 # Integration tests of the framegraph CLI against real framegraphd processes (label integration).
 add_subdirectory(integration/cli)
+# framegraphd's status page in a headless browser (label integration).
+add_subdirectory(integration/http)
 
 # framegraph_unit_tests builds every unit-test program of this directory (framegraph_<lib>_test,
 # except the CLI and integration ones): the container image builds only this and the binaries.

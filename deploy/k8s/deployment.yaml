@@ -20,6 +20,12 @@ spec:
   template:
     metadata:
       labels: {app.kubernetes.io/name: framegraph, app.kubernetes.io/component: server}
+      # Prometheus' kubernetes_sd pod role keeps pods annotated like this (the usual relabelling
+      # rules of the community charts); /metrics is framegraphd's HTTP endpoint (docs/operations.md).
+      annotations:
+        prometheus.io/scrape: "true"
+        prometheus.io/port: "9464"
+        prometheus.io/path: /metrics
     spec:
       hostNetwork: true
       dnsPolicy: ClusterFirstWithHostNet
@@ -38,26 +44,33 @@ spec:
             - {name: FRAMEGRAPH_CONFIG, value: /etc/framegraph/conf/config.json}
             - {name: CYCLONEDDS_URI, value: file:///etc/framegraph/conf/cyclonedds.xml}
             - {name: FRAMEGRAPH_DDS_INTERFACE, value: eth0}   # the node's LAN interface
+            # The HTTP endpoint (metrics, probes, status page) on every interface of the node
+            # (hostNetwork): the kubelet probes and Prometheus scrapes the pod's IP, the node's.
+            # Restrict who may reach port 9464 with the node's firewall or a NetworkPolicy.
+            - {name: FRAMEGRAPH_HTTP, value: "0.0.0.0:9464"}
+          ports:
+            - {name: http, containerPort: 9464, protocol: TCP}
           resources:
             # One request-handling thread, a listener thread and Cyclone's threads; the graph
             # itself is small (frames x cache_time x rate samples of 64 bytes).
             requests: {cpu: 250m, memory: 64Mi}
             limits: {cpu: "2", memory: 512Mi}
-          # `framegraph health` exits 0 only when framegraphd answers a request within --timeout.
-          # It joins the same domain with the same Cyclone config (the container's environment).
+          # /readyz: 200 once the config's statics are in and the DDS reply channel and ingest
+          # run; /healthz: 200 while framegraphd's own threads (scheduler, reply channel) run.
+          # Both answer from framegraphd itself: no second DDS participant per probe, as the
+          # former `framegraph health` exec probe needed (`framegraph health` still checks the
+          # DDS request path end to end, by hand or from a client host).
           readinessProbe:
-            exec:
-              command: [sh, -c, 'framegraph health --domain "$FRAMEGRAPH_DOMAIN" --timeout 2']
+            httpGet: {path: /readyz, port: 9464}
             initialDelaySeconds: 1
             periodSeconds: 10
-            timeoutSeconds: 5
+            timeoutSeconds: 2
             failureThreshold: 3
           livenessProbe:
-            exec:
-              command: [sh, -c, 'framegraph health --domain "$FRAMEGRAPH_DOMAIN" --timeout 3']
+            httpGet: {path: /healthz, port: 9464}
             initialDelaySeconds: 10
             periodSeconds: 20
-            timeoutSeconds: 6
+            timeoutSeconds: 3
             failureThreshold: 3
           securityContext:
             allowPrivilegeEscalation: false

@@ -9,6 +9,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include "framegraph/core/frame_graph.h"
+#include "framegraph/server/http_server.h"
 
 namespace framegraph::server {
 namespace {
@@ -85,6 +86,10 @@ config::ServerConfig ParseConfig(const std::string& json) {
   if (!cfg.request_dispatch().empty() && cfg.request_dispatch() != "listener" && cfg.request_dispatch() != "waitset") {
     throw std::invalid_argument("config: request_dispatch must be \"listener\" or \"waitset\", got \"" +
                                 cfg.request_dispatch() + "\"");
+  }
+  if (!cfg.http().listen().empty()) (void)ParseListenAddress(cfg.http().listen(), "config: http.listen");
+  if (cfg.http().has_max_drawn_frames()) {
+    CheckRange<std::uint32_t>(cfg.http().max_drawn_frames(), 1, 1000, "http.max_drawn_frames");
   }
   std::unordered_set<std::string> names;
   for (int i = 0; i < cfg.pose_streams_size(); ++i) {

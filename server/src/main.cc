@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include "framegraph/server/config.h"
+#include "framegraph/server/http_server.h"
 #include "framegraph/server/server.h"
 #include "framegraph/transport/entity.h"
 
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
   std::string cyclone_config;
   bool no_ros2 = false;
   std::string dispatch;
+  std::string http;
   app.add_option("--config", config_path, "JSON configuration (proto/framegraph/config.proto)");
   app.add_option("--domain", domain, "DDS domain id (overrides the config)")->check(CLI::Range(0, 232));
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off (overrides the config)");
@@ -45,6 +47,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-ros2", no_ros2, "do not subscribe to ROS 2 rt/tf and rt/tf_static");
   app.add_option("--dispatch", dispatch, "request dispatch: listener (default) or waitset")
       ->check(CLI::IsMember({"listener", "waitset"}));
+  app.add_option("--http", http,
+                 "serve /metrics, /healthz, /readyz and the status page on PORT (loopback) or IPV4:PORT "
+                 "(overrides config http.listen; docs/operations.md)");
   CLI11_PARSE(app, argc, argv);
 
   // Block the stop signals before any thread exists, so every thread (Cyclone's too) inherits the
@@ -65,6 +70,10 @@ int main(int argc, char** argv) {
     if (!cyclone_config.empty()) cfg.set_cyclone_config_file(cyclone_config);
     if (no_ros2) cfg.set_ros2_interop(false);
     if (!dispatch.empty()) cfg.set_request_dispatch(dispatch);
+    if (app.count("--http") > 0) {
+      (void)framegraph::server::ParseListenAddress(http, "--http");  // "" would turn HTTP off silently
+      cfg.mutable_http()->set_listen(http);
+    }
     spdlog::level::level_enum level = ToSpdlog(cfg.log_level());
     if (!log_level.empty()) {
       level = spdlog::level::from_str(log_level);

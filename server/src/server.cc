@@ -1,25 +1,34 @@
 // framegraphd's wiring: which object does what, on which thread. The logic lives in the parts:
 // dispatcher.cc (what each op means), ingest.cc (transforms in), pose_streams.cc, stats.cc,
-// scheduler.cc (timers), work_queue.cc (fair queued work), and transport's server_channel.cc
-// (requests in, replies out, client state).
+// metrics.cc (Prometheus), scheduler.cc (timers), work_queue.cc (fair queued work), http_server.cc
+// and status_page.cc (the HTTP endpoint), and transport's server_channel.cc (requests in, replies
+// out, client state).
 #include "framegraph/server/server.h"
 
 #include <malloc.h>
 
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <memory>
+#include <optional>
+#include <span>
 #include <string>
 
 #include "framegraph.h"
 #include "framegraph/core/frame_graph.h"
 #include "framegraph/core/requests.h"
 #include "framegraph/server/dispatcher.h"
+#include "framegraph/server/graphviz.h"
+#include "framegraph/server/health.h"
+#include "framegraph/server/http_server.h"
 #include "framegraph/server/ingest.h"
 #include "framegraph/server/limits.h"
+#include "framegraph/server/metrics.h"
 #include "framegraph/server/pose_streams.h"
 #include "framegraph/server/scheduler.h"
 #include "framegraph/server/stats.h"
+#include "framegraph/server/status_page.h"
 #include "framegraph/server/work_queue.h"
 #include "framegraph/transport/domain.h"
 #include "framegraph/transport/entity.h"
@@ -49,6 +58,27 @@ bool AnsweredInline(const core::ServiceOp& op) {
   return request == nullptr || !std::holds_alternative<core::FramesRequest>(*request);
 }
 
+/// The HTTP endpoint's address (config http.listen or --http), parsed before anything starts.
+std::optional<ListenAddress> HttpAddress(const config::ServerConfig& cfg) {
+  if (cfg.http().listen().empty()) return std::nullopt;
+  return ParseListenAddress(cfg.http().listen(), "http listen address (--http or config http.listen)");
+}
+
+DotOptions DotOptionsFrom(const config::ServerConfig& cfg) {
+  DotOptions o;
+  if (!cfg.http().graphviz_dot().empty()) o.command = cfg.http().graphviz_dot();
+  return o;
+}
+
+const OpKind kWaitOp = OpKindOf(core::ServiceOp(core::WaitOp{}));
+/// A thread silent for longer than this makes /healthz fail. The scheduler beats every second;
+/// its callbacks are short, so ten seconds of silence means it is stuck, not busy.
+constexpr auto kMaxThreadSilence = std::chrono::seconds(10);
+constexpr std::size_t kMaxListedFrames = 5000;
+constexpr std::size_t kDefaultDrawnFrames = 300;
+
+HttpResponse Text(int status, std::string body) { return HttpResponse{status, "text/plain; charset=utf-8", std::move(body)}; }
+
 }  // namespace
 
 class Server::Impl final : public Responder, public StatsSource, public PoseSink {
@@ -57,8 +87,10 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   ~Impl() override { Stop(); }
   void Stop();
 
-  // Responder: every answer, inline, queued or deferred, leaves through here.
-  void Respond(const RequestContext& request, std::vector<core::ServiceResult> results) override;
+  // Responder: every answer, inline, queued or deferred, leaves through here (and Send).
+  void Respond(const RequestContext& request, std::vector<core::ServiceResult> results) override {
+    Send(request, std::move(results), {});
+  }
   // StatsSource: the stats op and framegraph/stats.
   core::StatsSnapshot Snapshot() override;
   // PoseSink: framegraph/pose.
@@ -66,19 +98,41 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   void End(const std::string& stream) override;
 
  private:
+  /// Caps the reply's size, counts its results (op kind i: kinds[i], or request.op_kind for all
+  /// when `kinds` is empty) and sends it.
+  void Send(const RequestContext& request, std::vector<core::ServiceResult> results, std::span<const OpKind> kinds);
   void OnRequest(transport::IncomingRequest&& request);
   void OnClientGone(const transport::Guid128& client);
   /// Queues `ops` (one request) for the workers; answers "server busy" when the caps say no.
   void Queue(const RequestContext& ctx, std::vector<core::Result<core::ServiceOp>> ops);
   void PublishStats();
   void ExpireFrames();
+  /// The numbers of every part, as /metrics, the stats op and the status page report them.
+  /// Thread-safe; the DDS parts (channel, ingest) only once ready_. Frames are counted only when
+  /// asked (FrameGraph::Frames() copies every frame under the graph's writer lock).
+  MetricsGauges Gauges(bool count_frames) const;
+  // The HTTP endpoint (civetweb's threads): read-only, thread-safe state only.
+  void StartHttp();
+  void SchedulerBeat();
+  HttpResponse Healthz() const;
+  HttpResponse Readyz() const;
+  HttpResponse Metrics() const;
+  HttpResponse StatusJsonResponse() const;
+  HttpResponse GraphSvg();
 
   const config::ServerConfig cfg_;
   const ServerLimits limits_;
+  const std::optional<ListenAddress> http_address_;  // a bad one stops start-up before DDS starts
   std::shared_ptr<spdlog::logger> log_;
   core::FrameGraph graph_;
   StatsCollector stats_;
+  RequestMetrics metrics_;
+  Heartbeat scheduler_beat_;
+  SvgRenderer svg_;
   std::atomic<bool> stopped_{false};
+  /// Set (release) once the config's statics are in and the channel and ingest exist; the HTTP
+  /// handlers touch channel_ and ingest_ only after reading it true (acquire).
+  std::atomic<bool> ready_{false};
 
   // DDS and threads last: they call into everything above. Stop() tears them down first.
   transport::Participant participant_;
@@ -94,19 +148,26 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   ClientShares shares_;
   std::unique_ptr<transport::ServerChannel> channel_;
   std::unique_ptr<Ingest> ingest_;
+  // Last: its handlers read everything above, so it is destroyed (and stopped) first, also when
+  // the constructor throws.
+  std::unique_ptr<HttpServer> http_;
 };
 
 Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers)
     : cfg_(cfg),
       limits_(LimitsFrom(cfg)),
+      http_address_(HttpAddress(cfg)),
       log_(loggers.server ? loggers.server : std::make_shared<spdlog::logger>("framegraph.server")),
       graph_(GraphOptions(limits_)),
+      svg_(DotOptionsFrom(cfg)),
       participant_(static_cast<dds_domainid_t>(cfg.domain_id()), cfg.cyclone_config_file()),
       server_id_(transport::ToString(transport::EntityGuid(participant_.get()))),
       scheduler_(log_),
       streams_(graph_, *this, scheduler_, limits_.max_pose_streams),
       dispatcher_(graph_, streams_, *this, scheduler_, *this, limits_.dispatch),
       work_(limits_.work, log_) {
+  // HTTP first, so /healthz answers (and /readyz says "starting") while the rest comes up.
+  if (http_address_) StartHttp();
   // Static transforms from the config, before anything can ask.
   for (const auto& t : cfg_.static_transforms()) {
     core::SetRequest s;
@@ -150,13 +211,18 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers)
   if (limits_.frame_expiry > core::Duration::zero()) {
     scheduler_.At(Clock::now() + std::chrono::seconds(1), [this] { ExpireFrames(); });
   }
-  log_->info("framegraphd {} serving on domain {} ({} static transforms, {} pose streams, ROS 2 interop {})",
+  ready_.store(true, std::memory_order_release);
+  log_->info("framegraphd {} serving on domain {} ({} static transforms, {} pose streams, ROS 2 interop {}{})",
              server_id_, cfg_.domain_id(), cfg_.static_transforms_size(), cfg_.pose_streams_size(),
-             ingest_options.ros2 ? "on" : "off");
+             ingest_options.ros2 ? "on" : "off",
+             http_address_ ? ", HTTP on http://" + http_address_->ToString() + "/" : std::string());
 }
 
 void Server::Impl::Stop() {
   if (stopped_.exchange(true)) return;
+  ready_.store(false);
+  // HTTP first: once it has stopped no handler runs, so the parts it reads may go.
+  http_.reset();
   // Inputs first (dds_delete waits for running listeners): no more sets, then no more queued
   // work or timers, then the channel the answers go through.
   const std::uint64_t transforms = ingest_ ? ingest_->transforms() : 0;
@@ -171,7 +237,7 @@ void Server::Impl::Stop() {
 
 // ---- requests ------------------------------------------------------------------------------
 void Server::Impl::OnRequest(transport::IncomingRequest&& request) {
-  const RequestContext ctx{ToClient(request.client), request.seq, request.received};
+  RequestContext ctx{ToClient(request.client), request.seq, request.received, kUnknownOp};
   stats_.requests.requests.fetch_add(1, std::memory_order_relaxed);
   const std::uint32_t n = request.declared_ops;
   if (n == 0 || n > transport::kMaxBatchOps) {
@@ -188,6 +254,7 @@ void Server::Impl::OnRequest(transport::IncomingRequest&& request) {
       Respond(ctx, {core::Reply(op.error())});
       return;
     }
+    ctx.op_kind = OpKindOf(*op);
     // The fast path: answered right here on the receive thread, no hand-off (a wake-up costs
     // about a whole DDS round trip on the target machine). A client that has work queued, or
     // that sends far more than its share while others wait, queues instead: its requests then
@@ -207,8 +274,14 @@ void Server::Impl::Queue(const RequestContext& ctx, std::vector<core::Result<cor
     RequestContext ctx;
     std::vector<core::Result<core::ServiceOp>> ops;
     std::vector<core::ServiceResult> results;
+    std::vector<OpKind> kinds;  // a batch's, op by op, for the metrics
   };
-  auto job = std::make_shared<Job>(Job{ctx, std::move(ops), {}});
+  std::vector<OpKind> kinds;
+  if (n > 1) {
+    kinds.reserve(n);
+    for (const auto& op : ops) kinds.push_back(op ? OpKindOf(*op) : kUnknownOp);
+  }
+  auto job = std::make_shared<Job>(Job{ctx, std::move(ops), {}, std::move(kinds)});
   WorkQueue::Step step = [this, job](std::size_t budget) -> std::size_t {
     if (job->ops.size() == 1) {
       // A single op (of a client over its share, or a big reply): answered as inline would be.
@@ -221,7 +294,7 @@ void Server::Impl::Queue(const RequestContext& ctx, std::vector<core::Result<cor
     const std::size_t end = std::min(job->ops.size(), job->results.size() + budget);
     while (job->results.size() < end) job->results.push_back(dispatcher_.DispatchInBatch(job->ops[job->results.size()]));
     const std::size_t left = job->ops.size() - job->results.size();
-    if (left == 0) Respond(job->ctx, std::move(job->results));
+    if (left == 0) Send(job->ctx, std::move(job->results), job->kinds);
     return left;
   };
   const WorkQueue::Admission admission = work_.Submit(ctx.client, n, std::move(step));
@@ -243,28 +316,32 @@ void Server::Impl::Queue(const RequestContext& ctx, std::vector<core::Result<cor
       break;
   }
   std::vector<core::ServiceResult> busy(n, core::ServiceResult(core::Reply(core::InvalidArgument(why))));
-  Respond(ctx, std::move(busy));
+  Send(ctx, std::move(busy), job->kinds);
 }
 
-void Server::Impl::Respond(const RequestContext& request, std::vector<core::ServiceResult> results) {
+void Server::Impl::Send(const RequestContext& request, std::vector<core::ServiceResult> results,
+                        std::span<const OpKind> kinds) {
   // The reply size cap: results past it become errors that say so, in place, so a batch keeps
   // one result per op and the client learns what to split. Errors do not count: a reply always
   // carries one result per op, and an error's size is bounded by its text (names are capped).
   std::size_t bytes = 0;
-  std::uint64_t errors = 0;
-  for (auto& r : results) {
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    core::ServiceResult& r = results[i];
     if (!core::IsError(r)) bytes += transport::WireSize(r);
     if (bytes > limits_.max_reply_bytes) {
       r = core::Reply(core::InvalidArgument("reply of more than " + std::to_string(limits_.max_reply_bytes) +
                                             " bytes (maxReplyBytes): ask for less, or split the batch"));
     }
-    errors += core::IsError(r) ? 1u : 0u;
+    // Counted as sent, after the cap: what the client gets.
+    metrics_.CountResult(i < kinds.size() ? kinds[i] : request.op_kind, r);
   }
-  if (errors != 0) stats_.requests.errors.fetch_add(errors, std::memory_order_relaxed);
   transport::ServerChannel* channel = channel_.get();
   if (channel == nullptr) return;
   channel->Reply(ToGuid(request.client), request.seq, std::move(results));
-  stats_.latency.Record(Clock::now() - request.received);
+  const auto elapsed = Clock::now() - request.received;
+  stats_.latency.Record(elapsed);
+  // A wait's time is the wait its client asked for, not the server's handling time.
+  if (request.op_kind != kWaitOp) metrics_.RecordDuration(elapsed);
 }
 
 void Server::Impl::OnClientGone(const transport::Guid128& client) {
@@ -289,24 +366,48 @@ void Server::Impl::End(const std::string& stream) {
 }
 
 // ---- stats, expiry -------------------------------------------------------------------------
-core::StatsSnapshot Server::Impl::Snapshot() {
-  LiveNumbers live;
-  live.server_id = server_id_;
-  live.frames = graph_.Frames().size();
-  if (ingest_) {
-    live.transforms_total = ingest_->transforms();
-    live.dropped_samples = ingest_->drops().total();
-  }
-  live.pose_streams = streams_.size();
-  live.pose_failures = streams_.failures();
-  if (channel_) {
+MetricsGauges Server::Impl::Gauges(bool count_frames) const {
+  MetricsGauges g;
+  g.server_id = server_id_;
+  g.domain = cfg_.domain_id();
+  if (count_frames) g.frames = graph_.Frames().size();
+  g.pose_streams = streams_.size();
+  g.pose_samples = streams_.published();
+  g.pose_failures = streams_.failures();
+  g.pending_waits = dispatcher_.pending_waits();
+  g.queued_ops = work_.queued_ops();
+  g.requests_received = stats_.requests.requests.load(std::memory_order_relaxed);
+  g.requests_busy = stats_.requests.busy.load(std::memory_order_relaxed);
+  if (ready_.load(std::memory_order_acquire)) {
+    g.transforms_ingested = ingest_->transforms();
+    g.dropped_invalid = ingest_->drops().invalid.load(std::memory_order_relaxed);
+    g.dropped_future = ingest_->drops().future.load(std::memory_order_relaxed);
+    g.dropped_oversize = ingest_->drops().oversize.load(std::memory_order_relaxed);
     const transport::ServerChannel::Counters c = channel_->counters();
-    live.parked_requests = c.parked_replies + c.unverified;
-    live.clients = c.clients;
-    live.refused_requests = c.refused_requests;
-    live.dropped_replies = c.dropped_replies;
+    g.clients = c.clients;
+    g.parked_replies = c.parked_replies;
+    g.unverified_requests = c.unverified;
+    g.requests_refused_by_channel = c.refused_requests;
+    g.replies_dropped = c.dropped_replies;
   }
-  live.pending_waits = dispatcher_.pending_waits();
+  return g;
+}
+
+core::StatsSnapshot Server::Impl::Snapshot() {
+  const MetricsGauges g = Gauges(true);
+  LiveNumbers live;
+  live.server_id = g.server_id;
+  live.frames = g.frames;
+  live.transforms_total = g.transforms_ingested;
+  live.dropped_samples = g.dropped_invalid + g.dropped_future + g.dropped_oversize;
+  live.pose_streams = g.pose_streams;
+  live.pose_failures = g.pose_failures;
+  live.parked_requests = g.parked_replies + g.unverified_requests;
+  live.clients = g.clients;
+  live.refused_requests = g.requests_refused_by_channel;
+  live.dropped_replies = g.replies_dropped;
+  live.pending_waits = g.pending_waits;
+  live.errors = metrics_.errors();
   return stats_.Snapshot(live);
 }
 
@@ -328,6 +429,81 @@ void Server::Impl::ExpireFrames() {
       std::chrono::time_point_cast<core::Duration>(std::chrono::system_clock::now()), limits_.frame_expiry);
   if (removed > 0) log_->debug("expired {} frames", removed);
   scheduler_.At(Clock::now() + std::chrono::seconds(1), [this] { ExpireFrames(); });
+}
+
+// ---- HTTP: metrics, health, status page (civetweb's threads) -------------------------------
+void Server::Impl::StartHttp() {
+  SchedulerBeat();
+  std::map<std::string, HttpServer::Handler> routes;
+  routes["/metrics"] = [this] { return Metrics(); };
+  routes["/healthz"] = [this] { return Healthz(); };
+  routes["/readyz"] = [this] { return Readyz(); };
+  routes["/"] = [] { return HttpResponse{200, "text/html; charset=utf-8", std::string(StatusPageHtml())}; };
+  routes["/status.json"] = [this] { return StatusJsonResponse(); };
+  routes["/graph.svg"] = [this] { return GraphSvg(); };
+  HttpServer::Options options;
+  options.address = *http_address_;
+  http_ = std::make_unique<HttpServer>(options, std::move(routes), log_);
+}
+
+void Server::Impl::SchedulerBeat() {
+  scheduler_beat_.Beat();
+  scheduler_.At(Clock::now() + std::chrono::seconds(1), [this] { SchedulerBeat(); });
+}
+
+HttpResponse Server::Impl::Healthz() const {
+  std::vector<ThreadBeat> beats = {{"scheduler", scheduler_beat_.last()}};
+  if (ready_.load(std::memory_order_acquire)) beats.push_back({"reply channel", channel_->owner_heartbeat()});
+  const HealthReport report = JudgeHealth(beats, Clock::now(), kMaxThreadSilence);
+  return Text(report.healthy ? 200 : 503, report.text);
+}
+
+HttpResponse Server::Impl::Readyz() const {
+  if (!ready_.load(std::memory_order_acquire)) {
+    return Text(503, stopped_.load() ? "not ready: stopping\n"
+                                     : "not ready: starting (config statics, DDS reply channel, ingest)\n");
+  }
+  const HealthReport health = JudgeHealth({{"scheduler", scheduler_beat_.last()},
+                                           {"reply channel", channel_->owner_heartbeat()}},
+                                          Clock::now(), kMaxThreadSilence);
+  if (!health.healthy) return Text(503, "not ready: " + health.text);
+  return Text(200, "ready: server " + server_id_ + " on DDS domain " + std::to_string(cfg_.domain_id()) + ", " +
+                       std::to_string(cfg_.static_transforms_size()) + " static transforms from the config\n");
+}
+
+HttpResponse Server::Impl::Metrics() const {
+  return HttpResponse{200, std::string(kPrometheusContentType), PrometheusText(metrics_, Gauges(true))};
+}
+
+HttpResponse Server::Impl::StatusJsonResponse() const {
+  const std::vector<StatusFrame> ordered = TreeOrder(graph_.Frames());
+  const std::size_t max_drawn = cfg_.http().has_max_drawn_frames() ? cfg_.http().max_drawn_frames() : kDefaultDrawnFrames;
+  const MetricsGauges g = Gauges(false);
+  LiveNumbers live;
+  live.server_id = g.server_id;
+  live.clients = g.clients;
+  const core::StatsSnapshot stats = stats_.Snapshot(live);
+  StatusHeader header;
+  header.server_id = server_id_;
+  header.domain = cfg_.domain_id();
+  header.clients = g.clients;
+  header.requests_total = stats.requests_total;
+  header.requests_per_s = stats.requests_per_s;
+  header.transforms_per_s = stats.transforms_per_s;
+  const core::TimePoint now = std::chrono::time_point_cast<core::Duration>(std::chrono::system_clock::now());
+  return HttpResponse{200, "application/json",
+                      StatusJson(header, ordered, now, kMaxListedFrames,
+                                 GraphVersion(StatusDot(ordered, max_drawn)), max_drawn)};
+}
+
+HttpResponse Server::Impl::GraphSvg() {
+  const std::vector<StatusFrame> ordered = TreeOrder(graph_.Frames());
+  const std::size_t max_drawn = cfg_.http().has_max_drawn_frames() ? cfg_.http().max_drawn_frames() : kDefaultDrawnFrames;
+  SvgOrError svg = svg_.Render(StatusDot(ordered, max_drawn));
+  if (auto* text = std::get_if<std::string>(&svg)) return HttpResponse{200, "image/svg+xml", std::move(*text)};
+  const RenderError& e = std::get<RenderError>(svg);
+  const int status = e.kind == RenderError::Kind::kUnavailable ? 503 : e.kind == RenderError::Kind::kTimeout ? 504 : 500;
+  return Text(status, e.message + "\n");
 }
 
 // ---------------------------------------------------------------------------------------------

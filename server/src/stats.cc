@@ -37,7 +37,7 @@ core::StatsSnapshot StatsCollector::Snapshot(const LiveNumbers& live) const {
   s.frames = live.frames;
   s.transforms_total = live.transforms_total;
   s.requests_total = requests.requests.load(std::memory_order_relaxed);
-  s.errors = requests.errors.load(std::memory_order_relaxed);
+  s.errors = live.errors;
   s.dropped_samples = live.dropped_samples;
   s.pose_streams = live.pose_streams;
   s.pose_failures = live.pose_failures;

@@ -37,6 +37,24 @@ start=$SECONDS
 pause_image_existed=1
 
 log() { printf '[container-test %4ds] %s\n' $((SECONDS - start)) "$*"; }
+# http_get URL OUT: GETs URL (from the host; the containers share its network) into OUT and prints
+# the HTTP status, or 000 if nothing answered.
+http_get() {
+  /usr/bin/python3 - "$1" "$2" <<'PY'
+import sys, urllib.error, urllib.request
+url, out = sys.argv[1:]
+try:
+    with urllib.request.urlopen(url, timeout=10) as r:
+        status, body = r.status, r.read()
+except urllib.error.HTTPError as e:
+    status, body = e.code, e.read()
+except OSError:
+    status, body = 0, b""
+open(out, "wb").write(body)
+print("%03d" % status)
+PY
+}
+free_port() { /usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
 fail() { log "FAIL: $*"; exit 1; }
 skip() { log "SKIP: $*"; exit "$kSkip"; }
 
@@ -100,6 +118,8 @@ grep -E '^[0-9]+% tests passed|tests failed' "$work/build.log" | sed 's/^/    un
 # 4. The compose stack: the checker's exit code is the verdict.
 t=$SECONDS
 compose=(podman-compose -p "$project" -f deploy/compose.yaml)
+compose_http=127.0.0.1:$(free_port)
+export FRAMEGRAPH_HTTP=$compose_http
 FRAMEGRAPH_IMAGE=$tag FRAMEGRAPH_DOMAIN=$compose_domain "${compose[@]}" up -d --no-build >"$work/compose.log" 2>&1 || {
   cat "$work/compose.log"
   fail "podman-compose up failed"
@@ -114,6 +134,17 @@ if [[ $rc != 0 ]]; then
   fail "compose checker exit code $rc"
 fi
 log "4. compose stack: checker exit 0 in $((SECONDS - t)) s"
+# framegraphd's HTTP endpoint from the image (FRAMEGRAPH_HTTP -> --http): probes, metrics with the
+# demo's traffic, and the status page's drawing (the image's graphviz).
+[[ $(http_get "http://$compose_http/readyz" "$work/readyz") == 200 ]] || { cat "$work/readyz"; fail "compose: /readyz"; }
+[[ $(http_get "http://$compose_http/healthz" "$work/healthz") == 200 ]] || { cat "$work/healthz"; fail "compose: /healthz"; }
+[[ $(http_get "http://$compose_http/metrics" "$work/metrics") == 200 ]] || fail "compose: /metrics"
+grep -q "^framegraph_server_info{.*domain=\"$compose_domain\"" "$work/metrics" || fail "compose: /metrics has no server_info of domain $compose_domain"
+awk '/^framegraph_transforms_ingested_total / { exit !($2 > 0) }' "$work/metrics" || fail "compose: no transforms ingested in /metrics"
+if command -v promtool >/dev/null; then promtool check metrics <"$work/metrics" || fail "compose: promtool rejects /metrics"; fi
+[[ $(http_get "http://$compose_http/graph.svg" "$work/graph.svg") == 200 ]] || { cat "$work/graph.svg"; fail "compose: /graph.svg"; }
+grep -q '<title>base_link</title>' "$work/graph.svg" || fail "compose: the drawing lacks base_link"
+log "4. compose stack: /readyz, /healthz, /metrics (promtool), /graph.svg answer on $compose_http"
 
 # SIGTERM: podman stop sends the image's STOPSIGNAL (SIGTERM) to catatonit, which forwards it;
 # framegraphd must exit 0 well before the 10 s kill timeout.
@@ -180,18 +211,32 @@ log "5. pod stopped (framegraphd exit 0) and removed"
 # test's. Its probes' command (framegraph health) is run by hand, since Podman 4.3 cannot schedule
 # healthchecks without systemd.
 t=$SECONDS
-/usr/bin/python3 - "$work/deployment.yaml" "$tag" "$deployment_domain" <<'PY' || fail "cannot derive the test Deployment"
+deployment_port=$(free_port)
+/usr/bin/python3 - "$work/deployment.yaml" "$tag" "$deployment_domain" "$deployment_port" "$work/probes" <<'PY' || fail "cannot derive the test Deployment"
 import sys, yaml
-out, image, domain = sys.argv[1:]
+out, image, domain, port, probes = sys.argv[1:]
 cm = yaml.safe_load(open("deploy/k8s/configmap.yaml"))
 loopback = next(yaml.safe_load_all(open("deploy/k8s/pod-test.yaml")))["data"]["cyclonedds.xml"]
 cm["data"]["cyclonedds.xml"] = loopback
 dep = yaml.safe_load(open("deploy/k8s/deployment.yaml"))
 (container,) = dep["spec"]["template"]["spec"]["containers"]
 container["image"] = image
-for env in container["env"]:
-    if env["name"] == "FRAMEGRAPH_DOMAIN":
-        env["value"] = domain
+env = {e["name"]: e for e in container["env"]}
+env["FRAMEGRAPH_DOMAIN"]["value"] = domain
+# The manifest agrees with itself: the probes and the scrape annotation name the port the server
+# listens on.
+listen_port = env["FRAMEGRAPH_HTTP"]["value"].rsplit(":", 1)[1]
+notes = dep["spec"]["template"]["metadata"]["annotations"]
+assert notes["prometheus.io/scrape"] == "true" and notes["prometheus.io/port"] == listen_port, notes
+assert notes["prometheus.io/path"] == "/metrics", notes
+paths = []
+for kind in ("readinessProbe", "livenessProbe"):
+    get = container[kind]["httpGet"]
+    assert str(get["port"]) == listen_port, (kind, get, listen_port)
+    paths.append(get["path"])
+    get["port"] = int(port)  # the test's own port, on loopback only
+env["FRAMEGRAPH_HTTP"]["value"] = "127.0.0.1:" + port
+open(probes, "w").write("\n".join(paths) + "\n")
 yaml.safe_dump_all([cm, dep], open(out, "w"))
 PY
 podman play kube "$work/deployment.yaml" >"$work/play-deployment.log" 2>&1 || {
@@ -209,11 +254,16 @@ done
 "$cli" lookup --domain "$deployment_domain" --timeout 10 map dock >"$work/dep-dock.txt" 2>&1 &&
   grep -Eq 'translation \[m\] +x 3\.000000  y -1\.500000  z 0\.000000' "$work/dep-dock.txt" ||
   fail "the Deployment's framegraphd does not serve its ConfigMap's static map->dock"
-podman exec framegraphd-pod-0-framegraphd sh -c 'framegraph health --domain "$FRAMEGRAPH_DOMAIN" --timeout 2' ||
-  fail "the Deployment's probe command fails inside its container"
+# The probes as the kubelet would run them (Podman 4.3 cannot schedule them without systemd): an HTTP
+# GET of each probe's path and port, from the node, that must answer 200.
+while read -r path; do
+  code=$(http_get "http://127.0.0.1:$deployment_port$path" "$work/probe")
+  [[ $code == 200 ]] || { cat "$work/probe"; fail "the Deployment's probe GET $path answered $code"; }
+  log "5b. probe GET $path: 200 $(head -1 "$work/probe")"
+done <"$work/probes"
 podman pod stop -t 10 framegraphd-pod-0 >/dev/null
 server_exit=$(podman inspect --format '{{.State.ExitCode}}' framegraphd-pod-0-framegraphd)
 [[ $server_exit == 0 ]] || fail "the Deployment's framegraphd exited $server_exit on stop"
 podman play kube --down "$work/deployment.yaml" >/dev/null 2>&1 || fail "podman play kube --down deployment failed"
-log "5b. Deployment (read-only root, non-root, ConfigMap): probe command healthy, lookup right, stop exit 0 in $((SECONDS - t)) s"
+log "5b. Deployment (read-only root, non-root, ConfigMap): httpGet probes 200, lookup right, stop exit 0 in $((SECONDS - t)) s"
 log "PASS"

@@ -333,6 +333,7 @@ void ServerChannel::OwnerLoop() {
   constexpr auto kHousekeepingPeriod = std::chrono::milliseconds(50);
   auto next_housekeeping = Clock::now() + kHousekeepingPeriod;
   for (;;) {
+    owner_heartbeat_.store(Clock::now().time_since_epoch().count(), std::memory_order_relaxed);
     std::deque<Command> commands;
     {
       std::unique_lock lock(queue_mutex_);

@@ -15,6 +15,7 @@
 #include "framegraph/core/frame_graph.h"
 #include "framegraph/core/result.h"
 #include "framegraph/core/service.h"
+#include "framegraph/server/metrics.h"
 #include "framegraph/server/scheduler.h"
 #include "framegraph/server/work_queue.h"
 
@@ -25,6 +26,9 @@ struct RequestContext {
   ClientId client;
   std::uint64_t seq = 0;
   Timers::Clock::time_point received{};
+  /// What a single-op request asked (server/metrics.h), so its result, also a deferred one, is
+  /// counted under its op; kUnknownOp for a batch (counted op by op) or an undecodable request.
+  OpKind op_kind = kUnknownOp;
 };
 
 /// Where deferred answers (wait_for_transform) go: the server's reply channel; a recorder in tests.

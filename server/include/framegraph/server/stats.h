@@ -62,7 +62,6 @@ class LatencyHistogram {
 struct RequestCounters {
   std::atomic<std::uint64_t> requests{0};  ///< request samples of verified clients
   std::atomic<std::uint64_t> ops{0};
-  std::atomic<std::uint64_t> errors{0};    ///< error results sent
   std::atomic<std::uint64_t> busy{0};      ///< requests refused because a queue was full
   std::atomic<std::uint64_t> queued{0};    ///< requests answered by the workers, not inline
 };
@@ -80,6 +79,7 @@ struct LiveNumbers {
   std::uint64_t refused_requests = 0;
   std::uint64_t dropped_replies = 0;
   std::uint64_t pending_waits = 0;
+  std::uint64_t errors = 0;  ///< error results sent (RequestMetrics::errors)
 };
 
 /// framegraph/stats: counters, the latency histogram, and the rates of the last period.

@@ -4,6 +4,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <array>
+#include <atomic>
 #include <deque>
 #include <string>
 #include <functional>
@@ -113,6 +114,11 @@ class ServerChannel {
   void Reply(const Guid128& client, std::uint64_t seq, std::vector<core::ServiceResult> results);
 
   Counters counters() const;
+  /// When the owner thread last went round its loop (at least every 50 ms while it runs): a
+  /// liveness signal for health checks, read without a lock.
+  Clock::time_point owner_heartbeat() const {
+    return Clock::time_point(Clock::duration(owner_heartbeat_.load(std::memory_order_relaxed)));
+  }
 
  private:
   struct ClientState;
@@ -179,6 +185,7 @@ class ServerChannel {
   bool stopping_ = false;
   /// Writers removed while a Reply() still held them: deleted by the owner once free.
   std::vector<std::shared_ptr<ClientState>> retired_;
+  std::atomic<Clock::rep> owner_heartbeat_{Clock::now().time_since_epoch().count()};
 
   Entity request_topic_;
   Entity reply_topic_;
