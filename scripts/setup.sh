@@ -11,6 +11,7 @@ build_packages=(
   cyclonedds-dev cyclonedds-tools
   libprotobuf-dev protobuf-compiler
   libspdlog-dev libcli11-dev nlohmann-json3-dev
+  libcivetweb-dev  # framegraphd's HTTP endpoint: metrics, health probes, status page
   libgtest-dev libgmock-dev
 )
 packages=(
@@ -25,6 +26,8 @@ packages=(
   # The recording test's check with Foxglove's MCAP readers (installed by the test with npm);
   # test-time only, the product never uses them.
   nodejs npm
+  prometheus  # promtool check metrics (tests/integration/http_test.cc)
+  chromium    # headless browser for the status page test (tests/integration/http/)
 )
 # Extra sets, named on the command line (e.g. `setup.sh containers`).
 for extra in "$@"; do

@@ -6,7 +6,9 @@ add_library(framegraph::server_lib ALIAS framegraph_server_lib)
 target_include_directories(framegraph_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 find_package(ZLIB REQUIRED)  # crc32 of the snapshot file
 target_link_libraries(framegraph_server_lib PUBLIC framegraph::transport framegraph::proto spdlog::spdlog
-                                            PRIVATE ZLIB::ZLIB)
+                                            PRIVATE ZLIB::ZLIB Civetweb::civetweb nlohmann_json::nlohmann_json)
+# /metrics and the status page report it (metrics.cc).
+target_compile_definitions(framegraph_server_lib PRIVATE FRAMEGRAPH_VERSION="${PROJECT_VERSION}")
 framegraph_set_warnings(framegraph_server_lib)
 
 add_executable(framegraphd src/main.cc)

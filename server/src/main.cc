@@ -20,6 +20,7 @@
 #include <spdlog/spdlog.h>
 
 #include "framegraph/server/config.h"
+#include "framegraph/server/http_server.h"
 #include "framegraph/server/server.h"
 #include "framegraph/transport/entity.h"
 
@@ -355,6 +356,7 @@ int main(int argc, char** argv) {
   std::string dispatch;
   std::string snapshot;
   bool discard_snapshot = false;
+  std::string http;
   app.add_option("--config", config_path, "JSON configuration (proto/framegraph/config.proto)");
   app.add_option("--domain", domain, "DDS domain id (overrides the config)")->check(CLI::Range(0, 232));
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off (overrides the config)");
@@ -365,6 +367,9 @@ int main(int argc, char** argv) {
   app.add_option("--snapshot", snapshot, "file of the durable state (overrides the config's snapshotPath)");
   app.add_flag("--discard-snapshot", discard_snapshot,
                "start without the snapshot even if one exists (the next save replaces it)");
+  app.add_option("--http", http,
+                 "serve /metrics, /healthz, /readyz and the status page on PORT (loopback) or IPV4:PORT "
+                 "(overrides config http.listen; docs/operations.md)");
   CLI11_PARSE(app, argc, argv);
 
   // Block the stop signals before any thread exists, so every thread (Cyclone's too) inherits the
@@ -387,6 +392,10 @@ int main(int argc, char** argv) {
     if (!dispatch.empty()) cfg.set_request_dispatch(dispatch);
     if (!snapshot.empty()) cfg.set_snapshot_path(snapshot);
     if (discard_snapshot) cfg.set_discard_snapshot(true);
+    if (app.count("--http") > 0) {
+      (void)framegraph::server::ParseListenAddress(http, "--http");  // "" would turn HTTP off silently
+      cfg.mutable_http()->set_listen(http);
+    }
     spdlog::level::level_enum level = ToSpdlog(cfg.log_level());
     if (!log_level.empty()) {
       level = spdlog::level::from_str(log_level);

@@ -4,6 +4,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <array>
+#include <atomic>
 #include <deque>
 #include <string>
 #include <functional>
@@ -117,6 +118,11 @@ class ServerChannel {
   void Reply(const Guid128& client, std::uint64_t seq, std::vector<core::ServiceResult> results);
 
   Counters counters() const;
+  /// When the owner thread last went round its loop (at least every 50 ms while it runs): a
+  /// liveness signal for health checks, read without a lock.
+  Clock::time_point owner_heartbeat() const {
+    return Clock::time_point(Clock::duration(owner_heartbeat_.load(std::memory_order_relaxed)));
+  }
 
  private:
   struct ClientState;
@@ -187,6 +193,7 @@ class ServerChannel {
   std::condition_variable queue_cv_;
   std::deque<Command> queue_;
   bool stopping_ = false;
+  std::atomic<Clock::rep> owner_heartbeat_{Clock::now().time_since_epoch().count()};
 
   Entity request_topic_;
   Entity reply_topic_;
