@@ -16,7 +16,7 @@
 
 #include "framegraph/client/client.h"
 #include "framegraph/testing/test_domain.h"
-#include "server_process.h"
+#include "framegraph/testing/server_process.h"
 
 extern char** environ;
 

@@ -19,13 +19,18 @@
 
 #include <gtest/gtest.h>
 
+#include "framegraph/client/broadcaster.h"
 #include "framegraph/client/client.h"
 #include "framegraph/testing/http_get.h"
 #include "framegraph/testing/test_domain.h"
-#include "server_process.h"
+#include "framegraph/testing/server_process.h"
 
 namespace framegraph {
 namespace {
+
+using client::Broadcaster;
+using client::Client;
+using client::ClientOptions;
 
 using namespace std::chrono_literals;
 using testing::FreeLoopbackPort;
@@ -60,7 +65,7 @@ double Metric(int port, const std::string& series) {
 }
 
 /// Runs `command` (through sh, stderr folded into stdout); its exit status and output.
-int Run(const std::string& command, std::string* out) {
+int RunShell(const std::string& command, std::string* out) {
   FILE* pipe = popen((command + " 2>&1").c_str(), "r");
   if (pipe == nullptr) return -1;
   char buf[512];
@@ -176,11 +181,11 @@ TEST(HttpTest, MetricsPassPromtool) {
   EXPECT_EQ(metrics.content_type, "text/plain; version=0.0.4; charset=utf-8");
   const std::string file = TempFile("metrics.txt", metrics.body);
   std::string out;
-  EXPECT_EQ(Run("promtool check metrics < " + file, &out), 0) << out;
+  EXPECT_EQ(RunShell("promtool check metrics < " + file, &out), 0) << out;
   // And promtool does reject what breaks the format (a sample of a family typed twice).
   const std::string bad = TempFile("bad.txt", metrics.body + "# TYPE framegraph_frames counter\nframegraph_frames 1\n");
   std::string bad_out;
-  EXPECT_NE(Run("promtool check metrics < " + bad, &bad_out), 0) << bad_out;
+  EXPECT_NE(RunShell("promtool check metrics < " + bad, &bad_out), 0) << bad_out;
   EXPECT_NE(ValueOf(metrics.body, R"(framegraph_requests_total{op="lookup",code="LOOKUP"})"), -1);
   EXPECT_NE(metrics.body.find("framegraph_server_info{server_id=\""), std::string::npos);
   EXPECT_NE(metrics.body.find("domain=\"" + std::to_string(TestDomain()) + "\""), std::string::npos);
@@ -280,7 +285,7 @@ TEST(HttpTest, AMissingOrHangingGraphvizNeitherHangsNorLeaks) {
 
 /// Runs framegraphd with `args` (expected to fail at start-up); its exit status and output.
 int StartFails(const std::string& args, std::string* out) {
-  return Run("timeout 20 " FRAMEGRAPHD_PATH " --domain " + std::to_string(TestDomain()) + " --no-ros2 " + args, out);
+  return RunShell("timeout 20 " FRAMEGRAPHD_PATH " --domain " + std::to_string(TestDomain()) + " --no-ros2 " + args, out);
 }
 
 TEST(HttpTest, BadAddressesStopStartUp) {
@@ -313,7 +318,7 @@ TEST(HttpTest, APortInUseStopsStartUp) {
   ASSERT_EQ(HttpGetUntil(port, "/readyz", 200, 10s).status, 200);
   std::string out;
   // Another domain: the second server fails on the port alone.
-  EXPECT_EQ(Run("timeout 20 " FRAMEGRAPHD_PATH " --domain " + std::to_string(TestDomain(1)) +
+  EXPECT_EQ(RunShell("timeout 20 " FRAMEGRAPHD_PATH " --domain " + std::to_string(TestDomain(1)) +
                     " --no-ros2 --http " + Http(port),
                 &out),
             1)

@@ -37,7 +37,7 @@
 #include "framegraph/transport/topics.h"
 #include "framegraph/transport/wire_mapping.h"
 #include "ros2_tf.h"
-#include "server_process.h"
+#include "framegraph/testing/server_process.h"
 
 extern char** environ;
 

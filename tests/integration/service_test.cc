@@ -27,7 +27,7 @@
 #include "framegraph/transport/wire_mapping.h"
 #include "ros2_tf.h"
 #include "framegraph/testing/test_domain.h"
-#include "server_process.h"
+#include "framegraph/testing/server_process.h"
 #include "framegraph/core/str_cat.h"
 
 namespace framegraph {
