@@ -125,6 +125,7 @@ class FrameGraph::Impl {
   explicit Impl(const FrameGraphOptions& options)
       : cache_ns_(options.cache_time.count()),
         max_name_bytes_(options.max_frame_name_bytes),
+        max_frames_(options.max_frames),
         arrival_clock_(options.arrival_clock) {}
 
   struct WalkFailure {
@@ -598,6 +599,7 @@ class FrameGraph::Impl {
   internal::Reclaimer reclaimer_;
   const std::int64_t cache_ns_;
   const std::size_t max_name_bytes_;
+  const std::size_t max_frames_;
   const std::function<SteadyTime()> arrival_clock_;
 
   // ---------------------------------------------------------------- transformable requests
@@ -767,6 +769,12 @@ Status FrameGraph::Set(std::string_view parent, std::string_view child, TimePoin
     if (!is_static && cf != nullptr && cf->kind_w() == CacheKind::kDynamic) {
       Sample newest;
       if (cf->ReadLatestSample_w(&newest) && t < newest.stamp_ns - impl_->cache_ns_) return old_data_error();
+    }
+    const std::size_t new_frames = (cf == nullptr ? 1u : 0u) + (pf == nullptr ? 1u : 0u);
+    if (new_frames > 0 && table.live_w() + new_frames > impl_->max_frames_) {
+      return InvalidArgument("the graph already holds " + std::to_string(table.live_w()) +
+                             " frames, its limit (max_frames " + std::to_string(impl_->max_frames_) +
+                             "): frame " + QuotedName(cf == nullptr ? child : parent) + " not added");
     }
     // Child first, then parent: the id order tf2's setTransform produces.
     if (cf == nullptr) cf = table.Create(child, impl_->reclaimer_);

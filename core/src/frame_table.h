@@ -104,6 +104,8 @@ class FrameTable {
       if (f->hash() == h && f->name() == name) return f;
     }
   }
+  /// Frames that exist now (writer-only: read under the writer lock).
+  std::uint64_t live_w() const { return live_; }
   /// One past the largest id handed out.
   FrameId end_id() const { return next_id_.load(std::memory_order_acquire); }
 

@@ -48,6 +48,8 @@ ClientId ToClient(const transport::Guid128& g) { return ClientId{g.hi, g.lo}; }
 core::FrameGraphOptions GraphOptions(const ServerLimits& limits) {
   core::FrameGraphOptions o;
   o.cache_time = limits.cache_time;
+  o.max_frames = limits.max_frames;
+  o.max_frame_name_bytes = limits.max_frame_name_bytes;
   return o;
 }
 

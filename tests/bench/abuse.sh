@@ -43,7 +43,13 @@ echo "($processes client processes in $((SECONDS - start)) s)"
 sleep 12  # the last clients' leases (10 s) expire, their reply state goes
 report "after $processes client processes"
 
-# One client, 8 in flight, 4096-op batches for 8 s; the server's peak RSS is sampled meanwhile.
+# One client, 8 in flight, 4096-op batches of lookups that succeed (world -> base, published
+# static) for 8 s; the server's peak RSS is sampled meanwhile.
+"$bin/framegraph" publish --domain "$D" --static --parent world --child base --x 1 --duration 30 >/dev/null 2>&1 &
+publisher=$!
+for _ in $(seq 50); do
+  "$bin/framegraph" lookup world base --domain "$D" --timeout 1 >/dev/null 2>&1 && break
+done
 "$bin/framegraph-abuse-client" batches --domain "$D" --ms 8000 --depth 8 --count 4096 &
 burst=$!
 peak=0
@@ -53,5 +59,7 @@ while kill -0 $burst 2>/dev/null; do
 done
 wait $burst || true
 echo "peak RSS during the batch burst: $peak kB"
+kill -INT $publisher 2>/dev/null || true
+wait $publisher 2>/dev/null || true
 sleep 3  # a stats period or two: the server trims freed memory once its queues are empty
 report "after the batch burst"

@@ -104,13 +104,21 @@ int Batches(int domain, int ms, int depth, int size) {
         framegraph::core::LookupRequest{framegraph::core::TransformQuery{"world", "base", kTimeZero, std::nullopt}}));
   }
   std::atomic<bool> running{true};
-  std::atomic<long> sent{0}, busy{0};
+  std::atomic<long> sent{0}, answered{0}, busy{0}, other_errors{0};
   std::function<void()> next;
   next = [&] {
     if (!running.load()) return;
     sent.fetch_add(1);
     client.CallAsync(batch, 10s, [&](std::vector<framegraph::core::ServiceResult> r) {
-      if (!r.empty() && framegraph::core::IsError(r[0])) busy.fetch_add(1);
+      // The server refuses work over its queue caps with "server busy" errors, one per op.
+      const framegraph::core::Error* e = r.empty() ? nullptr : framegraph::core::ErrorOf(r[0]);
+      if (e == nullptr) {
+        answered.fetch_add(1);
+      } else if (e->message.find("busy") != std::string::npos) {
+        busy.fetch_add(1);
+      } else {
+        other_errors.fetch_add(1);
+      }
       next();
     });
   };
@@ -118,7 +126,8 @@ int Batches(int domain, int ms, int depth, int size) {
   std::this_thread::sleep_for(std::chrono::milliseconds(ms));
   running.store(false);
   std::this_thread::sleep_for(1s);  // let the last ones land before the client goes
-  std::printf("batches sent %ld, refused as busy (or failed) %ld\n", sent.load(), busy.load());
+  std::printf("batches sent %ld: answered %ld, refused as busy %ld, other errors %ld\n", sent.load(), answered.load(),
+              busy.load(), other_errors.load());
   return 0;
 }
 

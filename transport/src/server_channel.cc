@@ -477,6 +477,7 @@ void ServerChannel::CheckBucket(std::uint32_t bucket) {
 
 void ServerChannel::RemoveClient(const Guid128& client, bool notify) {
   std::shared_ptr<ClientState> state;
+  dds_entity_t writer = 0;
   {
     std::lock_guard lock(mutex_);
     auto it = clients_.find(client);
@@ -489,6 +490,19 @@ void ServerChannel::RemoveClient(const Guid128& client, bool notify) {
     // The client's request writer is (or will be) gone with it: forget its cached prefix.
     const Prefix gone = PrefixOf(client);
     std::erase_if(writer_prefixes_, [&gone](const auto& entry) { return entry.second == gone; });
+    if (writers_[state->bucket]) writer = writers_[state->bucket]->writer.get();
+  }
+  // Replies are keyed by client id, so the bucket's writer holds an instance per client it ever
+  // answered: unregister the departed client's, or every client that came and went would stay in
+  // the writer's instance table for the server's life (measured: ~14 kB per client process).
+  if (writer != 0) {
+    framegraph_wire_Reply key{};
+    key.client_hi = client.hi;
+    key.client_lo = client.lo;
+    const dds_return_t rc = dds_unregister_instance(writer, &key);
+    if (rc < 0 && rc != DDS_RETCODE_PRECONDITION_NOT_MET && rc != DDS_RETCODE_BAD_PARAMETER) {
+      Logger()->debug("dds_unregister_instance(reply of {}): {}", ToString(client), dds_strretcode(rc));
+    }
   }
   if (notify && on_gone_) on_gone_(client);
 }

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include "framegraph/core/str_cat.h"
 
@@ -687,6 +688,39 @@ TEST(FrameGraphTest, LongHistoryGrowsAndWrapsTheRing) {
   for (int i = 0; i < 5000; ++i) MustSet(g, "a", "b", i * 0.01, Xyz(i * 0.01, -i * 0.02, 1));
   for (double t : {48.0, 48.005, 49.5, 49.99}) ExpectTranslation(g.Lookup("a", "b", S(t)), t, -2 * t, 1);
   EXPECT_FALSE(g.Lookup("a", "b", S(40)).ok());
+}
+
+}  // namespace
+}  // namespace framegraph::core
+
+namespace framegraph::core {
+namespace {
+
+// max_frames bounds the frames the graph holds at once (the server's limits.max_frames): a Set
+// that would create one more is refused naming the limit, updates of existing frames go on, and
+// a frame removed by expiry makes room again.
+TEST(FrameGraphLimitsTest, MaxFramesRefusesNewFramesOnlyAndExpiryMakesRoom) {
+  SteadyTime now{};
+  FrameGraphOptions options;
+  options.max_frames = 3;
+  options.arrival_clock = [&now] { return now; };
+  FrameGraph graph(options);
+  ASSERT_TRUE(graph.Set("map", "odom", FromSeconds(1), RigidTransform(), true).ok());
+  ASSERT_TRUE(graph.Set("odom", "base", FromSeconds(1), RigidTransform(), false).ok());
+  const Status refused = graph.Set("base", "laser", FromSeconds(1), RigidTransform(), false);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_THAT(refused.error().message, ::testing::HasSubstr("max_frames 3"));
+  EXPECT_THAT(refused.error().message, ::testing::HasSubstr("\"laser\""));
+  // map, odom and base count toward the limit; Frames() lists the two with a parent, as tf2 does.
+  EXPECT_EQ(graph.Frames().size(), 2u);
+  // An existing frame still takes new samples.
+  EXPECT_TRUE(graph.Set("odom", "base", FromSeconds(2), RigidTransform(), false).ok());
+  // base goes silent and expires; then there is room for laser.
+  now += std::chrono::seconds(100);
+  ASSERT_TRUE(graph.Set("map", "odom", FromSeconds(3), RigidTransform(), true).ok());
+  EXPECT_GE(graph.RemoveStaleFrames(now, std::chrono::seconds(10)), 1u);
+  EXPECT_TRUE(graph.Set("odom", "laser", FromSeconds(3), RigidTransform(), false).ok());
 }
 
 }  // namespace

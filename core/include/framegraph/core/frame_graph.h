@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -27,6 +28,10 @@ struct FrameGraphOptions {
   Duration cache_time = std::chrono::seconds(10);
   /// Longest frame name Set accepts (ValidateFrameName's max_bytes).
   std::size_t max_frame_name_bytes = kDefaultMaxFrameNameBytes;
+  /// Most frames the graph holds at once: a Set that would create more is refused with
+  /// kInvalidArgument naming the limit (a frame removed by expiry makes room again). The server
+  /// sets it from its config (limits.max_frames); the default bounds nothing.
+  std::size_t max_frames = std::numeric_limits<std::size_t>::max();
   /// The clock that stamps each sample's arrival (RemoveStaleFrames measures silence with it).
   /// Empty: std::chrono::steady_clock::now. Tests inject a fake one to be deterministic.
   std::function<SteadyTime()> arrival_clock = {};
