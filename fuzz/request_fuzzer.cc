@@ -71,7 +71,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (const framegraph_wire_Op& op : ops) {
     framegraph::core::Result<framegraph::core::ServiceOp> decoded = framegraph::transport::FromWire(op);
     if (ops.size() > 1) {
-      results.push_back(dispatcher.DispatchInBatch(decoded));
+      results.push_back(dispatcher.DispatchInBatch(decoded, ctx));
     } else if (decoded) {
       if (auto r = dispatcher.Dispatch(*decoded, ctx)) results.push_back(std::move(*r));
     }

@@ -13,6 +13,7 @@ build_packages=(
   libspdlog-dev libcli11-dev nlohmann-json3-dev
   libcivetweb-dev  # framegraphd's HTTP endpoint: metrics, health probes, status page
   libgtest-dev libgmock-dev
+  libssl-dev  # transport: subject names hashed for the server's authorization (libcrypto)
 )
 packages=(
   "${build_packages[@]}"
@@ -20,7 +21,7 @@ packages=(
   libtf2-dev python3-scipy
   graphviz gnuplot-nox
   fastddsgen  # tests/idl: another vendor's generator must take the wire contract verbatim
-  openssl tcpdump libssl-dev  # tests/security: make-pki.sh, the capture test, the subject prototype
+  openssl tcpdump  # tests/security: make-pki.sh, the capture test
   # The fuzz test (scripts/fuzz.sh: clang + libFuzzer, in a build directory of its own).
   clang-14 libfuzzer-14-dev libclang-rt-14-dev
   # The recording test's check with Foxglove's MCAP readers (installed by the test with npm);

@@ -10,6 +10,7 @@
 
 #include "framegraph/core/frame_graph.h"
 #include "framegraph/server/http_server.h"
+#include "framegraph/transport/authenticated_subject.h"
 
 namespace framegraph::server {
 namespace {
@@ -92,6 +93,25 @@ config::ServerConfig ParseConfig(const std::string& json) {
   if (!cfg.http().listen().empty()) (void)ParseListenAddress(cfg.http().listen(), "config: http.listen");
   if (cfg.http().has_max_drawn_frames()) {
     CheckRange<std::uint32_t>(cfg.http().max_drawn_frames(), 1, 1000, "http.max_drawn_frames");
+  }
+  // The subjects are compared by the hash of their DER encoding (transport/authenticated_subject.h),
+  // so one that cannot be parsed could never match: refused here rather than silently useless.
+  constexpr int kMaxMutatingSubjects = 256;
+  const auto& subjects = cfg.authorization().mutating_subjects();
+  if (subjects.size() > kMaxMutatingSubjects) {
+    throw std::invalid_argument("config: authorization.mutating_subjects holds " + std::to_string(subjects.size()) +
+                                " subjects, more than " + std::to_string(kMaxMutatingSubjects));
+  }
+  std::unordered_set<std::string> seen_subjects;
+  for (int i = 0; i < subjects.size(); ++i) {
+    const std::string f = "config: authorization.mutating_subjects[" + std::to_string(i) + "]";
+    if (subjects[i].empty()) throw std::invalid_argument(f + " must not be empty");
+    if (const auto prefix = transport::SubjectGuidPrefix(subjects[i]); !prefix) {
+      throw std::invalid_argument(f + ": " + prefix.error().message);
+    }
+    if (!seen_subjects.insert(subjects[i]).second) {
+      throw std::invalid_argument(f + " '" + subjects[i] + "' is listed twice");
+    }
   }
   std::unordered_set<std::string> names;
   for (int i = 0; i < cfg.pose_streams_size(); ++i) {

@@ -23,6 +23,16 @@ std::string Quote(const std::string& s) {
 
 core::ServiceResult ErrorResult(core::Error e) { return core::Reply(std::move(e)); }
 
+// The refusal of an op that changes the graph or the pose streams from a caller that may not.
+core::ServiceResult NotAllowed(std::string_view op, const RequestContext& request) {
+  const std::string who = request.subject != nullptr
+                              ? "subject " + *request.subject
+                              : std::string("the requesting participant's authenticated subject");
+  return ErrorResult(core::InvalidArgument(std::string(op) + " refused: " + who +
+                                           " may not change the graph or its pose streams (framegraphd's config: "
+                                           "authorization.mutatingSubjects lists the subjects that may)"));
+}
+
 }  // namespace
 
 /// One pending wait_for_transform. `done` makes its answer happen once, whichever of the graph's
@@ -57,18 +67,20 @@ std::optional<core::ServiceResult> Dispatcher::Dispatch(const core::ServiceOp& o
   struct Visitor {
     Dispatcher& self;
     const RequestContext& request;
-    std::optional<core::ServiceResult> operator()(const core::Request& r) const { return self.Run(r); }
+    std::optional<core::ServiceResult> operator()(const core::Request& r) const { return self.Run(r, request); }
     std::optional<core::ServiceResult> operator()(const core::WaitOp& w) const { return self.StartWait(w, request); }
     std::optional<core::ServiceResult> operator()(const core::GraphOp&) const {
       return core::GraphResult{GraphvizText(self.graph_.Frames())};
     }
     std::optional<core::ServiceResult> operator()(const core::CreateStreamOp& c) const {
+      if (!request.may_mutate) return NotAllowed("create_stream", request);
       core::Status s = self.streams_.Create(c);
       if (s && self.accepted_ != nullptr) s = self.accepted_->StreamCreated(c);
       if (!s) return ErrorResult(std::move(s).error());
       return core::StreamResult{};
     }
     std::optional<core::ServiceResult> operator()(const core::DeleteStreamOp& d) const {
+      if (!request.may_mutate) return NotAllowed("delete_stream", request);
       core::Status s = self.streams_.Delete(d);
       if (s && self.accepted_ != nullptr) s = self.accepted_->StreamDeleted(d);
       if (!s) return ErrorResult(std::move(s).error());
@@ -82,17 +94,19 @@ std::optional<core::ServiceResult> Dispatcher::Dispatch(const core::ServiceOp& o
   return std::visit(Visitor{*this, request}, op);
 }
 
-core::ServiceResult Dispatcher::DispatchInBatch(const core::Result<core::ServiceOp>& op) {
+core::ServiceResult Dispatcher::DispatchInBatch(const core::Result<core::ServiceOp>& op,
+                                                const RequestContext& request) {
   if (!op) return ErrorResult(op.error());
   if (!core::IsBatchable(*op)) {
     return ErrorResult(core::InvalidArgument(std::string(core::OpName(*op)) +
                                              " cannot be part of a batch; send it on its own"));
   }
-  return Run(std::get<core::Request>(*op));
+  return Run(std::get<core::Request>(*op), request);
 }
 
-core::ServiceResult Dispatcher::Run(const core::Request& request) {
-  const auto* set = std::get_if<core::SetRequest>(&request);
+core::ServiceResult Dispatcher::Run(const core::Request& op, const RequestContext& request) {
+  const auto* set = std::get_if<core::SetRequest>(&op);
+  if (set != nullptr && !request.may_mutate) return NotAllowed("set", request);
   if (set != nullptr && limits_.future_stamp_tolerance > core::Duration::zero() && !set->is_static) {
     // A stamp far ahead would sit at the head of the frame's history and make every current
     // sample "older than the cache" (tf2's TF_OLD_DATA): refuse it rather than poison the frame.
@@ -104,7 +118,7 @@ core::ServiceResult Dispatcher::Run(const core::Request& request) {
           Seconds3(limits_.future_stamp_tolerance) + " s)"));
     }
   }
-  core::Reply reply = core::Execute(graph_, request);
+  core::Reply reply = core::Execute(graph_, op);
   if (set != nullptr && !core::IsError(reply)) {
     streams_.GraphChanged();
     if (accepted_ != nullptr) {

@@ -296,8 +296,9 @@ std::optional<CertificateInfo> ReadCertificate(const std::string& pem) {
   return info;
 }
 
-// Logs whether DDS Security is on for this process's Cyclone configuration, and as whom.
-void LogSecurity(spdlog::logger& log, const std::string& cyclone_config_file, std::uint32_t domain_id) {
+// Logs whether DDS Security is on for this process's Cyclone configuration, and as whom. Returns
+// the identity's subject (RFC 2253), "" without security or when the certificate cannot be read.
+std::string LogSecurity(spdlog::logger& log, const std::string& cyclone_config_file, std::uint32_t domain_id) {
   std::string source = cyclone_config_file;
   if (source.empty()) {
     const char* uri = std::getenv("CYCLONEDDS_URI");
@@ -309,7 +310,7 @@ void LogSecurity(spdlog::logger& log, const std::string& cyclone_config_file, st
     log.info("DDS Security off: any participant on DDS domain {} can read and write framegraph's topics "
              "(docs/security.md turns it on)",
              domain_id);
-    return;
+    return {};
   }
   std::string certificate = ElementText(*security, "IdentityCertificate").value_or("");
   const std::size_t first = certificate.find_first_not_of(" \t\n\r");
@@ -329,7 +330,7 @@ void LogSecurity(spdlog::logger& log, const std::string& cyclone_config_file, st
   if (!info) {
     log.warn("DDS Security on, but the identity certificate '{}' could not be read here to name the identity",
              where);
-    return;
+    return {};
   }
   char until[32];
   std::tm tm{};
@@ -342,6 +343,7 @@ void LogSecurity(spdlog::logger& log, const std::string& cyclone_config_file, st
              days_left < 0 ? "has expired"
                            : "expires in " + std::to_string(static_cast<int>(days_left * 24)) + " hours");
   }
+  return info->subject;
 }
 
 }  // namespace
@@ -407,9 +409,9 @@ int main(int argc, char** argv) {
     server_log->set_level(level);
     transport_log->set_level(level);
     framegraph::transport::SetLogger(transport_log);
-    LogSecurity(*server_log, cfg.cyclone_config_file(), cfg.domain_id());
+    const std::string subject = LogSecurity(*server_log, cfg.cyclone_config_file(), cfg.domain_id());
 
-    framegraph::server::Server server(cfg, {server_log});
+    framegraph::server::Server server(cfg, {server_log}, {subject});
     int sig = 0;
     sigwait(&stop_signals, &sig);
     server_log->info("signal {}: shutting down", sig);

@@ -18,6 +18,7 @@
 #include "framegraph.h"
 #include "framegraph/core/frame_graph.h"
 #include "framegraph/core/requests.h"
+#include "framegraph/server/authorization.h"
 #include "framegraph/server/dispatcher.h"
 #include "framegraph/server/graphviz.h"
 #include "framegraph/server/health.h"
@@ -92,7 +93,7 @@ HttpResponse Text(int status, std::string body) { return HttpResponse{status, "t
 
 class Server::Impl final : public Responder, public StatsSource, public PoseSink, public AcceptedChanges {
  public:
-  Impl(const config::ServerConfig& cfg, Loggers loggers);
+  Impl(const config::ServerConfig& cfg, Loggers loggers, Identity identity);
   ~Impl() override { Stop(); }
   void Stop();
 
@@ -115,6 +116,8 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   /// when `kinds` is empty) and sends it.
   void Send(const RequestContext& request, std::vector<core::ServiceResult> results, std::span<const OpKind> kinds);
   void OnRequest(transport::IncomingRequest&& request);
+  /// Logs an error if the server's own GUID does not carry its subject's hash.
+  void CheckOwnSubject(const std::string& own_subject) const;
   void OnClientGone(const transport::Guid128& client);
   /// Queues `ops` (one request) for the workers; answers "server busy" when the caps say no.
   void Queue(const RequestContext& ctx, std::vector<core::Result<core::ServiceOp>> ops);
@@ -152,6 +155,8 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   // DDS and threads last: they call into everything above. Stop() tears them down first.
   transport::Participant participant_;
   std::string server_id_;
+  // Before the channel: its subjects point into this.
+  const Authorization authorization_;
   DurableState durable_;
   transport::Entity pose_topic_;
   transport::Entity pose_writer_;
@@ -169,7 +174,7 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   std::unique_ptr<HttpServer> http_;
 };
 
-Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers)
+Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers, Identity identity)
     : cfg_(cfg),
       limits_(LimitsFrom(cfg)),
       http_address_(HttpAddress(cfg)),
@@ -178,6 +183,8 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers)
       svg_(DotOptionsFrom(cfg)),
       participant_(static_cast<dds_domainid_t>(cfg.domain_id()), cfg.cyclone_config_file()),
       server_id_(transport::ToString(transport::EntityGuid(participant_.get()))),
+      authorization_(cfg.authorization(), transport::IsSecureGuid(transport::EntityGuid(participant_.get())),
+                     identity.subject),
       durable_(cfg.snapshot_path(), server_id_, log_),
       scheduler_(log_),
       streams_(graph_, *this, scheduler_, limits_.max_pose_streams),
@@ -215,8 +222,12 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers)
   }
   Restore();
 
+  if (authorization_.enforced()) CheckOwnSubject(identity.subject);
+  log_->info("{}", authorization_.Describe());
+  transport::ServerChannel::Options channel_options = limits_.channel;
+  channel_options.subjects = authorization_.subjects();
   channel_ = std::make_unique<transport::ServerChannel>(
-      participant_.get(), limits_.channel, [this](transport::IncomingRequest&& r) { OnRequest(std::move(r)); },
+      participant_.get(), channel_options, [this](transport::IncomingRequest&& r) { OnRequest(std::move(r)); },
       [this](const transport::Guid128& client) { OnClientGone(client); });
 
   Ingest::Options ingest_options;
@@ -254,8 +265,32 @@ void Server::Impl::Stop() {
 }
 
 // ---- requests ------------------------------------------------------------------------------
+void Server::Impl::CheckOwnSubject(const std::string& own_subject) const {
+  // The recognition of subjects rests on Cyclone deriving a secure participant's GUID from its
+  // certificate's subject (transport/authenticated_subject.h). Our own participant shows whether
+  // that holds here: if not, no requester would ever be recognised, and every mutation refused.
+  if (own_subject.empty()) {
+    log_->warn("DDS Security on, but the server's own subject is unknown: its authorization cannot be checked");
+    return;
+  }
+  const core::Result<transport::SubjectPrefix> prefix = transport::SubjectGuidPrefix(own_subject);
+  if (!prefix) {
+    log_->warn("DDS Security on, but the server's own subject cannot be encoded to check its authorization: {}",
+               prefix.error().message);
+    return;
+  }
+  const transport::SubjectDirectory own({own_subject});
+  if (own.Find(transport::EntityGuid(participant_.get())) == nullptr) {
+    log_->error("DDS Security on, but the server's GUID {} does not carry the hash of its subject {}: requesters' "
+                "subjects cannot be recognised, so every set and pose stream change will be refused",
+                server_id_, own_subject);
+  }
+}
+
 void Server::Impl::OnRequest(transport::IncomingRequest&& request) {
   RequestContext ctx{ToClient(request.client), request.seq, request.received, kUnknownOp};
+  ctx.subject = request.subject;
+  ctx.may_mutate = authorization_.MayMutate(request.subject);
   stats_.requests.requests.fetch_add(1, std::memory_order_relaxed);
   const std::uint32_t n = request.declared_ops;
   if (n == 0 || n > transport::kMaxBatchOps) {
@@ -310,7 +345,7 @@ void Server::Impl::Queue(const RequestContext& ctx, std::vector<core::Result<cor
     }
     job->results.reserve(job->ops.size());
     const std::size_t end = std::min(job->ops.size(), job->results.size() + budget);
-    while (job->results.size() < end) job->results.push_back(dispatcher_.DispatchInBatch(job->ops[job->results.size()]));
+    while (job->results.size() < end) job->results.push_back(dispatcher_.DispatchInBatch(job->ops[job->results.size()], job->ctx));
     const std::size_t left = job->ops.size() - job->results.size();
     if (left == 0) Send(job->ctx, std::move(job->results), job->kinds);
     return left;
@@ -577,8 +612,8 @@ HttpResponse Server::Impl::GraphSvg() {
 }
 
 // ---------------------------------------------------------------------------------------------
-Server::Server(const config::ServerConfig& config, Loggers loggers)
-    : impl_(std::make_unique<Impl>(config, std::move(loggers))) {}
+Server::Server(const config::ServerConfig& config, Loggers loggers, Identity identity)
+    : impl_(std::make_unique<Impl>(config, std::move(loggers), std::move(identity))) {}
 Server::~Server() = default;
 void Server::Stop() { impl_->Stop(); }
 

@@ -12,7 +12,8 @@ set_tests_properties(security_make_pki PROPERTIES FIXTURES_SETUP security_pki LA
 add_test(NAME security_remove_pki COMMAND ${CMAKE_COMMAND} -E rm -rf ${security_pki_dir})
 set_tests_properties(security_remove_pki PROPERTIES FIXTURES_CLEANUP security_pki LABELS security)
 
-set(security_shell_tests authenticated unauthenticated foreign_ca roles expired rogue_server encrypted binaries)
+set(security_shell_tests authenticated unauthenticated foreign_ca roles authorization expired rogue_server encrypted
+                          binaries)
 foreach(name IN LISTS security_shell_tests)
   add_test(NAME security_${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${name}_test.sh)
   set_tests_properties(security_${name} PROPERTIES
@@ -24,15 +25,11 @@ endforeach()
 # The capture test skips (77) where tcpdump cannot capture on lo (not root, no CAP_NET_RAW).
 set_tests_properties(security_encrypted PROPERTIES SKIP_RETURN_CODE 77)
 
-# Issue 14 item 4 research: which identity wrote a request (authenticated_subject.h). It hashes
-# subject names with OpenSSL (libssl-dev, scripts/setup.sh); the container's build stage, which
-# installs only the build packages, leaves it out.
-find_package(OpenSSL)
-if(NOT OpenSSL_FOUND)
-  message(STATUS "framegraph_security_test not built: OpenSSL (libssl-dev) not found")
-  return()
-endif()
-add_executable(framegraph_security_test request_subject_test.cc authenticated_subject.cc)
+# What the server's authorization rests on: which identity wrote a request
+# (transport/authenticated_subject.h), against live participants. OpenSSL (libssl-dev, a build
+# package: transport needs it) reads the certificates' own subjects for the comparison.
+find_package(OpenSSL REQUIRED)
+add_executable(framegraph_security_test request_subject_test.cc)
 target_link_libraries(framegraph_security_test PRIVATE framegraph::transport framegraph::testing OpenSSL::Crypto
                                                        GTest::gtest GTest::gtest_main)
 target_compile_definitions(framegraph_security_test PRIVATE FRAMEGRAPH_CLI="$<TARGET_FILE:framegraph>")

@@ -1,7 +1,8 @@
-// Issue 14, item 4 research (authenticated_subject.h says what and why): with the test PKI, a
-// participant playing framegraphd's request side (the `server` identity) identifies which
-// identity wrote each request, from the writer's participant GUID alone.
-#include "authenticated_subject.h"
+// Issue 14, item 4: what framegraphd's authorization rests on (transport/authenticated_subject.h
+// says what and why), checked against live participants with the test PKI: a participant playing
+// framegraphd's request side (the `server` identity) identifies which identity wrote each
+// request, from the writer's participant GUID alone, with the product's SubjectDirectory.
+#include "framegraph/transport/authenticated_subject.h"
 
 #include <chrono>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <cstring>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -19,14 +21,64 @@
 
 #include <dds/dds.h>
 #include <gtest/gtest.h>
+#include <openssl/pem.h>
+#include <openssl/sha.h>
+#include <openssl/x509.h>
 
 #include "framegraph.h"
 #include "framegraph/testing/test_domain.h"
 #include "framegraph/transport/domain.h"
 #include "framegraph/transport/topics.h"
 
-namespace framegraph::security_research {
+namespace framegraph::transport {
 namespace {
+
+// The GUID prefix bytes of a PEM certificate file's own subject, from its DER as issued (no
+// re-encoding from text, unlike SubjectGuidPrefix): the independent side of the comparison.
+SubjectPrefix CertificateGuidPrefix(const std::string& pem_path) {
+  std::FILE* f = std::fopen(pem_path.c_str(), "r");
+  if (f == nullptr) throw std::invalid_argument("cannot open " + pem_path);
+  X509* cert = PEM_read_X509(f, nullptr, nullptr, nullptr);
+  std::fclose(f);
+  if (cert == nullptr) throw std::invalid_argument(pem_path + " holds no PEM certificate");
+  unsigned char* der = nullptr;
+  const int size = i2d_X509_NAME(X509_get_subject_name(cert), &der);
+  X509_free(cert);
+  if (size <= 0) throw std::invalid_argument(pem_path + ": cannot DER-encode the subject");
+  unsigned char hash[SHA256_DIGEST_LENGTH];
+  SHA256(der, static_cast<std::size_t>(size), hash);
+  OPENSSL_free(der);
+  SubjectPrefix prefix{};
+  std::uint8_t carry = 0x80;
+  for (std::size_t i = 0; i < prefix.size(); ++i) {
+    prefix[i] = static_cast<std::uint8_t>(carry | (hash[i] >> 1));
+    carry = static_cast<std::uint8_t>(hash[i] << 7);
+  }
+  return prefix;
+}
+
+SubjectPrefix Prefix(const std::string& subject) {
+  core::Result<SubjectPrefix> p = SubjectGuidPrefix(subject);
+  if (!p) throw std::invalid_argument(p.error().message);
+  return *p;
+}
+
+// The participant GUID of the writer of a sample `reader` received, or nullopt if that writer is
+// no longer matched.
+std::optional<dds_guid_t> WriterParticipant(dds_entity_t reader, dds_instance_handle_t publication_handle) {
+  dds_builtintopic_endpoint_t* writer = dds_get_matched_publication_data(reader, publication_handle);
+  if (writer == nullptr) return std::nullopt;
+  const dds_guid_t participant = writer->participant_key;
+  dds_builtintopic_free_endpoint(writer);
+  return participant;
+}
+
+// Which of `subjects` the participant authenticated as, or nullopt: what the server's channel
+// does per client (ServerChannel::Options::subjects).
+std::optional<std::string> MatchSubject(const dds_guid_t& participant, const std::vector<std::string>& subjects) {
+  const std::string* found = SubjectDirectory(subjects).Find(ToGuid128(participant));
+  return found != nullptr ? std::optional<std::string>(*found) : std::nullopt;
+}
 
 std::string Pki() {
   const char* pki = std::getenv("FRAMEGRAPH_SECURITY_PKI");
@@ -114,17 +166,14 @@ class RequestSubjectTest : public ::testing::Test {
 TEST(SubjectGuidPrefixTest, FromTheSubjectTextEqualsFromTheCertificate) {
   if (Pki().empty()) GTEST_SKIP() << "FRAMEGRAPH_SECURITY_PKI is not set";
   for (const char* role : {"server", "client", "publisher", "admin"}) {
-    EXPECT_EQ(SubjectGuidPrefix(Subject(role)), CertificateGuidPrefix(Pki() + "/main/" + role + "/identity.pem"))
-        << role;
-    EXPECT_EQ(SubjectGuidPrefix(Subject(role, "foreign org")),
+    EXPECT_EQ(Prefix(Subject(role)), CertificateGuidPrefix(Pki() + "/main/" + role + "/identity.pem")) << role;
+    EXPECT_EQ(Prefix(Subject(role, "foreign org")),
               CertificateGuidPrefix(Pki() + "/foreign/" + role + "/identity.pem"))
         << role;
   }
   // Different subjects, different prefixes (the check has something to tell apart).
-  EXPECT_NE(SubjectGuidPrefix(Subject("client")), SubjectGuidPrefix(Subject("admin")));
-  EXPECT_NE(SubjectGuidPrefix(Subject("client")), SubjectGuidPrefix(Subject("client", "foreign org")));
-  EXPECT_THROW(SubjectGuidPrefix("CN=a+OU=b,O=c"), std::invalid_argument);
-  EXPECT_THROW(SubjectGuidPrefix("no equals sign"), std::invalid_argument);
+  EXPECT_NE(Prefix(Subject("client")), Prefix(Subject("admin")));
+  EXPECT_NE(Prefix(Subject("client")), Prefix(Subject("client", "foreign org")));
 }
 
 TEST_F(RequestSubjectTest, OwnParticipantGuidCarriesItsSubject) {
@@ -209,4 +258,4 @@ TEST_F(RequestSubjectTest, UnauthenticatedRequestsNeverArrive) {
 }
 
 }  // namespace
-}  // namespace framegraph::security_research
+}  // namespace framegraph::transport

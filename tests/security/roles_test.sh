@@ -3,7 +3,7 @@
 # framegraph/tf and framegraph/tf_static never reach the graph (its permissions have no
 # transform writing, so Cyclone refuses even to create the topic), a `publisher`'s static and dynamic
 # transforms do, and a `client` cannot read the transform topics.
-# (A client's `set` request is the server-side authorization of issue 14, item 4: not tested here.)
+# (A client's `set` request is refused by the server itself: authorization_test.sh.)
 source "$(dirname "$0")/lib.sh"
 
 start_secure_server server

@@ -70,6 +70,7 @@ struct ServerChannel::ClientState {
   Guid128 id;
   std::uint32_t bucket = 0;
   dds_instance_handle_t reader_handle = 0;  ///< the client's reply reader (builtin topic handle)
+  const std::string* subject = nullptr;     ///< its participant's, if in Options::subjects
   bool ready = false;                       ///< its bucket's writer has matched its reader
   Clock::time_point since;
   Clock::time_point last_used;
@@ -211,12 +212,17 @@ void ServerChannel::Admit(IncomingRequest&& request, const Prefix& writer_prefix
     const auto now = Clock::now();
     if (auto it = clients_.find(request.client); it != clients_.end()) {
       it->second->last_used = now;
+      request.subject = it->second->subject;
       run = true;
     } else if (auto r = readers_.find(request.client); r != readers_.end() && r->second.in_own_partition) {
       auto state = std::make_shared<ClientState>();
       state->id = request.client;
       state->bucket = ReplyBucket(request.client);
       state->reader_handle = r->second.handle;
+      // Once per client: its id has the writer's GUID prefix (checked above), which under DDS
+      // Security starts with its authenticated subject's hash.
+      state->subject = options_.subjects ? options_.subjects->Find(request.client) : nullptr;
+      request.subject = state->subject;
       state->since = state->last_used = now;
       clients_.emplace(request.client, std::move(state));
       Enqueue(Command{Command::Kind::kCreateWriter, request.client});

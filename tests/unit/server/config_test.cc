@@ -66,6 +66,29 @@ TEST(ConfigTest, ErrorsNameTheField) {
               HasSubstr("pose_streams[1].name 's' is used twice"));
 }
 
+// authorization.mutatingSubjects: every subject must be one the server can recognise (parsed as
+// RFC 2253, as transport/authenticated_subject.h hashes it), listed once, and the list bounded.
+TEST(ConfigTest, MutatingSubjectsAreChecked) {
+  const config::ServerConfig ok =
+      ParseConfig(R"({"authorization": {"mutatingSubjects": ["CN=admin,O=framegraph", "CN=ops,OU=robots,O=acme"]}})");
+  EXPECT_EQ(ok.authorization().mutating_subjects_size(), 2);
+  EXPECT_THAT(ErrorOf(R"({"authorization": {"mutatingSubjects": ["admin"]}})"),
+              HasSubstr("authorization.mutating_subjects[0]: subject 'admin': "));
+  EXPECT_THAT(ErrorOf(R"({"authorization": {"mutatingSubjects": ["CN=a", "CN=a+OU=b,O=c"]}})"),
+              HasSubstr("authorization.mutating_subjects[1]: subject 'CN=a+OU=b,O=c': multi-valued RDNs"));
+  EXPECT_THAT(ErrorOf(R"({"authorization": {"mutatingSubjects": ["NOTATYPE=x,O=y"]}})"),
+              HasSubstr("unknown attribute type 'NOTATYPE'"));
+  EXPECT_THAT(ErrorOf(R"({"authorization": {"mutatingSubjects": [""]}})"),
+              HasSubstr("authorization.mutating_subjects[0] must not be empty"));
+  EXPECT_THAT(ErrorOf(R"({"authorization": {"mutatingSubjects": ["CN=a,O=b", "CN=a,O=b"]}})"),
+              HasSubstr("authorization.mutating_subjects[1] 'CN=a,O=b' is listed twice"));
+  std::string many = R"({"authorization": {"mutatingSubjects": [)";
+  for (int i = 0; i < 257; ++i) many += (i == 0 ? "" : ",") + std::string("\"CN=u") + std::to_string(i) + "\"";
+  many += "]}}";
+  EXPECT_THAT(ErrorOf(many), HasSubstr("authorization.mutating_subjects holds 257 subjects, more than 256"));
+  EXPECT_THAT(ErrorOf(R"({"authorization": {"mutatingSubject": []}})"), HasSubstr("Cannot find field"));
+}
+
 TEST(ConfigTest, AnUnreadableFileIsNamed) {
   try {
     LoadConfigFile("/nonexistent/framegraphd.json");

@@ -257,14 +257,110 @@ TEST_F(DispatcherTest, AClientsWaitsGoWithItUnanswered) {
 }
 
 TEST_F(DispatcherTest, OnlyCoreRequestsShareABatch) {
-  const core::ServiceResult ok = dispatcher.DispatchInBatch(core::ServiceOp(core::Request(core::FramesRequest{})));
+  const core::ServiceResult ok = dispatcher.DispatchInBatch(core::ServiceOp(core::Request(core::FramesRequest{})), Ctx(1, 1));
   EXPECT_FALSE(core::IsError(ok));
-  const core::ServiceResult ping = dispatcher.DispatchInBatch(core::ServiceOp(core::PingOp{}));
+  const core::ServiceResult ping = dispatcher.DispatchInBatch(core::ServiceOp(core::PingOp{}), Ctx(1, 2));
   ASSERT_TRUE(core::IsError(ping));
   EXPECT_NE(ErrorIn(ping).message.find("ping cannot be part of a batch"), std::string::npos);
-  const core::ServiceResult bad = dispatcher.DispatchInBatch(core::Result<core::ServiceOp>(core::InvalidArgument("x")));
+  const core::ServiceResult bad = dispatcher.DispatchInBatch(core::Result<core::ServiceOp>(core::InvalidArgument("x")), Ctx(1, 3));
   ASSERT_TRUE(core::IsError(bad));
   EXPECT_EQ(ErrorIn(bad).message, "x");
+}
+
+class RecordingAcceptedChanges final : public AcceptedChanges {
+ public:
+  core::Status SetAccepted(const core::SetRequest& set) override {
+    sets.push_back(set.child);
+    return core::Ok{};
+  }
+  core::Status StreamCreated(const core::CreateStreamOp& op) override {
+    created.push_back(op.name);
+    return core::Ok{};
+  }
+  core::Status StreamDeleted(const core::DeleteStreamOp& op) override {
+    deleted.push_back(op.name);
+    return core::Ok{};
+  }
+  std::vector<std::string> sets, created, deleted;
+};
+
+// Authorization (RequestContext::may_mutate, decided by the server): set, create_stream and
+// delete_stream from a caller that may not mutate are refused with an error naming the subject
+// and the config field, and reach neither the graph, the streams nor the durable state; reads
+// from the same caller are answered; a caller that may mutate is served as before.
+struct DispatcherAuthorizationTest : DispatcherTest {
+  DispatcherAuthorizationTest()
+      : durable_dispatcher(graph, streams, stats, timers, responder, Limits(), [this] { return wall_now; }, &accepted) {}
+  RequestContext Caller(bool may_mutate, const std::string* subject) {
+    RequestContext ctx = Ctx(7, 1);
+    ctx.may_mutate = may_mutate;
+    ctx.subject = subject;
+    return ctx;
+  }
+  RecordingAcceptedChanges accepted;
+  Dispatcher durable_dispatcher;
+  const std::string client_subject = "CN=client,O=framegraph";
+};
+
+TEST_F(DispatcherAuthorizationTest, MutatingOpsOfACallerThatMayNotAreRefused) {
+  const RequestContext client = Caller(false, &client_subject);
+  const std::vector<std::pair<std::string, core::ServiceOp>> mutating = {
+      {"set", core::Request(Set("world", "vandal", 999))},
+      {"create_stream", core::CreateStreamOp{"s1", "world", "vandal", 10}},
+      {"delete_stream", core::DeleteStreamOp{"s0"}},
+  };
+  for (const auto& [name, op] : mutating) {
+    const auto r = durable_dispatcher.Dispatch(op, client);
+    ASSERT_TRUE(r.has_value()) << name;
+    const core::Error e = ErrorIn(r);
+    EXPECT_EQ(e.code, core::ErrorCode::kInvalidArgument) << name;
+    EXPECT_NE(e.message.find(name + " refused"), std::string::npos) << e.message;
+    EXPECT_NE(e.message.find("subject CN=client,O=framegraph"), std::string::npos) << e.message;
+    EXPECT_NE(e.message.find("authorization.mutatingSubjects"), std::string::npos) << e.message;
+  }
+  // Nothing reached the graph, the streams or the durable state.
+  EXPECT_TRUE(graph.Frames().empty());
+  EXPECT_TRUE(streams.created.empty());
+  EXPECT_TRUE(streams.deleted.empty());
+  EXPECT_EQ(streams.changes, 0);
+  EXPECT_TRUE(accepted.sets.empty());
+  EXPECT_TRUE(accepted.created.empty());
+  EXPECT_TRUE(accepted.deleted.empty());
+
+  // A set inside a batch is refused the same way; the batch's other ops are answered.
+  const core::ServiceResult in_batch =
+      durable_dispatcher.DispatchInBatch(core::ServiceOp(core::Request(Set("world", "vandal", 999))), client);
+  EXPECT_NE(ErrorIn(in_batch).message.find("set refused: subject CN=client,O=framegraph"), std::string::npos)
+      << ErrorIn(in_batch).message;
+  EXPECT_TRUE(graph.Frames().empty());
+  EXPECT_FALSE(core::IsError(
+      durable_dispatcher.DispatchInBatch(core::ServiceOp(core::Request(core::FramesRequest{})), client)));
+}
+
+TEST_F(DispatcherAuthorizationTest, AnUnrecognisedCallerIsRefusedWithoutAName) {
+  const auto r = durable_dispatcher.Dispatch(core::Request(Set("world", "a", 999)), Caller(false, nullptr));
+  const core::Error e = ErrorIn(r);
+  EXPECT_EQ(e.code, core::ErrorCode::kInvalidArgument);
+  EXPECT_NE(e.message.find("set refused: the requesting participant's authenticated subject may not"),
+            std::string::npos)
+      << e.message;
+  EXPECT_TRUE(graph.Frames().empty());
+}
+
+TEST_F(DispatcherAuthorizationTest, ReadsAreAnsweredAndAnAllowedCallerMutates) {
+  const std::string admin = "CN=admin,O=framegraph";
+  const RequestContext allowed = Caller(true, &admin);
+  EXPECT_FALSE(core::IsError(*durable_dispatcher.Dispatch(core::Request(Set("world", "a", 999)), allowed)));
+  EXPECT_FALSE(core::IsError(*durable_dispatcher.Dispatch(core::CreateStreamOp{"s1", "world", "a", 10}, allowed)));
+  EXPECT_FALSE(core::IsError(*durable_dispatcher.Dispatch(core::DeleteStreamOp{"s1"}, allowed)));
+  EXPECT_EQ(accepted.sets, std::vector<std::string>{"a"});
+  EXPECT_EQ(streams.created, std::vector<std::string>{"s1"});
+  EXPECT_EQ(streams.deleted, std::vector<std::string>{"s1"});
+  // The refused caller still reads what the allowed one wrote.
+  const auto lookup = durable_dispatcher.Dispatch(Lookup("world", "a"), Caller(false, &client_subject));
+  ASSERT_TRUE(lookup.has_value());
+  EXPECT_FALSE(core::IsError(*lookup)) << ErrorIn(lookup).message;
+  EXPECT_FALSE(core::IsError(*durable_dispatcher.Dispatch(core::PingOp{}, Caller(false, &client_subject))));
 }
 
 TEST(GraphvizTextTest, NamesAreQuotedAndStaticsLabelled) {

@@ -21,7 +21,8 @@
 
 namespace framegraph::server {
 
-/// Who asked, and when: what a deferred answer needs to find its way back.
+/// Who asked, and when: what a deferred answer needs to find its way back, and what the caller
+/// may do.
 struct RequestContext {
   ClientId client;
   std::uint64_t seq = 0;
@@ -29,6 +30,13 @@ struct RequestContext {
   /// What a single-op request asked (server/metrics.h), so its result, also a deferred one, is
   /// counted under its op; kUnknownOp for a batch (counted op by op) or an undecodable request.
   OpKind op_kind = kUnknownOp;
+  /// Whether the caller may change the graph or the pose streams (set, create_stream,
+  /// delete_stream). The server decides it (server/authorization.h: under DDS Security, from the
+  /// requesting participant's authenticated subject); the dispatcher only refuses the ops.
+  bool may_mutate = true;
+  /// The caller's authenticated subject when the server recognised it, for the refusal's text;
+  /// nullptr otherwise. Outlives the request (the server keeps the text).
+  const std::string* subject = nullptr;
 };
 
 /// Where deferred answers (wait_for_transform) go: the server's reply channel; a recorder in tests.
@@ -83,6 +91,11 @@ struct DispatchLimits {
 /// Dispatch is exhaustive by construction: it visits core::ServiceOp with one overload per
 /// alternative, so an op kind added to the variant does not compile until it is answered here.
 ///
+/// Authorization: an op that changes the graph or the pose streams (set, create_stream,
+/// delete_stream) from a caller that may not (RequestContext::may_mutate) is answered with an
+/// INVALID_ARGUMENT error naming the caller's subject and the config field
+/// (authorization.mutatingSubjects), and never reaches the graph, the streams or the snapshot.
+///
 /// wait_for_transform requests are capped (per client and in total) and die with their client
 /// (ForgetClient), so neither a burst nor a departed client can leave them behind.
 ///
@@ -105,8 +118,9 @@ class Dispatcher {
   std::optional<core::ServiceResult> Dispatch(const core::ServiceOp& op, const RequestContext& request);
 
   /// One op of a request of several: only core requests may share a request (IsBatchable); any
-  /// other op, and any op that could not be decoded, is answered with its error.
-  core::ServiceResult DispatchInBatch(const core::Result<core::ServiceOp>& op);
+  /// other op, and any op that could not be decoded, is answered with its error. A set in a batch
+  /// is refused like a single one when `request` may not mutate.
+  core::ServiceResult DispatchInBatch(const core::Result<core::ServiceOp>& op, const RequestContext& request);
 
   /// Cancels what `client` left behind (its pending waits), without answering.
   void ForgetClient(const ClientId& client);
@@ -119,7 +133,7 @@ class Dispatcher {
 
  private:
   struct Wait;
-  core::ServiceResult Run(const core::Request& request);
+  core::ServiceResult Run(const core::Request& op, const RequestContext& request);
   std::optional<core::ServiceResult> StartWait(const core::WaitOp& op, const RequestContext& request);
   void FinishWait(const std::shared_ptr<Wait>& wait, core::Transformability outcome);
 

@@ -35,7 +35,13 @@ class Server {
   struct Loggers {
     std::shared_ptr<spdlog::logger> server;
   };
-  Server(const config::ServerConfig& config, Loggers loggers);
+  /// What framegraphd knows of its own DDS Security identity (main.cc reads it from the Cyclone
+  /// configuration): the RFC 2253 subject of its identity certificate, "" when it has none or it
+  /// could not be read. It forms the default of authorization.mutatingSubjects (authorization.h).
+  struct Identity {
+    std::string subject;
+  };
+  Server(const config::ServerConfig& config, Loggers loggers, Identity identity = {});
   ~Server();
   Server(const Server&) = delete;
   Server& operator=(const Server&) = delete;

@@ -19,6 +19,7 @@
 #include "framegraph.h"
 #include "framegraph/core/result.h"
 #include "framegraph/core/service.h"
+#include "framegraph/transport/authenticated_subject.h"
 #include "framegraph/transport/domain.h"
 #include "framegraph/transport/entity.h"
 #include "framegraph/transport/topics.h"
@@ -28,6 +29,11 @@ namespace framegraph::transport {
 /// One request, decoded, from a client the channel has verified (see ServerChannel).
 struct IncomingRequest {
   Guid128 client;
+  /// The authenticated subject of the participant that wrote the request, if it is one of
+  /// Options::subjects (authenticated_subject.h says how it is recognised); nullptr otherwise
+  /// (another identity, or no DDS Security). Points into Options::subjects, which outlives the
+  /// channel's handlers.
+  const std::string* subject = nullptr;
   std::uint64_t seq = 0;
   std::chrono::steady_clock::time_point received;
   /// How many ops the sample declared. When it is 0 or above kMaxBatchOps, `ops` is empty: the
@@ -47,6 +53,11 @@ struct IncomingRequest {
 /// set of them: Cyclone 0.10.2 keeps ~1.4 kB for every endpoint ever created, and deleting a writer
 /// blocks while it lingers for unacknowledged data, so per-client writers made the server grow
 /// with every client that came and went and made shutdown (and eviction) wait.
+///
+/// Who asked. Under DDS Security the channel also tells which of a configured list of
+/// authenticated subjects (Options::subjects) the client's participant is, from the GUID it has
+/// just checked (authenticated_subject.h): computed once per client when its state is made, no DDS
+/// call, and carried on each of its requests (IncomingRequest::subject).
 ///
 /// Who gets state. A request names its client by the GUID of the client's reply reader. The
 /// channel serves a client only once it has *shown itself*: the builtin DCPSSubscription topic
@@ -90,6 +101,9 @@ class ServerChannel {
     std::chrono::milliseconds verify_timeout{3000};
     /// How long replies may stay parked waiting for a client's writer to match its reader.
     std::chrono::milliseconds match_timeout{10000};
+    /// The subjects a requesting participant is recognised as (IncomingRequest::subject), once
+    /// per client when it is verified. Null: none (every request's subject is nullptr).
+    std::shared_ptr<const SubjectDirectory> subjects;
   };
 
   /// Called for each request of a verified client; the request is the handler's to keep.
