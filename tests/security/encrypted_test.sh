@@ -5,6 +5,16 @@
 # PKI (ENCRYPT), and does hold it (the controls) with a PKI whose governance protects nothing
 # (--protection NONE) and without security at all.
 # Skipped (exit 77) if tcpdump is missing or cannot capture here (it needs root or CAP_NET_RAW).
+#
+# Every capture must hold the whole exchange, or a "never appears" proves nothing and a control
+# fails for no reason. libpcap (TPACKET_V3) hands tcpdump packets a block at a time, a block
+# being released when full or after tcpdump's 1 s timeout, and tcpdump stopped by a signal writes
+# none of the block in progress: the capture lost its last second or so, which is where the frame
+# name travels (the exchange takes about a second). So an end marker (one UDP datagram sent after
+# the exchange) must be in the file before tcpdump is stopped: packets are written in order, so
+# everything before it is too. And tcpdump must report no packet dropped by the kernel. (Not
+# --immediate-mode: one wake-up per packet lost hundreds of packets of each discovery burst on
+# the loaded 2-core machine, even with a 16 MiB buffer; the block-wise default lost none.)
 source "$(dirname "$0")/lib.sh"
 
 command -v tcpdump >/dev/null || { echo "SKIP: tcpdump is not installed (scripts/setup.sh installs it)"; exit 77; }
@@ -24,7 +34,8 @@ capture() {
   local label=$1 pki=$2 frame
   frame=$(unique_frame "secretframe_$label")
   local cap=$WORK/$label.pcap
-  timeout 90 tcpdump -i lo -U -s 0 -w "$cap" "udp and portrange $port_lo-$port_hi" 2>"$WORK/tcpdump-$label.err" &
+  timeout 90 tcpdump -i lo -B 16384 -U -s 0 -w "$cap" "udp and portrange $port_lo-$port_hi" \
+    2>"$WORK/tcpdump-$label.err" &
   local tcpdump_pid=$!
   PIDS+=("$tcpdump_pid")
 
@@ -47,9 +58,22 @@ capture() {
   kill -TERM "$publisher_pid"
   wait "$publisher_pid" 2>/dev/null || true
   stop_server
-  sleep 0.5
+  # The end marker: once it is in the file, so is everything captured before it.
+  local marker="framegraph-capture-end-$label-$$-$RANDOM"
+  local _
+  for _ in $(seq 50); do  # libpcap releases a block within its 1 s timeout
+    printf '%s' "$marker" >"/dev/udp/127.0.0.1/$port_lo" 2>/dev/null || true
+    sleep 0.1
+    grep -a -q -F "$marker" "$cap" && break
+  done
   kill -INT "$tcpdump_pid"
   wait "$tcpdump_pid" 2>/dev/null || true
+  local stats
+  stats=$(grep -E "packets (captured|received by filter|dropped by kernel)" "$WORK/tcpdump-$label.err" | tr '\n' ' ')
+  grep -a -q -F "$marker" "$cap" ||
+    fail "$label: the capture is incomplete: the end marker sent after the exchange is not in it ($stats)"
+  grep -q "^0 packets dropped by kernel" "$WORK/tcpdump-$label.err" ||
+    fail "$label: the capture is incomplete: tcpdump lost packets ($stats)"
   packets=$(tcpdump -r "$cap" 2>/dev/null | wc -l)
   ((packets > 20)) || fail "$label: only $packets packets captured on ports $port_lo-$port_hi"
   hits=$( (grep -a -o -F "$frame" "$cap" || true) | wc -l)
