@@ -76,7 +76,8 @@ std::optional<dds_guid_t> WriterParticipant(dds_entity_t reader, dds_instance_ha
 // Which of `subjects` the participant authenticated as, or nullopt: what the server's channel
 // does per client (ServerChannel::Options::subjects).
 std::optional<std::string> MatchSubject(const dds_guid_t& participant, const std::vector<std::string>& subjects) {
-  const std::string* found = SubjectDirectory(subjects).Find(ToGuid128(participant));
+  const SubjectDirectory directory(subjects);  // Find's pointer lives as long as the directory
+  const std::string* found = directory.Find(ToGuid128(participant));
   return found != nullptr ? std::optional<std::string>(*found) : std::nullopt;
 }
 
