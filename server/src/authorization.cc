@@ -48,9 +48,9 @@ std::string Authorization::Describe() const {
   }
   std::string list;
   for (const std::string& s : mutating_list_) list += (list.empty() ? "" : "; ") + s;
-  return "authorization on: only " + list +
-         (defaulted_ ? " (the default: authorization.mutatingSubjects is empty)" : " (authorization.mutatingSubjects)") +
-         " may set transforms and create or delete pose streams";
+  const char* source = defaulted_ ? " (the default: authorization.mutatingSubjects is empty)"
+                                  : " (authorization.mutatingSubjects)";
+  return "authorization on: only " + list + source + " may set transforms and create or delete pose streams";
 }
 
 }  // namespace framegraph::server

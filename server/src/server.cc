@@ -345,7 +345,9 @@ void Server::Impl::Queue(const RequestContext& ctx, std::vector<core::Result<cor
     }
     job->results.reserve(job->ops.size());
     const std::size_t end = std::min(job->ops.size(), job->results.size() + budget);
-    while (job->results.size() < end) job->results.push_back(dispatcher_.DispatchInBatch(job->ops[job->results.size()], job->ctx));
+    while (job->results.size() < end) {
+      job->results.push_back(dispatcher_.DispatchInBatch(job->ops[job->results.size()], job->ctx));
+    }
     const std::size_t left = job->ops.size() - job->results.size();
     if (left == 0) Send(job->ctx, std::move(job->results), job->kinds);
     return left;

@@ -45,11 +45,7 @@ pass "a client's set is refused with its subject and the config field, and never
 # publisher: its static transform on framegraph/tf_static reaches the graph; its set request does not.
 pub_frame=$(unique_frame publisher_static)
 bg_as publisher "$FG" publish --static --parent world --child "$pub_frame" --x 2 --domain "$D" --duration 20
-deadline=$((SECONDS + 15))
-until lookup_as client world "$pub_frame"; do
-  ((SECONDS < deadline)) || { cat "$WORK/err" >&2; fail "the publisher's static world->$pub_frame did not reach the graph"; }
-  sleep 0.5
-done
+expect_static_arrives "$pub_frame"
 expect_in "$WORK/out" "translation [m]      x 2.000000"
 batch_as publisher "$(set_line "${pub_frame}_set" 3)"
 expect_in "$WORK/out" "set refused: subject CN=publisher,O=framegraph"

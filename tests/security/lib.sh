@@ -74,6 +74,16 @@ lookup_as() {
   return "$rc"
 }
 
+# expect_static_arrives FRAME: a `client` looks up world->FRAME (output in $WORK/out) until it
+# succeeds, for up to 15 s; fails naming FRAME otherwise (a publisher's static did not arrive).
+expect_static_arrives() {
+  local deadline=$((SECONDS + 15))
+  until lookup_as client world "$1"; do
+    ((SECONDS < deadline)) || { cat "$WORK/err" >&2; fail "the publisher's static world->$1 did not reach the graph"; }
+    sleep 0.5
+  done
+}
+
 # expect_unknown_frame FRAME: the server answers an admin's `framegraph frames`, and FRAME is not
 # among the frames it lists (absent, as opposed to "no answer").
 expect_unknown_frame() {

@@ -22,7 +22,6 @@
 #include <dds/dds.h>
 #include <gtest/gtest.h>
 #include <openssl/pem.h>
-#include <openssl/sha.h>
 #include <openssl/x509.h>
 
 #include "framegraph.h"
@@ -45,15 +44,8 @@ SubjectPrefix CertificateGuidPrefix(const std::string& pem_path) {
   const int size = i2d_X509_NAME(X509_get_subject_name(cert), &der);
   X509_free(cert);
   if (size <= 0) throw std::invalid_argument(pem_path + ": cannot DER-encode the subject");
-  unsigned char hash[SHA256_DIGEST_LENGTH];
-  SHA256(der, static_cast<std::size_t>(size), hash);
+  const SubjectPrefix prefix = SubjectGuidPrefixOfDer({der, static_cast<std::size_t>(size)});
   OPENSSL_free(der);
-  SubjectPrefix prefix{};
-  std::uint8_t carry = 0x80;
-  for (std::size_t i = 0; i < prefix.size(); ++i) {
-    prefix[i] = static_cast<std::uint8_t>(carry | (hash[i] >> 1));
-    carry = static_cast<std::uint8_t>(hash[i] << 7);
-  }
   return prefix;
 }
 

@@ -27,11 +27,7 @@ pass "a client cannot write transforms (Cyclone refuses the topic; nothing reach
 # publisher: its static reaches the graph and stays (TRANSIENT_LOCAL); its dynamic too.
 frame=$(unique_frame publisher_static)
 bg_as publisher "$FG" publish --static --parent world --child "$frame" --x 1 --y 2 --z 3 --domain "$D" --duration 20
-deadline=$((SECONDS + 15))
-until lookup_as client world "$frame"; do
-  ((SECONDS < deadline)) || { cat "$WORK/err" >&2; fail "the publisher's static world->$frame did not reach the graph"; }
-  sleep 0.5
-done
+expect_static_arrives "$frame"
 expect_in "$WORK/out" "translation [m]      x 1.000000  y 2.000000  z 3.000000"
 expect_exit 0 as publisher "$FG" publish --parent "$frame" --child "${frame}_dyn" --x 0.5 --rate 50 --count 25 \
   --domain "$D" --timeout 5

@@ -16,20 +16,6 @@ struct X509NameFree {
   void operator()(X509_NAME* n) const { X509_NAME_free(n); }
 };
 
-// PKI-DH's GUID-prefix bytes for a DER subject name: bit 1, then the first 47 bits of
-// SHA-256(subject), i.e. the hash shifted right by one with the top bit set.
-SubjectPrefix PrefixOfDer(const unsigned char* der, std::size_t size) {
-  unsigned char hash[SHA256_DIGEST_LENGTH];
-  SHA256(der, size, hash);
-  SubjectPrefix prefix{};
-  std::uint8_t carry = 0x80;
-  for (std::size_t i = 0; i < prefix.size(); ++i) {
-    prefix[i] = static_cast<std::uint8_t>(carry | (hash[i] >> 1));
-    carry = static_cast<std::uint8_t>(hash[i] << 7);
-  }
-  return prefix;
-}
-
 using Rdns = std::vector<std::pair<std::string, std::string>>;
 
 // RFC 2253 "CN=a,O=b" → its attribute/value pairs in DER order (RFC 2253 writes the last RDN
@@ -79,6 +65,19 @@ core::Result<Rdns> ParseRfc2253(const std::string& text) {
 
 }  // namespace
 
+SubjectPrefix SubjectGuidPrefixOfDer(std::span<const std::uint8_t> der) {
+  // PKI-DH's bytes: the hash shifted right by one with the top bit set.
+  unsigned char hash[SHA256_DIGEST_LENGTH];
+  SHA256(der.data(), der.size(), hash);
+  SubjectPrefix prefix{};
+  std::uint8_t carry = 0x80;
+  for (std::size_t i = 0; i < prefix.size(); ++i) {
+    prefix[i] = static_cast<std::uint8_t>(carry | (hash[i] >> 1));
+    carry = static_cast<std::uint8_t>(hash[i] << 7);
+  }
+  return prefix;
+}
+
 core::Result<SubjectPrefix> SubjectGuidPrefix(const std::string& subject_rfc2253) {
   core::Result<Rdns> rdns = ParseRfc2253(subject_rfc2253);
   if (!rdns) return std::move(rdns).error();
@@ -96,7 +95,7 @@ core::Result<SubjectPrefix> SubjectGuidPrefix(const std::string& subject_rfc2253
   unsigned char* der = nullptr;
   const int size = i2d_X509_NAME(name.get(), &der);
   if (size <= 0) return core::InvalidArgument("subject '" + subject_rfc2253 + "' cannot be DER-encoded");
-  const SubjectPrefix prefix = PrefixOfDer(der, static_cast<std::size_t>(size));
+  const SubjectPrefix prefix = SubjectGuidPrefixOfDer({der, static_cast<std::size_t>(size)});
   OPENSSL_free(der);
   return prefix;
 }

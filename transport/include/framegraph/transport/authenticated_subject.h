@@ -22,6 +22,7 @@
 // request's writer) tells the same as the writer's participant GUID.
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,10 @@ using SubjectPrefix = std::array<std::uint8_t, 6>;
 /// cannot parse: no '=', an empty attribute type, an attribute type OpenSSL does not know,
 /// multi-valued RDNs ('+') or hex escapes. Thread-safe.
 core::Result<SubjectPrefix> SubjectGuidPrefix(const std::string& subject_rfc2253);
+
+/// The SubjectPrefix of a subject name already DER-encoded (e.g. as a certificate holds it): the
+/// bit 1, then the first 47 bits of SHA-256 over `der`. Thread-safe.
+SubjectPrefix SubjectGuidPrefixOfDer(std::span<const std::uint8_t> der);
 
 /// Whether a GUID is a secure participant's (or one of its entities'): DDS Security sets the
 /// first bit of the prefix; Cyclone 0.10.2 starts every other prefix with its vendor id (0x01),
