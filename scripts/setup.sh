@@ -39,8 +39,12 @@ for extra in "$@"; do
   esac
 done
 
+# Packages a command already provides: NodeSource's nodejs (on some machines) bundles npm and
+# conflicts with Debian's npm, so asking apt for npm there fails ("held broken packages").
+declare -A provided_by_command=([nodejs]=node [npm]=npm)
 missing=()
 for p in "${packages[@]}"; do
+  if [[ -n ${provided_by_command[$p]:-} ]] && command -v "${provided_by_command[$p]}" >/dev/null; then continue; fi
   status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
   [[ "$status" == "install ok installed" ]] || missing+=("$p")
 done
