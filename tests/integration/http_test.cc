@@ -93,6 +93,31 @@ std::vector<std::string> ChildrenOf(pid_t pid) {
   return out;
 }
 
+// The server records a request's counters and handling time just after it writes the reply, so a
+// client can read /metrics a moment before its last request is counted: read until `name` shows
+// `expected` (or 5 s pass) and return what it last showed.
+double MetricOnceItReaches(int port, const std::string& name, double expected) {
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  double value = Metric(port, name);
+  while (value != expected && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(20ms);
+    value = Metric(port, name);
+  }
+  return value;
+}
+
+// A counter that has stopped moving (the requests before it are all counted).
+double SettledMetric(int port, const std::string& name) {
+  double last = Metric(port, name);
+  for (int i = 0; i < 50; ++i) {
+    std::this_thread::sleep_for(100ms);
+    const double now = Metric(port, name);
+    if (now == last) return now;
+    last = now;
+  }
+  return last;
+}
+
 TEST(HttpTest, RequestCountersRiseByExactlyTheRequestsSent) {
   const int port = FreeLoopbackPort();
   ASSERT_GT(port, 0);
@@ -106,9 +131,9 @@ TEST(HttpTest, RequestCountersRiseByExactlyTheRequestsSent) {
   const std::string unknown = R"(framegraph_requests_total{op="lookup",code="LOOKUP"})";
   const std::string converts = R"(framegraph_requests_total{op="convert",code="ok"})";
   const std::string handled = "framegraph_request_duration_seconds_count";
+  const double handled0 = SettledMetric(port, handled);  // the pings and the set above, all counted
   const double ok0 = Metric(port, ok);
   const double unknown0 = Metric(port, unknown);
-  const double handled0 = Metric(port, handled);
   ASSERT_GE(ok0, 0) << "the series is written from the start";
   ASSERT_GE(unknown0, 0);
 
@@ -122,9 +147,13 @@ TEST(HttpTest, RequestCountersRiseByExactlyTheRequestsSent) {
   batch.push_back(core::Request(core::ConvertRequest{}));
   ASSERT_EQ(client.Batch(batch, 2s).size(), 5u);
 
+  EXPECT_EQ(MetricOnceItReaches(port, ok, ok0 + kLookups + 3) - ok0, kLookups + 3);
+  EXPECT_EQ(MetricOnceItReaches(port, unknown, unknown0 + kUnknown) - unknown0, kUnknown);
+  EXPECT_EQ(MetricOnceItReaches(port, converts, 2), 2);
+  EXPECT_EQ(MetricOnceItReaches(port, handled, handled0 + kLookups + kUnknown + 1) - handled0, kLookups + kUnknown + 1);
+  // And no more than that: nothing else arrives later.
+  std::this_thread::sleep_for(200ms);
   EXPECT_EQ(Metric(port, ok) - ok0, kLookups + 3);
-  EXPECT_EQ(Metric(port, unknown) - unknown0, kUnknown);
-  EXPECT_EQ(Metric(port, converts), 2);
   EXPECT_EQ(Metric(port, handled) - handled0, kLookups + kUnknown + 1);
   EXPECT_GE(Metric(port, "framegraph_clients"), 1);
   EXPECT_EQ(server.Stop(), 0);
