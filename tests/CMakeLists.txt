@@ -171,3 +171,15 @@ set_tests_properties(idl.fastddsgen_accepts_the_contract PROPERTIES LABELS unit 
 
 # DDS Security: the PKI of deploy/security/make-pki.sh end to end (label security, docs/security.md).
 add_subdirectory(security)
+
+# Fault tests (issue 13 §5, label fault): replicas killed (-9) and stopped (SIGSTOP) under load, on
+# loopback, each bounded to 60 s and stopping every process it starts.
+file(GLOB fault_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fault/*_test.cc)
+if(fault_test_sources)
+  add_executable(framegraph_fault_test ${fault_test_sources})
+  target_link_libraries(framegraph_fault_test PRIVATE framegraph::client framegraph::testing GTest::gtest GTest::gtest_main)
+  target_compile_definitions(framegraph_fault_test PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>")
+  add_dependencies(framegraph_fault_test framegraphd)
+  framegraph_set_warnings(framegraph_fault_test)
+  gtest_discover_tests(framegraph_fault_test PROPERTIES ENVIRONMENT "${framegraph_gtest_env}" LABELS fault TIMEOUT 60 DISCOVERY_TIMEOUT 60)
+endif()

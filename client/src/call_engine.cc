@@ -103,8 +103,21 @@ struct CallEngine::Pending {
   Executor::TimerId timer;
   /// The request has been written (for the timeout message).
   std::atomic<bool> sent{false};
-  /// One of the probe's own pings.
+  /// One of the probe's own pings (or a health ping): never re-sent, never clears confirmed_.
   bool probe = false;
+  /// Guarded by mutex_ once registered: the replica it was last sent to, when, how often.
+  transport::Guid128 target{};
+  bool has_target = false;
+  std::atomic<std::int64_t> sent_at_ns{0};  // steady clock, for the round trip and failover
+  int attempts = 0;
+  /// Every op is safe to repeat (lookups, can_transform, transform_point/pose, convert, frames,
+  /// graph, stats, ping, and set: the same set twice is the set once). Stream create/delete are
+  /// at-most-once. Slow calls are repeated only when their replica is known to be gone.
+  bool repeatable = false;
+  /// A wait, or a set (the replica acknowledges a set once the other replicas have it, which may
+  /// take up to its replication bound): a late reply is normal, so FailoverDue pings the replica
+  /// rather than re-sending at once.
+  bool slow = false;
   /// Synchronous calls: the outcome, valid once state is kDone.
   Results results;
 
@@ -115,12 +128,18 @@ CallEngine::CallEngine(dds_entity_t participant, Options options) : options_(opt
   // The matched callback runs on a Cyclone thread: it only posts (no entity is touched there).
   // It can fire before make_unique has returned, so it waits for channel_ (ready_); a match it
   // skips is not lost: the probe reads Connected() itself whenever a call kicks it.
+  // The servers callback (a replica came or went) likewise: the executor makes or deletes the
+  // replica's request writer (RefreshServers), never the listener.
   channel_ = std::make_unique<transport::ClientChannel>(
-      participant, [this](const framegraph_wire_Reply& r) { OnReply(r); },
+      participant, [this](const framegraph_wire_Reply& r, const transport::Guid128& server) { OnReply(r, server); },
       [this] {
         if (ready_.load(std::memory_order_acquire)) executor_.Post([this] { ProbeStep(); });
+      },
+      [this] {
+        if (ready_.load(std::memory_order_acquire)) executor_.Post([this] { RefreshServers(); });
       });
   ready_.store(true, std::memory_order_release);
+  executor_.Post([this] { RefreshServers(); });
 }
 
 CallEngine::~CallEngine() { Close(); }
@@ -193,6 +212,16 @@ std::shared_ptr<CallEngine::Pending> CallEngine::Prepare(std::vector<ServiceOp>&
       return nullptr;
     }
   }
+  p->repeatable = true;
+  for (const ServiceOp& op : p->ops) {
+    if (std::holds_alternative<core::WaitOp>(op)) p->slow = true;
+    if (const auto* r = std::get_if<core::Request>(&op); r != nullptr && std::holds_alternative<core::SetRequest>(*r)) {
+      p->slow = true;
+    }
+    if (std::holds_alternative<core::CreateStreamOp>(op) || std::holds_alternative<core::DeleteStreamOp>(op)) {
+      p->repeatable = false;
+    }
+  }
   p->seq = next_seq_.fetch_add(1, std::memory_order_relaxed);
   return p;
 }
@@ -205,9 +234,14 @@ bool CallEngine::Register(const std::shared_ptr<Pending>& p, bool direct, bool* 
       *closing = true;
       return false;
     }
+    if (direct) direct = p->has_target = PickTargetLocked(nullptr, &p->target);
     pending_.emplace(p->seq, p);
-    // Registered first, then timed: a deadline already past finds the call to fail.
-    if (p->async()) p->timer = executor_.Schedule(p->deadline, [this, seq = p->seq] { Expire(seq); });
+    // Registered first, then timed: a deadline already past finds the call to fail. A call that
+    // may be re-sent is timed for its first failover check instead (OnTimer re-arms it).
+    if (p->async()) {
+      const Clock::time_point when = p->repeatable ? std::min(p->deadline, p->start + FailoverDelay()) : p->deadline;
+      p->timer = executor_.Schedule(when, [this, seq = p->seq] { OnTimer(seq); });
+    }
     if (!direct) {
       unsent_.push_back(p->seq);
       kick = !probing_;
@@ -220,10 +254,38 @@ bool CallEngine::Register(const std::shared_ptr<Pending>& p, bool direct, bool* 
 
 CallEngine::SendOutcome CallEngine::TrySend(Pending& p, core::Error* error) {
   try {
+    // p.target changes only under mutex_ once the call has been sent (SuspectServer, Resend), so
+    // the first send, on the thread that registered the call, reads it without the lock.
+    transport::Guid128 target = p.target;
+    if (!p.has_target) {
+      std::lock_guard lock(mutex_);
+      p.has_target = PickTargetLocked(nullptr, &p.target);
+      if (!p.has_target) {
+        *error = TimeoutError("no framegraph server replica is known to this client");
+        return SendOutcome::kFailed;
+      }
+      target = p.target;
+    }
     transport::WireRequest wire(channel_->id(), p.seq, p.ops);
-    if (channel_->TrySend(wire.get())) {
+    p.sent_at_ns.store(Clock::now().time_since_epoch().count(), std::memory_order_relaxed);
+    using Outcome = transport::ClientChannel::SendOutcome;
+    Outcome outcome = channel_->TrySend(target, wire.get());
+    if (outcome == Outcome::kNoSuchServer) {
+      // Its writer went with the replica (RefreshServers): once more, to whichever is left.
+      {
+        std::lock_guard lock(mutex_);
+        p.has_target = PickTargetLocked(&target, &p.target);
+        target = p.target;
+      }
+      if (p.has_target) outcome = channel_->TrySend(target, wire.get());
+    }
+    if (outcome == Outcome::kSent) {
       p.sent.store(true, std::memory_order_relaxed);
       return SendOutcome::kSent;
+    }
+    if (outcome == Outcome::kNoSuchServer) {
+      *error = TimeoutError("no framegraph server replica is known to this client");
+      return SendOutcome::kFailed;
     }
     throttled_sends_.fetch_add(1, std::memory_order_relaxed);
     return SendOutcome::kThrottled;
@@ -344,6 +406,202 @@ void CallEngine::Complete(Pending& p, Results results) {
   if (p.state.exchange(kDone, std::memory_order_acq_rel) == kSleeping) FutexWakeAll(&p.state);
 }
 
+// ---- replicas and failover -------------------------------------------------------------------
+// The policy (docs/service.md, "Replicas"): a call goes to the preferred replica, which is the
+// first to answer a probe ping and then sticks. A sent call not answered within FailoverDelay()
+// makes its replica a suspect (avoided for kSuspectFor): every call in flight to it that is safe
+// to repeat is re-sent, with the same sequence number, to another connected replica, which becomes
+// the preferred one. The first reply wins; the other, if it ever comes, is counted as late. A call
+// with a wait in it is not re-sent on a timer (a wait legitimately takes long): its replica gets a
+// health ping instead, and only a ping that goes unanswered moves the wait, with its remaining
+// timeout. With a single replica nothing is ever re-sent: a slow server is not sent more work.
+namespace {
+/// How long a replica that missed a failover deadline is avoided when another is available.
+constexpr auto kSuspectFor = std::chrono::seconds(2);
+/// Failover waits at least this many recent round trips (a loaded replica is slow, not dead).
+constexpr int kFailoverRoundTrips = 8;
+}  // namespace
+
+transport::Guid128 CallEngine::preferred_server() const {
+  std::lock_guard lock(mutex_);
+  return have_preferred_ ? preferred_ : transport::Guid128{};
+}
+
+void CallEngine::RefreshServers() {
+  if (closing_flag_.load(std::memory_order_acquire)) return;
+  std::vector<transport::Guid128> servers = channel_->SyncServers();
+  {
+    std::lock_guard lock(mutex_);
+    servers_ = std::move(servers);
+    const auto known = [this](const transport::Guid128& s) {
+      return std::find(servers_.begin(), servers_.end(), s) != servers_.end();
+    };
+    if (have_preferred_ && !known(preferred_)) have_preferred_ = false;
+    std::erase_if(suspects_, [&](const auto& entry) { return !known(entry.first); });
+  }
+  ProbeStep();
+}
+
+bool CallEngine::PickTargetLocked(const transport::Guid128* avoid, transport::Guid128* target) {
+  const auto avoided = [avoid](const transport::Guid128& s) { return avoid != nullptr && s == *avoid; };
+  if (have_preferred_ && !avoided(preferred_)) {
+    *target = preferred_;
+    return true;
+  }
+  const Clock::time_point now = Clock::now();
+  std::erase_if(suspects_, [now](const auto& entry) { return entry.second <= now; });
+  const auto suspect = [this](const transport::Guid128& s) {
+    return std::any_of(suspects_.begin(), suspects_.end(), [&](const auto& entry) { return entry.first == s; });
+  };
+  const transport::Guid128* fallback = nullptr;
+  for (const transport::Guid128& s : servers_) {
+    if (avoided(s) || !channel_->Connected(s)) continue;
+    if (!suspect(s)) {
+      *target = s;
+      return true;
+    }
+    if (fallback == nullptr) fallback = &s;
+  }
+  if (fallback != nullptr) {
+    *target = *fallback;
+    return true;
+  }
+  if (avoid != nullptr && std::find(servers_.begin(), servers_.end(), *avoid) != servers_.end()) {
+    *target = *avoid;
+    return true;
+  }
+  if (!servers_.empty()) {
+    *target = servers_.front();
+    return true;
+  }
+  return false;
+}
+
+CallEngine::Clock::duration CallEngine::FailoverDelay() const {
+  const auto recent = std::chrono::nanoseconds(kFailoverRoundTrips * reply_rtt_ewma_ns_.load(std::memory_order_relaxed));
+  return std::max<Clock::duration>(options_.failover_delay, recent);
+}
+
+void CallEngine::FailoverDue(const std::shared_ptr<Pending>& p) {
+  if (p->probe || !p->repeatable || !p->sent.load(std::memory_order_relaxed)) return;
+  transport::Guid128 from;
+  {
+    std::lock_guard lock(mutex_);
+    if (!pending_.contains(p->seq) || !p->has_target) return;
+    from = p->target;
+  }
+  if (p->slow) {
+    HealthPing(from);
+    return;
+  }
+  SuspectServer(from);
+}
+
+void CallEngine::SuspectServer(const transport::Guid128& server) {
+  std::vector<std::shared_ptr<Pending>> moved;
+  transport::Guid128 to;
+  {
+    std::lock_guard lock(mutex_);
+    if (closing_ || !PickTargetLocked(&server, &to) || to == server) return;  // nowhere else to go
+    const Clock::time_point until = Clock::now() + kSuspectFor;
+    bool listed = false;
+    for (auto& entry : suspects_) {
+      if (entry.first == server) {
+        entry.second = until;
+        listed = true;
+      }
+    }
+    if (!listed) suspects_.emplace_back(server, until);
+    if (!have_preferred_ || preferred_ == server) {
+      preferred_ = to;
+      have_preferred_ = true;
+    }
+    for (const auto& [seq, q] : pending_) {
+      if (!q->probe && q->repeatable && q->has_target && q->target == server && q->sent.load(std::memory_order_relaxed)) {
+        moved.push_back(q);
+      }
+    }
+  }
+  for (const auto& q : moved) Resend(q, to);
+}
+
+void CallEngine::Resend(const std::shared_ptr<Pending>& p, const transport::Guid128& to) {
+  std::vector<ServiceOp> ops;
+  {
+    std::lock_guard lock(mutex_);
+    if (!pending_.contains(p->seq)) return;
+    p->target = to;
+    ++p->attempts;
+    ops = p->ops;  // a copy: several threads may re-send one call
+  }
+  const Clock::time_point now = Clock::now();
+  for (ServiceOp& op : ops) {
+    // A wait continues with what is left of its own timeout (never a fresh one).
+    if (auto* wait = std::get_if<core::WaitOp>(&op)) {
+      const auto left = wait->timeout - std::chrono::duration_cast<core::Duration>(now - p->start);
+      wait->timeout = std::max(core::Duration::zero(), left);
+    }
+  }
+  try {
+    transport::WireRequest wire(channel_->id(), p->seq, ops);
+    p->sent_at_ns.store(now.time_since_epoch().count(), std::memory_order_relaxed);
+    if (channel_->TrySend(to, wire.get()) == transport::ClientChannel::SendOutcome::kSent) {
+      failovers_.fetch_add(1, std::memory_order_relaxed);
+    }
+    // Throttled or gone: the next failover check tries again, the deadline ends it.
+  } catch (const std::exception& e) {
+    transport::Logger()->warn("re-sending request {}: {}", p->seq, e.what());
+  }
+}
+
+void CallEngine::OnTimer(std::uint64_t seq) {
+  std::shared_ptr<Pending> p;
+  {
+    std::lock_guard lock(mutex_);
+    const auto it = pending_.find(seq);
+    if (it == pending_.end()) return;
+    p = it->second;
+  }
+  const Clock::time_point now = Clock::now();
+  if (now >= p->deadline) {
+    Expire(seq);
+    return;
+  }
+  FailoverDue(p);
+  std::lock_guard lock(mutex_);
+  if (closing_ || !pending_.contains(seq)) return;
+  p->timer = executor_.Schedule(std::min(p->deadline, now + FailoverDelay()), [this, seq] { OnTimer(seq); });
+}
+
+void CallEngine::HealthPing(const transport::Guid128& server) {
+  auto ping = std::make_shared<Pending>();
+  {
+    std::lock_guard lock(mutex_);
+    if (closing_ || std::find(health_pings_.begin(), health_pings_.end(), server) != health_pings_.end()) return;
+    health_pings_.push_back(server);
+    ping->probe = true;
+    ping->ops.emplace_back(core::PingOp{});
+    ping->call_size = 1;
+    ping->start = Clock::now();
+    ping->deadline = ping->start + FailoverDelay();
+    ping->seq = next_seq_.fetch_add(1, std::memory_order_relaxed);
+    ping->target = server;
+    ping->has_target = true;
+    ping->done = [this, server](Results results) {
+      const bool pong = results.size() == 1 && std::holds_alternative<core::PongResult>(results.front());
+      {
+        std::lock_guard inner(mutex_);
+        std::erase(health_pings_, server);
+      }
+      // Unanswered: the waits (and anything else) in flight there move on, from the executor.
+      if (!pong) executor_.Post([this, server] { SuspectServer(server); });
+    };
+    pending_.emplace(ping->seq, ping);
+    ping->timer = executor_.Schedule(ping->deadline, [this, seq = ping->seq] { Expire(seq); });
+  }
+  SendOrRetry(ping);
+}
+
 void CallEngine::Expire(std::uint64_t seq) {
   std::shared_ptr<Pending> p = Take(seq);
   if (p == nullptr) return;
@@ -435,10 +693,18 @@ CallEngine::Results CallEngine::WaitSync(const std::shared_ptr<Pending>& p, bool
   std::uint32_t expected = kWaiting;
   if (p->state.load(std::memory_order_acquire) != kDone &&
       p->state.compare_exchange_strong(expected, kSleeping, std::memory_order_acq_rel)) {
+    // Asleep until the reply, the deadline or the next failover check, whichever comes first.
+    // The failover runs here, on the caller's own thread: nothing is added to the reply path.
+    Clock::time_point failover_at = p->start + FailoverDelay();
     for (;;) {
       const auto now = Clock::now();
       if (p->state.load(std::memory_order_acquire) == kDone || now >= p->deadline) break;
-      FutexWait(&p->state, kSleeping, p->deadline - now);
+      if (now >= failover_at) {
+        FailoverDue(p);
+        failover_at = now + FailoverDelay();
+        continue;
+      }
+      FutexWait(&p->state, kSleeping, std::min(p->deadline, failover_at) - now);
     }
   }
   if (p->state.load(std::memory_order_acquire) != kDone) {
@@ -518,16 +784,26 @@ CallEngine::Results CallEngine::Checked(const Pending& p, const framegraph_wire_
                                                          std::to_string(n) + " ops"))));
 }
 
-void CallEngine::OnReply(const framegraph_wire_Reply& reply) {
+void CallEngine::OnReply(const framegraph_wire_Reply& reply, const transport::Guid128& server) {
   confirmed_.store(true, std::memory_order_release);
   std::shared_ptr<Pending> p = Take(reply.seq);
   if (p == nullptr) {
     // A probe ping's pong after its 10 ms is expected; anything else answered a call that had
-    // already ended.
+    // already ended (or was answered by the other replica first, after a failover).
     if (!IsPong(reply)) late_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
   if (p->async()) executor_.Cancel(p->timer);
+  // The round trip of the latest send, for FailoverDelay (EWMA, weight 1/8).
+  const std::int64_t rtt = Clock::now().time_since_epoch().count() - p->sent_at_ns.load(std::memory_order_relaxed);
+  const std::int64_t old = reply_rtt_ewma_ns_.load(std::memory_order_relaxed);
+  reply_rtt_ewma_ns_.store(old + (rtt - old) / 8, std::memory_order_relaxed);
+  if (p->attempts > 0 && server != transport::Guid128{}) {
+    // A re-sent call was answered: calls stick with the replica that answered it.
+    std::lock_guard lock(mutex_);
+    preferred_ = server;
+    have_preferred_ = true;
+  }
   Results results = Checked(*p, reply);
   struct Delivering {  // reset even if the completion throws
     Delivering() { t_delivering_reply = true; }
@@ -539,7 +815,7 @@ void CallEngine::OnReply(const framegraph_wire_Reply& reply) {
 // ---- the probe -------------------------------------------------------------------------------
 void CallEngine::ProbeStep() {
   const bool connected = channel_->Connected();
-  std::shared_ptr<Pending> ping;
+  std::vector<std::shared_ptr<Pending>> pings;
   {
     std::lock_guard lock(mutex_);
     // Calls that ended while unsent (their deadline, or a synchronous caller that gave up) leave
@@ -550,37 +826,48 @@ void CallEngine::ProbeStep() {
       return;
     }
     probing_ = true;
-    if (!(confirmed_.load(std::memory_order_acquire) && connected)) {
-      // Not matched: the channel's matched callback calls again. A ping out: its end does.
-      if (!connected || ping_in_flight_) return;
-      ping = std::make_shared<Pending>();
-      ping->probe = true;
-      ping->ops.emplace_back(core::PingOp{});
-      ping->call_size = 1;
-      ping->start = Clock::now();
-      ping->deadline = ping->start + kProbePing;
-      ping->seq = next_seq_.fetch_add(1, std::memory_order_relaxed);
-      ping->done = [this](Results results) { OnProbeDone(results); };
-      pending_.emplace(ping->seq, ping);
-      ping->timer = executor_.Schedule(ping->deadline, [this, seq = ping->seq] { Expire(seq); });
-      ping_in_flight_ = true;
+    if (!(confirmed_.load(std::memory_order_acquire) && connected && have_preferred_)) {
+      // Not matched: the channel's matched callback calls again. Pings out: their ends do.
+      if (!connected || pings_in_flight_ > 0) return;
+      // One ping to each connected replica: the first to answer becomes the preferred one.
+      for (const transport::Guid128& server : servers_) {
+        if (!channel_->Connected(server)) continue;
+        auto ping = std::make_shared<Pending>();
+        ping->probe = true;
+        ping->ops.emplace_back(core::PingOp{});
+        ping->call_size = 1;
+        ping->start = Clock::now();
+        ping->deadline = ping->start + kProbePing;
+        ping->seq = next_seq_.fetch_add(1, std::memory_order_relaxed);
+        ping->target = server;
+        ping->has_target = true;
+        ping->done = [this, server](Results results) { OnProbeDone(results, server); };
+        pending_.emplace(ping->seq, ping);
+        ping->timer = executor_.Schedule(ping->deadline, [this, seq = ping->seq] { Expire(seq); });
+        ++pings_in_flight_;
+        pings.push_back(std::move(ping));
+      }
+      if (pings.empty()) return;
     }
   }
-  if (ping != nullptr) {
-    SendOrRetry(ping);
+  if (!pings.empty()) {
+    for (const auto& ping : pings) SendOrRetry(ping);
   } else {
     FlushUnsent();
   }
 }
 
-void CallEngine::OnProbeDone(const Results& results) {
+void CallEngine::OnProbeDone(const Results& results, const transport::Guid128& server) {
+  const bool pong = results.size() == 1 && std::holds_alternative<core::PongResult>(results.front());
   {
     std::lock_guard lock(mutex_);
-    ping_in_flight_ = false;
+    --pings_in_flight_;
+    if (pong && (!have_preferred_ || std::find(servers_.begin(), servers_.end(), preferred_) == servers_.end())) {
+      preferred_ = server;
+      have_preferred_ = true;
+    }
   }
-  if (results.size() == 1 && std::holds_alternative<core::PongResult>(results.front())) {
-    confirmed_.store(true, std::memory_order_release);
-  }
+  if (pong) confirmed_.store(true, std::memory_order_release);
   executor_.Post([this] { ProbeStep(); });  // fails only while closing, when nothing waits
 }
 

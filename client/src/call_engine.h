@@ -62,6 +62,8 @@ class CallEngine {
     int domain_id = 0;
     /// Spin budget of synchronous callers (ClientOptions::spin).
     std::chrono::microseconds spin{100};
+    /// ClientOptions::failover_delay.
+    std::chrono::milliseconds failover_delay{100};
   };
 
   CallEngine(dds_entity_t participant, Options options);
@@ -83,6 +85,10 @@ class CallEngine {
   std::uint64_t throttled_sends() const { return throttled_sends_.load(std::memory_order_relaxed); }
   /// Replies refused because they did not answer their call (wrong count or result type).
   std::uint64_t mismatched_replies() const { return mismatched_.load(std::memory_order_relaxed); }
+  /// Requests re-sent to another replica because theirs did not answer in time.
+  std::uint64_t failovers() const { return failovers_.load(std::memory_order_relaxed); }
+  /// The replica calls go to now ({0,0}: none chosen yet).
+  transport::Guid128 preferred_server() const;
 
  private:
   struct Pending;
@@ -95,7 +101,8 @@ class CallEngine {
   /// kicks the probe. Returns `direct`; false, with *closing set and nothing registered, when the
   /// engine is closing.
   bool Register(const std::shared_ptr<Pending>& p, bool direct, bool* closing);
-  /// One non-blocking write of p's request. kFailed fills *error.
+  /// One non-blocking write of p's request to p.target (another replica if that one has gone).
+  /// kFailed fills *error.
   SendOutcome TrySend(Pending& p, core::Error* error);
   /// TrySend for a call that no caller's thread waits to send (async, or sent by the executor):
   /// while throttled it joins the throttled queue, retried by the executor.
@@ -111,14 +118,34 @@ class CallEngine {
   void Expire(std::uint64_t seq);
   Results WaitSync(const std::shared_ptr<Pending>& p, bool direct);
 
-  void OnReply(const framegraph_wire_Reply& reply);
+  void OnReply(const framegraph_wire_Reply& reply, const transport::Guid128& server);
   /// Results of `reply` for `p`, each checked against its op.
   Results Checked(const Pending& p, const framegraph_wire_Reply& reply);
+
+  // ---- replicas and failover ----
+  /// Executor thread: the channel's writers follow the discovered replicas.
+  void RefreshServers();
+  /// Under mutex_: the replica a call should go to, avoiding `avoid` (and suspects) when another
+  /// connected replica exists. False if there is no replica at all.
+  bool PickTargetLocked(const transport::Guid128* avoid, transport::Guid128* target);
+  /// How long a sent call waits for its reply before it is re-sent elsewhere.
+  Clock::duration FailoverDelay() const;
+  /// The call's failover time has come: re-send it to another replica (idempotent calls), or,
+  /// for a call with a wait in it, check its replica with a ping.
+  void FailoverDue(const std::shared_ptr<Pending>& p);
+  /// `server` did not answer in time: calls stop going there, and every call in flight to it
+  /// that is safe to repeat is re-sent to `to` (waits with their remaining timeout).
+  void SuspectServer(const transport::Guid128& server);
+  /// Re-sends `p` (same sequence number) to `to`. Any thread but a listener's.
+  void Resend(const std::shared_ptr<Pending>& p, const transport::Guid128& to);
+  /// Async calls' timer: the deadline, or (before it) the next failover check.
+  void OnTimer(std::uint64_t seq);
+  void HealthPing(const transport::Guid128& server);
 
   // ---- the probe (executor thread) ----
   void KickProbe();
   void ProbeStep();
-  void OnProbeDone(const Results& results);
+  void OnProbeDone(const Results& results, const transport::Guid128& server);
   void FlushUnsent();
 
   std::string TimeoutMessage(const Pending& p, Clock::time_point now) const;
@@ -132,14 +159,24 @@ class CallEngine {
   std::atomic<std::uint64_t> late_{0};
   std::atomic<std::uint64_t> throttled_sends_{0};
   std::atomic<std::uint64_t> mismatched_{0};
+  std::atomic<std::uint64_t> failovers_{0};
+  std::atomic<std::int64_t> reply_rtt_ewma_ns_{0};  // recent round trips of any call, for FailoverDelay
 
-  std::mutex mutex_;  // everything below, down to the executor
+  mutable std::mutex mutex_;  // everything below, down to the executor
   std::unordered_map<std::uint64_t, std::shared_ptr<Pending>> pending_;
   std::deque<std::uint64_t> unsent_;     // waiting for the probe, in call order
   std::deque<std::uint64_t> throttled_;  // refused by the throttled writer, retried in call order
   bool retry_scheduled_ = false;         // RetryThrottled is scheduled
   bool probing_ = false;              // a ProbeStep is posted or the probe is waiting for a match
-  bool ping_in_flight_ = false;
+  int pings_in_flight_ = 0;           // probe pings out (one per connected replica)
+  /// Replicas with a request writer, in discovery order (RefreshServers).
+  std::vector<transport::Guid128> servers_;
+  /// Where calls go: the first replica to answer a probe ping, then whichever a failover moved to.
+  transport::Guid128 preferred_{};
+  bool have_preferred_ = false;
+  /// Replicas that missed a failover deadline, until when they are avoided.
+  std::vector<std::pair<transport::Guid128, Clock::time_point>> suspects_;
+  std::vector<transport::Guid128> health_pings_;  // replicas with a health ping out
   bool closing_ = false;
   /// closing_, readable without the lock: calls check it before they touch the channel, which
   /// Close deletes (a completion may start a call while Close waits for the reply listener).

@@ -87,7 +87,7 @@ class Client::Impl {
  public:
   explicit Impl(const ClientOptions& options)
       : participant(static_cast<dds_domainid_t>(options.domain_id), options.cyclone_config),
-        engine(participant.get(), internal::CallEngine::Options{options.domain_id, options.spin}) {}
+        engine(participant.get(), internal::CallEngine::Options{options.domain_id, options.spin, options.failover_delay}) {}
 
   transport::Participant participant;
   internal::CallEngine engine;
@@ -260,5 +260,10 @@ std::uint64_t Client::foreign_replies() const { return impl_->engine.foreign_rep
 std::uint64_t Client::late_replies() const { return impl_->engine.late_replies(); }
 std::uint64_t Client::mismatched_replies() const { return impl_->engine.mismatched_replies(); }
 std::uint64_t Client::throttled_sends() const { return impl_->engine.throttled_sends(); }
+std::uint64_t Client::failovers() const { return impl_->engine.failovers(); }
+std::string Client::server() const {
+  const transport::Guid128 g = impl_->engine.preferred_server();
+  return g == transport::Guid128{} ? std::string() : transport::ToString(g).substr(0, 24);
+}
 
 }  // namespace framegraph::client

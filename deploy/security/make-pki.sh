@@ -313,8 +313,9 @@ sign_document "$out/governance.xml" "$out/governance.p7s"
 
 # ---- permissions --------------------------------------------------------------------------------
 # The topics of each role (transport/include/framegraph/transport/topics.h, docs/security.md).
-# Replies are written in one partition per client, framegraph.reply.<client id>; every other topic
-# is in the default partition, which a rule without <partitions> covers.
+# Replies are written in one of 256 partitions framegraph.reply.<bucket>, requests in the replica's
+# partition framegraph.server.<GUID prefix>; every other topic is in the default partition, which a
+# rule without <partitions> covers.
 readonly transform_topics="framegraph/tf framegraph/tf_static rt/tf rt/tf_static"
 
 # ps_rule publish|subscribe "TOPICS" [PARTITION]
@@ -334,17 +335,21 @@ ps_rule() {
 role_rules() {
   case "$1" in
     server)
-      ps_rule subscribe "$transform_topics framegraph/request"
-      ps_rule publish "framegraph/pose framegraph/stats"
+      # Requests arrive in the replica's own partition, framegraph.server.<GUID prefix>; a replica
+      # republishes the sets it accepts on framegraph/tf and framegraph/tf_static for the others.
+      ps_rule subscribe "$transform_topics"
+      ps_rule subscribe "framegraph/request" "framegraph.server.*"
+      ps_rule publish "framegraph/pose framegraph/stats framegraph/tf framegraph/tf_static"
       ps_rule publish "framegraph/reply" "framegraph.reply.*"
       ;;
     client)
-      ps_rule publish "framegraph/request"
+      ps_rule publish "framegraph/request" "framegraph.server.*"
       ps_rule subscribe "framegraph/pose framegraph/stats"
       ps_rule subscribe "framegraph/reply" "framegraph.reply.*"
       ;;
     publisher)
-      ps_rule publish "$transform_topics framegraph/request"
+      ps_rule publish "$transform_topics"
+      ps_rule publish "framegraph/request" "framegraph.server.*"
       ps_rule subscribe "framegraph/pose framegraph/stats"
       ps_rule subscribe "framegraph/reply" "framegraph.reply.*"
       ;;

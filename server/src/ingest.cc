@@ -18,12 +18,13 @@ struct Ingest::Reader {
 };
 
 Ingest::Ingest(dds_entity_t participant, core::FrameGraph& graph, Options options, OnChange on_change,
-               std::shared_ptr<spdlog::logger> log)
+               std::shared_ptr<spdlog::logger> log, OnServiceSet on_service_set)
     : participant_(participant),
       graph_(graph),
-      options_(options),
+      options_(std::move(options)),
       on_change_(std::move(on_change)),
-      log_(std::move(log)) {
+      log_(std::move(log)),
+      on_service_set_(std::move(on_service_set)) {
   AddReader(transport::kTfTopic, false, false);
   AddReader(transport::kTfStaticTopic, true, false);
   if (options_.ros2) {
@@ -104,8 +105,24 @@ void Ingest::OnData(dds_entity_t reader, void* arg) {
     }
     transport::TakeEach<framegraph_wire_TransformBatch>(
         reader,
-        [r, &take_all](const framegraph_wire_TransformBatch& b) {
+        [self, r, &take_all, &changed](const framegraph_wire_TransformBatch& b) {
           const std::string_view authority = transport::AuthorityOf(b);
+          if (!self->options_.own_authority.empty() && authority == self->options_.own_authority) return;
+          if (self->on_service_set_ && authority.starts_with("framegraph-service:")) {
+            // Another replica's accepted sets: taken, then handed on (replication, snapshot).
+            if (b.transforms._length > transport::kMaxTransformsPerSample) {
+              self->drops_.oversize.fetch_add(b.transforms._length, std::memory_order_relaxed);
+              return;
+            }
+            for (std::uint32_t k = 0; k < b.transforms._length; ++k) {
+              const core::SetRequest set = transport::FromWire(b.transforms._buffer[k], r->is_static, authority);
+              if (self->Take(set)) {
+                changed = true;
+                self->on_service_set_(set);
+              }
+            }
+            return;
+          }
           take_all(b.transforms, [r, authority](const framegraph_wire_StampedTransform& t) {
             return transport::FromWire(t, r->is_static, authority);
           });

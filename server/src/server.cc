@@ -27,6 +27,7 @@
 #include "framegraph/server/limits.h"
 #include "framegraph/server/metrics.h"
 #include "framegraph/server/pose_streams.h"
+#include "framegraph/server/replication.h"
 #include "framegraph/server/scheduler.h"
 #include "framegraph/server/snapshot.h"
 #include "framegraph/server/stats.h"
@@ -43,6 +44,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// How long an accepted set waits for the other replicas (and any subscriber) to acknowledge it
+/// before the client is answered (Replication). Below the client's default timeout (2 s) with room
+/// for a failover.
+constexpr std::chrono::milliseconds kReplicationAckTimeout{500};
+
 transport::Guid128 ToGuid(const ClientId& c) { return transport::Guid128{c.hi, c.lo}; }
 ClientId ToClient(const transport::Guid128& g) { return ClientId{g.hi, g.lo}; }
 
@@ -55,8 +61,9 @@ core::FrameGraphOptions GraphOptions(const ServerLimits& limits) {
 }
 
 /// Whether a single op is answered on the receive thread (cheap and bounded) or queued for a
-/// worker: its reply can be large (every frame, the whole tree as text), or, with a snapshot, it
-/// waits for a disk write (a set, a stream change), which must never hold the receive thread.
+/// worker: its reply can be large (every frame, the whole tree as text), or it waits: a set for
+/// the other replicas' acknowledgements (Replication) and, with a snapshot, for a disk write, a
+/// stream change for the disk write. Neither may hold the receive thread.
 bool AnsweredInline(const core::ServiceOp& op, bool durable) {
   if (std::holds_alternative<core::GraphOp>(op)) return false;
   if (durable && (std::holds_alternative<core::CreateStreamOp>(op) || std::holds_alternative<core::DeleteStreamOp>(op))) {
@@ -64,7 +71,7 @@ bool AnsweredInline(const core::ServiceOp& op, bool durable) {
   }
   const auto* request = std::get_if<core::Request>(&op);
   if (request == nullptr) return true;
-  if (durable && std::holds_alternative<core::SetRequest>(*request)) return false;
+  if (std::holds_alternative<core::SetRequest>(*request)) return false;
   return !std::holds_alternative<core::FramesRequest>(*request);
 }
 
@@ -118,6 +125,8 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   void OnRequest(transport::IncomingRequest&& request);
   /// Logs an error if the server's own GUID does not carry its subject's hash.
   void CheckOwnSubject(const std::string& own_subject) const;
+  /// Ingest thread: another replica's accepted set, now in the graph.
+  void OnReplicatedSet(const core::SetRequest& set);
   void OnClientGone(const transport::Guid128& client);
   /// Queues `ops` (one request) for the workers; answers "server busy" when the caps say no.
   void Queue(const RequestContext& ctx, std::vector<core::Result<core::ServiceOp>> ops);
@@ -158,6 +167,7 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   // Before the channel: its subjects point into this.
   const Authorization authorization_;
   DurableState durable_;
+  Replication replication_;
   transport::Entity pose_topic_;
   transport::Entity pose_writer_;
   transport::Entity stats_topic_;
@@ -186,6 +196,7 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers, Identity id
       authorization_(cfg.authorization(), transport::IsSecureGuid(transport::EntityGuid(participant_.get())),
                      identity.subject),
       durable_(cfg.snapshot_path(), server_id_, log_),
+      replication_(participant_.get(), server_id_, kReplicationAckTimeout, log_),
       scheduler_(log_),
       streams_(graph_, *this, scheduler_, limits_.max_pose_streams),
       dispatcher_(graph_, streams_, *this, scheduler_, *this, limits_.dispatch, {}, this),
@@ -233,8 +244,10 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers, Identity id
   Ingest::Options ingest_options;
   ingest_options.ros2 = !cfg_.has_ros2_interop() || cfg_.ros2_interop();
   ingest_options.future_stamp_tolerance = limits_.dispatch.future_stamp_tolerance;
-  ingest_ = std::make_unique<Ingest>(participant_.get(), graph_, ingest_options, [this] { streams_.GraphChanged(); },
-                                     log_);
+  ingest_options.own_authority = replication_.authority();
+  ingest_ = std::make_unique<Ingest>(
+      participant_.get(), graph_, ingest_options, [this] { streams_.GraphChanged(); }, log_,
+      [this](const core::SetRequest& set) { OnReplicatedSet(set); });
 
   scheduler_.At(Clock::now() + limits_.stats_period, [this] { PublishStats(); });
   if (limits_.frame_expiry > core::Duration::zero()) {
@@ -428,6 +441,7 @@ void Server::Impl::Restore() {
                                ": " + e->message);
     }
     durable_.RecordSet(set);
+    if (set.is_static) replication_.Adopt(set, "");  // republished for the other replicas
     ++transforms;
   }
   for (const core::CreateStreamOp& op : StreamsOf(*s)) {
@@ -443,8 +457,26 @@ void Server::Impl::Restore() {
 }
 
 core::Status Server::Impl::SetAccepted(const core::SetRequest& set) {
+  // On disk (if configured), then at the other replicas, then acknowledged: an acknowledged set
+  // survives kill -9 of this replica through either (docs/reliability.md).
   durable_.RecordSet(set);
-  return durable_.Flush();
+  if (core::Status s = durable_.Flush(); !s) return s;
+  return replication_.Publish(set);
+}
+
+void Server::Impl::OnReplicatedSet(const core::SetRequest& set) {
+  // Kept like a set of our own: in the snapshot and, for a static, in the statics this replica
+  // republishes for late joiners. Both on the scheduler thread, never here: this is Cyclone's
+  // thread inside the tf_static reader's listener, and a write on tf_static from it would be
+  // delivered to that same reader, whose listener Cyclone does not run twice at once (the thread
+  // waits for itself: a deadlock).
+  durable_.RecordSet(set);
+  scheduler_.At(Clock::now(), [this, set] {
+    if (durable_.durable()) {
+      if (core::Status s = durable_.Flush(); !s) log_->warn("snapshot: {}", s.error().message);
+    }
+    replication_.Adopt(set, set.authority);
+  });
 }
 
 core::Status Server::Impl::StreamCreated(const core::CreateStreamOp& op) {

@@ -126,8 +126,14 @@ class RequestSubjectTest : public ::testing::Test {
     participant_ = std::make_unique<transport::Participant>(static_cast<dds_domainid_t>(domain_),
                                                             Pki() + "/main/server/cyclonedds.xml");
     topic_ = transport::CreateTopic(participant_->get(), &framegraph_wire_Request_desc, transport::kRequestTopic);
+    // Where a replica's request reader lives (ServerPartition): clients then take this reader
+    // for a replica and address their requests (their pings, first) to it.
+    const std::string partition = transport::ServerPartition(transport::EntityGuid(participant_->get()));
+    subscriber_ = transport::Entity(
+        dds_create_subscriber(participant_->get(), transport::Qos().Partition(partition.c_str()).get(), nullptr),
+        "dds_create_subscriber(request)");
     reader_ = transport::Entity(
-        dds_create_reader(participant_->get(), topic_.get(), transport::RequestReaderQos().get(), nullptr),
+        dds_create_reader(subscriber_.get(), topic_.get(), transport::RequestReaderQos().get(), nullptr),
         "dds_create_reader(request)");
   }
 
@@ -153,6 +159,7 @@ class RequestSubjectTest : public ::testing::Test {
   int domain_ = 0;
   std::unique_ptr<transport::Participant> participant_;
   transport::Entity topic_;
+  transport::Entity subscriber_;
   transport::Entity reader_;
 };
 

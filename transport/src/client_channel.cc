@@ -1,5 +1,7 @@
 #include "framegraph/transport/client_channel.h"
 
+#include <algorithm>
+#include <cstring>
 #include <thread>
 
 #include "framegraph/transport/take.h"
@@ -7,8 +9,24 @@
 
 namespace framegraph::transport {
 
-ClientChannel::ClientChannel(dds_entity_t participant, ReplyHandler on_reply, MatchedHandler on_matched)
-    : on_reply_(std::move(on_reply)), on_matched_(std::move(on_matched)) {
+/// One replica's request writer, in the replica's request partition.
+struct ClientChannel::ServerWriter {
+  Guid128 server;
+  // Declaration order is destruction order reversed: the writer goes before its publisher.
+  Entity publisher;
+  Entity writer;
+};
+
+ClientChannel::ClientChannel(dds_entity_t participant, SimpleReplyHandler on_reply, Handler on_matched)
+    : ClientChannel(
+          participant, [on_reply = std::move(on_reply)](const framegraph_wire_Reply& r, const Guid128&) { on_reply(r); },
+          std::move(on_matched), {}) {}
+
+ClientChannel::ClientChannel(dds_entity_t participant, ReplyHandler on_reply, Handler on_matched, Handler on_servers)
+    : on_reply_(std::move(on_reply)),
+      on_matched_(std::move(on_matched)),
+      on_servers_(std::move(on_servers)),
+      participant_(participant) {
   request_topic_ = CreateTopic(participant, &framegraph_wire_Request_desc, kRequestTopic);
   // A topic entity of our own for the reply reader: Cyclone's filter is per topic entity and
   // must be set before the reader exists.
@@ -19,11 +37,6 @@ ClientChannel::ClientChannel(dds_entity_t participant, ReplyHandler on_reply, Ma
   filter.arg = this;
   CheckDds(dds_set_topic_filter_extended(reply_topic_.get(), &filter), "dds_set_topic_filter_extended");
 
-  Listener writer_listener(this);
-  if (on_matched_) dds_lset_publication_matched_arg(writer_listener.get(), &ClientChannel::OnRequestMatched, this, true);
-  request_writer_ = Entity(dds_create_writer(participant, request_topic_.get(), RequestWriterQos().get(),
-                                             on_matched_ ? writer_listener.get() : nullptr),
-                           "dds_create_writer(request)");
   // The reply reader lives in this participant's reply partition (ServerChannel's comment). A
   // reader's GUID prefix is its participant's, so the partition named from the participant is
   // the one the server derives from our id.
@@ -40,11 +53,22 @@ ClientChannel::ClientChannel(dds_entity_t participant, ReplyHandler on_reply, Ma
   id_ = EntityGuid(reply_reader_.get());
   filter_lo_.store(id_.lo, std::memory_order_relaxed);
   filter_hi_.store(id_.hi, std::memory_order_release);
+
+  Listener discovery(this);
+  dds_lset_data_available_arg(discovery.get(), &ClientChannel::OnSubscriptionData, this, true);
+  subscription_reader_ =
+      Entity(dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, discovery.get()),
+             "dds_create_reader(DCPSSubscription)");
+  // Readers discovered before the listener could see them.
+  TakeSubscriptions(subscription_reader_.get());
 }
 
 ClientChannel::~ClientChannel() {
+  // Readers first: dds_delete waits for a running listener, so none outlives what it uses.
+  subscription_reader_.reset();
   reply_reader_.reset();
-  request_writer_.reset();
+  std::unique_lock lock(writers_mutex_);
+  writers_.clear();
 }
 
 bool ClientChannel::Filter(const void* sample, void* arg) {
@@ -57,28 +81,48 @@ bool ClientChannel::Filter(const void* sample, void* arg) {
 void ClientChannel::OnReplyData(dds_entity_t reader, void* arg) {
   auto* self = static_cast<ClientChannel*>(arg);
   try {
-    TakeEach<framegraph_wire_Reply>(reader, [self](const framegraph_wire_Reply& reply) {
-      if (reply.client_hi != self->id_.hi || reply.client_lo != self->id_.lo) {
-        self->foreign_.fetch_add(1, std::memory_order_relaxed);
-        return;
-      }
-      self->replies_.fetch_add(1, std::memory_order_relaxed);
-      try {
-        self->on_reply_(reply);
-      } catch (const std::exception& e) {
-        Logger()->error("reply handler failed: {}", e.what());
-      }
-    });
+    TakeEachWithInfo<framegraph_wire_Reply>(
+        reader,
+        [self](const framegraph_wire_Reply& reply, const dds_sample_info_t& info) {
+          if (reply.client_hi != self->id_.hi || reply.client_lo != self->id_.lo) {
+            self->foreign_.fetch_add(1, std::memory_order_relaxed);
+            return;
+          }
+          self->replies_.fetch_add(1, std::memory_order_relaxed);
+          try {
+            self->on_reply_(reply, self->ReplySource(info.publication_handle));
+          } catch (const std::exception& e) {
+            Logger()->error("reply handler failed: {}", e.what());
+          }
+        },
+        [](const dds_sample_info_t&) {});
   } catch (...) {
     Logger()->error("reply listener: unexpected exception");
   }
+}
+
+Guid128 ClientChannel::ReplySource(dds_instance_handle_t writer) {
+  {
+    std::lock_guard lock(sources_mutex_);
+    if (auto it = sources_.find(writer); it != sources_.end()) return it->second;
+  }
+  // Not an entity operation: a look-up in the reader's matched set, once per reply writer.
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reply_reader_.get(), writer);
+  if (ep == nullptr) return Guid128{};
+  const Guid128 server = ParticipantOf(ToGuid128(ep->key));
+  dds_builtintopic_free_endpoint(ep);
+  std::lock_guard lock(sources_mutex_);
+  // Bounded: a replica has at most kReplyBuckets reply writers; replicas come and go.
+  if (sources_.size() >= 4 * kReplyBuckets) sources_.clear();
+  sources_.emplace(writer, server);
+  return server;
 }
 
 void ClientChannel::OnRequestMatched(dds_entity_t /*writer*/, dds_publication_matched_status_t /*status*/,
                                      void* arg) {
   auto* self = static_cast<ClientChannel*>(arg);
   try {
-    self->on_matched_();
+    if (self->on_matched_) self->on_matched_();
   } catch (const std::exception& e) {
     Logger()->error("request-matched handler failed: {}", e.what());
   } catch (...) {
@@ -86,26 +130,169 @@ void ClientChannel::OnRequestMatched(dds_entity_t /*writer*/, dds_publication_ma
   }
 }
 
-bool ClientChannel::Connected() const {
-  dds_publication_matched_status_t pub{};
-  if (dds_get_publication_matched_status(request_writer_.get(), &pub) < 0) return false;
-  return pub.current_count > 0;
+void ClientChannel::OnSubscriptionData(dds_entity_t reader, void* arg) {
+  auto* self = static_cast<ClientChannel*>(arg);
+  try {
+    self->TakeSubscriptions(reader);
+  } catch (const std::exception& e) {
+    Logger()->error("subscription listener: {}", e.what());
+  } catch (...) {
+    Logger()->error("subscription listener: unexpected exception");
+  }
 }
 
-bool ClientChannel::WaitConnected(std::chrono::nanoseconds timeout) const {
+void ClientChannel::TakeSubscriptions(dds_entity_t reader) {
+  bool changed = false;
+  TakeEachWithInfo<dds_builtintopic_endpoint_t>(
+      reader,
+      [this, &changed](const dds_builtintopic_endpoint_t& ep, const dds_sample_info_t& info) {
+        const bool alive = info.instance_state == DDS_IST_ALIVE;
+        if (ep.topic_name == nullptr || std::strcmp(ep.topic_name, kRequestTopic) != 0) return;
+        std::lock_guard lock(discovered_mutex_);
+        if (!alive) {
+          changed |= discovered_.erase(info.instance_handle) != 0;
+          return;
+        }
+        // A replica's request reader is in the partition named after its own participant; a
+        // reader anywhere else (a tool, a spy in "*") is not a replica and gets no requests.
+        const Guid128 server = ParticipantOf(ToGuid128(ep.key));
+        const std::string own = ServerPartition(server);
+        for (const std::string& name : PartitionsOf(ep.qos)) {
+          if (name == own) {
+            changed |= discovered_.emplace(info.instance_handle, Discovered{server, own}).second;
+            return;
+          }
+        }
+      },
+      [this, &changed](const dds_sample_info_t& info) {
+        std::lock_guard lock(discovered_mutex_);
+        changed |= discovered_.erase(info.instance_handle) != 0;
+      });
+  if (changed && on_servers_) on_servers_();
+}
+
+std::vector<Guid128> ClientChannel::SyncServers() {
+  std::lock_guard sync(sync_mutex_);
+  std::vector<Discovered> wanted;
+  {
+    std::lock_guard lock(discovered_mutex_);
+    for (const auto& [handle, d] : discovered_) {
+      if (std::none_of(wanted.begin(), wanted.end(), [&](const Discovered& w) { return w.server == d.server; })) {
+        wanted.push_back(d);
+      }
+    }
+  }
+  const auto is_wanted = [&wanted](const Guid128& s) {
+    return std::any_of(wanted.begin(), wanted.end(), [&](const Discovered& w) { return w.server == s; });
+  };
+  // Gone replicas: out of the table under the lock, deleted after it (here, never in a listener).
+  std::vector<std::shared_ptr<ServerWriter>> gone;
+  std::vector<Discovered> fresh;
+  {
+    std::unique_lock lock(writers_mutex_);
+    for (auto it = writers_.begin(); it != writers_.end();) {
+      if (is_wanted((*it)->server)) {
+        ++it;
+      } else {
+        gone.push_back(std::move(*it));
+        it = writers_.erase(it);
+      }
+    }
+    for (const Discovered& d : wanted) {
+      if (std::none_of(writers_.begin(), writers_.end(), [&](const auto& w) { return w->server == d.server; })) {
+        fresh.push_back(d);
+      }
+    }
+  }
+  gone.clear();
+  for (const Discovered& d : fresh) {
+    auto w = std::make_shared<ServerWriter>();
+    w->server = d.server;
+    try {
+      w->publisher = Entity(dds_create_publisher(participant_, Qos().Partition(d.partition.c_str()).get(), nullptr),
+                            "dds_create_publisher(request)");
+      Listener listener(this);
+      if (on_matched_) dds_lset_publication_matched_arg(listener.get(), &ClientChannel::OnRequestMatched, this, true);
+      w->writer = Entity(dds_create_writer(w->publisher.get(), request_topic_.get(), RequestWriterQos().get(),
+                                           on_matched_ ? listener.get() : nullptr),
+                         "dds_create_writer(request)");
+    } catch (const std::exception& e) {
+      Logger()->error("request writer for {}: {}", d.partition, e.what());
+      continue;
+    }
+    std::unique_lock lock(writers_mutex_);
+    writers_.push_back(std::move(w));
+  }
+  return Servers();
+}
+
+std::vector<Guid128> ClientChannel::Servers() const {
+  std::shared_lock lock(writers_mutex_);
+  std::vector<Guid128> out;
+  out.reserve(writers_.size());
+  for (const auto& w : writers_) out.push_back(w->server);
+  return out;
+}
+
+namespace {
+bool WriterMatched(dds_entity_t writer) {
+  dds_publication_matched_status_t pub{};
+  if (dds_get_publication_matched_status(writer, &pub) < 0) return false;
+  return pub.current_count > 0;
+}
+}  // namespace
+
+bool ClientChannel::Connected() const {
+  std::shared_lock lock(writers_mutex_);
+  return std::any_of(writers_.begin(), writers_.end(), [](const auto& w) { return WriterMatched(w->writer.get()); });
+}
+
+bool ClientChannel::Connected(const Guid128& server) const {
+  std::shared_lock lock(writers_mutex_);
+  for (const auto& w : writers_) {
+    if (w->server == server) return WriterMatched(w->writer.get());
+  }
+  return false;
+}
+
+bool ClientChannel::WaitConnected(std::chrono::nanoseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (!Connected()) {
+  for (;;) {
+    SyncServers();
+    if (Connected()) return true;
     if (std::chrono::steady_clock::now() >= deadline) return false;
     std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
-  return true;
+}
+
+ClientChannel::SendOutcome ClientChannel::TrySend(const Guid128& server, const framegraph_wire_Request& request) {
+  // The shared lock is held across the write, so SyncServers cannot delete the writer meanwhile
+  // (and the deletion never falls to this thread, which may be a Cyclone one).
+  std::shared_lock lock(writers_mutex_);
+  for (const auto& w : writers_) {
+    if (w->server != server) continue;
+    const dds_return_t rc = dds_write(w->writer.get(), &request);
+    if (rc == DDS_RETCODE_TIMEOUT) return SendOutcome::kThrottled;
+    CheckDds(rc, "dds_write(request)");
+    return SendOutcome::kSent;
+  }
+  return SendOutcome::kNoSuchServer;
 }
 
 bool ClientChannel::TrySend(const framegraph_wire_Request& request) {
-  const dds_return_t rc = dds_write(request_writer_.get(), &request);
-  if (rc == DDS_RETCODE_TIMEOUT) return false;
-  CheckDds(rc, "dds_write(request)");
-  return true;
+  Guid128 target;
+  bool found = false;
+  {
+    std::shared_lock lock(writers_mutex_);
+    for (const auto& w : writers_) {
+      if (WriterMatched(w->writer.get())) {
+        target = w->server;
+        found = true;
+        break;
+      }
+    }
+  }
+  return found && TrySend(target, request) == SendOutcome::kSent;
 }
 
 }  // namespace framegraph::transport

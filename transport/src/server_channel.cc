@@ -29,17 +29,8 @@ Prefix PrefixOf(const Guid128& id) {
 
 /// Whether the endpoint's QoS lists `partition` (the reply reader must be in its own partition).
 bool HasPartition(const dds_qos_t* qos, const std::string& partition) {
-  if (qos == nullptr) return false;
-  uint32_t n = 0;
-  char** names = nullptr;
-  if (!dds_qget_partition(qos, &n, &names)) return false;
-  bool found = false;
-  for (uint32_t i = 0; i < n; ++i) {
-    if (names[i] != nullptr && partition == names[i]) found = true;
-    dds_free(names[i]);
-  }
-  dds_free(names);
-  return found;
+  const std::vector<std::string> names = PartitionsOf(qos);
+  return std::find(names.begin(), names.end(), partition) != names.end();
 }
 
 template <typename Fn>
@@ -93,10 +84,15 @@ ServerChannel::ServerChannel(dds_entity_t participant, Options options, RequestH
     }
     // Readers discovered before the listener could see them.
     TakeSubscriptions(subscription_reader_.get());
+    // The request reader subscribes only in this replica's own partition (ServerPartition in
+    // topics.h): a client addresses one replica, and the others never see its request.
+    const std::string partition = ServerPartition(EntityGuid(participant));
+    request_subscriber_ = Entity(dds_create_subscriber(participant, Qos().Partition(partition.c_str()).get(), nullptr),
+                                 "dds_create_subscriber(request)");
     Listener listener(this);
     dds_lset_data_available_arg(listener.get(), &ServerChannel::OnRequestData, this, true);
     request_reader_ = Entity(
-        dds_create_reader(participant, request_topic_.get(), RequestReaderQos().get(), listener.get()),
+        dds_create_reader(request_subscriber_.get(), request_topic_.get(), RequestReaderQos().get(), listener.get()),
         "dds_create_reader(request)");
   } catch (...) {
     {

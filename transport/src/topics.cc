@@ -52,6 +52,27 @@ std::string ReplyPartition(const Guid128& client) {
   return buf;
 }
 
+std::string ServerPartition(const Guid128& server) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%s%016llx%08llx", kServerPartitionPrefix, static_cast<unsigned long long>(server.hi),
+                static_cast<unsigned long long>(server.lo >> 32));
+  return buf;
+}
+
+std::vector<std::string> PartitionsOf(const dds_qos_t* qos) {
+  std::vector<std::string> out;
+  if (qos == nullptr) return out;
+  uint32_t n = 0;
+  char** names = nullptr;
+  if (!dds_qget_partition(qos, &n, &names)) return out;
+  for (uint32_t i = 0; i < n; ++i) {
+    if (names[i] != nullptr) out.emplace_back(names[i]);
+    dds_free(names[i]);
+  }
+  dds_free(names);
+  return out;
+}
+
 Entity CreateTopic(dds_entity_t participant, const dds_topic_descriptor_t* descriptor, const char* name) {
   return Entity(dds_create_topic(participant, descriptor, name, nullptr, nullptr), "dds_create_topic");
 }

@@ -60,6 +60,12 @@ struct ClientOptions {
   /// replies. 0 disables spinning. The client spins only while its recent round trips (an
   /// average) fit in this budget, so it stops spinning by itself when the server is loaded.
   std::chrono::microseconds spin{100};
+  /// Replicas (docs/service.md, "Replicas"): a call that may safely be repeated and has had no
+  /// reply for this long (or 8 recent round trips, if longer) is re-sent, with the same sequence
+  /// number, to another replica, which then gets the calls that follow. It bounds what a caller
+  /// sees when its replica dies: about this delay plus one round trip. With one replica, nothing
+  /// is re-sent.
+  std::chrono::milliseconds failover_delay{100};
 };
 
 /// A client's id on the wire: the GUID of its reply reader, as two big-endian halves (the
@@ -170,6 +176,12 @@ class Client {
   std::uint64_t mismatched_replies() const;
   /// Request writes that Cyclone throttled (too much unacknowledged data) and that were retried.
   std::uint64_t throttled_sends() const;
+  /// Requests re-sent to another replica (ClientOptions::failover_delay).
+  std::uint64_t failovers() const;
+  /// The replica this client's calls go to now: its participant's GUID prefix, 24 hex digits (as
+  /// in its request partition "framegraph.server.<24>", and the first 24 of its stats server_id);
+  /// "" before one is chosen.
+  std::string server() const;
   const ClientOptions& options() const { return options_; }
 
  private:

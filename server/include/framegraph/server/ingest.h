@@ -30,6 +30,9 @@ class Ingest {
     bool ros2 = true;
     /// A dynamic transform stamped more than this after the wall clock is dropped; zero: no check.
     core::Duration future_stamp_tolerance = std::chrono::seconds(60);
+    /// This replica's own authority (Replication::authority()): its own samples, which its readers
+    /// receive too, are skipped (the set is in the graph already).
+    std::string own_authority;
   };
   /// Why a transform was not taken.
   struct Drops {
@@ -40,9 +43,12 @@ class Ingest {
   };
   /// Called after each batch of samples that changed the graph (on-change pose streams).
   using OnChange = std::function<void()>;
+  /// Called (on the Cyclone thread) for each transform taken that another replica accepted
+  /// through the service (authority "framegraph-service:..."): Replication::Adopt, DurableState.
+  using OnServiceSet = std::function<void(const core::SetRequest& set)>;
 
   Ingest(dds_entity_t participant, core::FrameGraph& graph, Options options, OnChange on_change,
-         std::shared_ptr<spdlog::logger> log);
+         std::shared_ptr<spdlog::logger> log, OnServiceSet on_service_set = {});
   ~Ingest();
   Ingest(const Ingest&) = delete;
   Ingest& operator=(const Ingest&) = delete;
@@ -64,6 +70,7 @@ class Ingest {
   const Options options_;
   OnChange on_change_;
   std::shared_ptr<spdlog::logger> log_;
+  OnServiceSet on_service_set_;
   std::atomic<std::uint64_t> transforms_{0};
   Drops drops_;
   std::vector<std::unique_ptr<Reader>> readers_;

@@ -212,6 +212,7 @@ class ServerChannel {
   Entity request_topic_;
   Entity reply_topic_;
   Entity subscription_reader_;  // builtin DCPSSubscription
+  Entity request_subscriber_;   // in this replica's ServerPartition
   Entity request_reader_;
   std::thread owner_;
 };

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <dds/dds.h>
 
@@ -64,6 +65,23 @@ inline constexpr std::uint32_t kReplyBuckets = 256;
 std::uint32_t ReplyBucket(const Guid128& client);
 /// "framegraph.reply." and ReplyBucket(client) as two lowercase hex digits.
 std::string ReplyPartition(const Guid128& client);
+
+/// Request partitions (issue 13): each server replica's request reader subscribes in
+/// "framegraph.server." + its participant's GUID prefix (24 lowercase hex digits), and nowhere
+/// else. A request written into that partition reaches that one replica only (DDS does not even
+/// send it to the others), so each request is answered once and costs one replica's CPU. Clients
+/// discover the replicas from the builtin DCPSSubscription topic (readers of framegraph/request in
+/// a partition of this form) and keep one request writer per replica (ClientChannel). A client of
+/// another DDS implementation that serves one replica only may write into "framegraph.server.*"
+/// (a wildcard: with N replicas it then gets N answers per request, the first of which counts).
+inline constexpr const char* kServerPartitionPrefix = "framegraph.server.";
+/// "framegraph.server." and the 24-hex GUID prefix of `server` (any GUID of the replica's
+/// participant: only the prefix counts).
+std::string ServerPartition(const Guid128& server);
+/// `guid` with its entity id cleared: the participant it belongs to (how replicas are named).
+inline Guid128 ParticipantOf(const Guid128& guid) { return Guid128{guid.hi, guid.lo & 0xFFFFFFFF00000000ull}; }
+/// The partition names of an endpoint's QoS (empty if it has none, i.e. the default partition).
+std::vector<std::string> PartitionsOf(const dds_qos_t* qos);
 
 /// dds_create_topic with the descriptor and name; throws DdsError.
 Entity CreateTopic(dds_entity_t participant, const dds_topic_descriptor_t* descriptor, const char* name);
