@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <future>
 #include <memory>
@@ -145,11 +146,30 @@ LoadResult RunLoad(TwoReplicas& r, std::chrono::milliseconds before, Fault fault
   return total;
 }
 
+/// Load clients per test: 4, or FRAMEGRAPH_FAULT_CLIENTS (the figure in docs uses 16).
+int LoadClients() {
+  const char* v = std::getenv("FRAMEGRAPH_FAULT_CLIENTS");
+  const int n = v != nullptr ? std::atoi(v) : 0;
+  return n > 0 && n <= 64 ? n : 4;
+}
+
 TEST(ReplicaFaultTest, Kill9OfTheAnsweringReplicaUnderLoadGivesNoErrors) {
-  TwoReplicas r(4);
+  TwoReplicas r(LoadClients());
   ASSERT_TRUE(r.Ready());
   const std::uint64_t failovers_before = r.Failovers();
-  const LoadResult load = RunLoad(r, 500ms, [&] { r.servers[1]->Kill(); }, 1500ms);
+  // The CPU each replica spends under the load before the kill: only the answering one's rises
+  // (printed for the figure; not asserted, the machine is shared).
+  double cpu0 = 0, cpu1 = 0;
+  const LoadResult load = RunLoad(
+      r, 1000ms,
+      [&] {
+        cpu0 = testing::CpuSeconds(r.servers[0]->pid());
+        cpu1 = testing::CpuSeconds(r.servers[1]->pid());
+        r.servers[1]->Kill();
+      },
+      1500ms);
+  std::printf("CPU seconds of each replica by the kill (started with the load): idle %.2f, answering %.2f\n", cpu0,
+              cpu1);
   std::printf("kill -9 under load: %ld calls, %ld errors, %ld wrong, longest call %.1f ms, %llu failovers\n",
               load.calls, load.errors, load.wrong, std::chrono::duration<double, std::milli>(load.longest).count(),
               static_cast<unsigned long long>(r.Failovers() - failovers_before));
@@ -160,7 +180,7 @@ TEST(ReplicaFaultTest, Kill9OfTheAnsweringReplicaUnderLoadGivesNoErrors) {
 }
 
 TEST(ReplicaFaultTest, SigstopOfTheAnsweringReplicaUnderLoadGivesNoErrors) {
-  TwoReplicas r(4);
+  TwoReplicas r(LoadClients());
   ASSERT_TRUE(r.Ready());
   const std::uint64_t failovers_before = r.Failovers();
   const LoadResult load = RunLoad(r, 500ms, [&] { testing::StopProcess(r.servers[1]->pid()); }, 1500ms);
