@@ -27,18 +27,12 @@ namespace framegraph {
 namespace {
 
 using client::Client;
-using client::ClientOptions;
 using testing::ServerProcess;
 using testing::TestDomain;
 using namespace std::chrono_literals;
 
-ClientOptions Options() {
-  ClientOptions o;
-  o.domain_id = TestDomain();
-  return o;
-}
-
-core::RigidTransform Tr(double x) { return core::RigidTransform(core::Rotation(), Eigen::Vector3d(x, 0, 0)); }
+using testing::Options;
+using testing::Tr;
 
 /// Two replicas with a static world → base (x = 1.5) from a TRANSIENT_LOCAL publisher, which
 /// both ingest; `clients` pinned to replica 1 (kill_me), replica 0 left to fail over to.

@@ -13,25 +13,19 @@
 #include "framegraph/client/client.h"
 #include "framegraph/testing/replicas.h"
 #include "framegraph/testing/test_domain.h"
-#include "server_process.h"
+#include "framegraph/testing/server_process.h"
 
 namespace framegraph {
 namespace {
 
 using client::Client;
-using client::ClientOptions;
 using testing::PinTo;
 using testing::ServerProcess;
 using testing::TestDomain;
 using namespace std::chrono_literals;
 
-ClientOptions Options() {
-  ClientOptions o;
-  o.domain_id = TestDomain();
-  return o;
-}
-
-core::RigidTransform Tr(double x) { return core::RigidTransform(core::Rotation(), Eigen::Vector3d(x, 0, 0)); }
+using testing::Options;
+using testing::Tr;
 
 std::uint64_t Requests(Client& c) {
   auto s = c.Stats(5s);
