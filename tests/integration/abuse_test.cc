@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include "framegraph/client/client.h"
+#include "framegraph/testing/client_options.h"
 #include "framegraph/testing/test_domain.h"
 #include "framegraph/testing/server_process.h"
 
@@ -24,17 +25,12 @@ namespace framegraph {
 namespace {
 
 using client::Client;
-using client::ClientOptions;
 
 using namespace std::chrono_literals;
+using testing::Options;
 using testing::ServerProcess;
 using testing::TestDomain;
 
-ClientOptions Options() {
-  ClientOptions o;
-  o.domain_id = TestDomain();
-  return o;
-}
 
 /// Runs framegraph-abuse-client with `args` on this test's domain; returns its exit status (-1 if
 /// it did not exit normally) and its stdout.

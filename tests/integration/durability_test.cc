@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "framegraph/client/client.h"
+#include "framegraph/testing/client_options.h"
 #include "framegraph/testing/test_domain.h"
 #include "framegraph/testing/server_process.h"
 
@@ -18,17 +19,12 @@ namespace framegraph {
 namespace {
 
 using client::Client;
-using client::ClientOptions;
 
 using namespace std::chrono_literals;
+using testing::Options;
 using testing::ServerProcess;
 using testing::TestDomain;
 
-ClientOptions Options() {
-  ClientOptions o;
-  o.domain_id = TestDomain();
-  return o;
-}
 
 std::string SnapshotPath(const std::string& name) {
   const std::string path = ::testing::TempDir() + "/fg_durability_" + std::to_string(getpid()) + "_" + name;

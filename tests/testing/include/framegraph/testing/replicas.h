@@ -14,17 +14,11 @@
 #include <vector>
 
 #include "framegraph/client/client.h"
+#include "framegraph/testing/client_options.h"
 #include "framegraph/testing/server_process.h"
 #include "framegraph/testing/test_domain.h"
 
 namespace framegraph::testing {
-
-/// A client of this test's claimed domain (framegraph::testing::TestDomain()).
-inline client::ClientOptions Options() {
-  client::ClientOptions o;
-  o.domain_id = TestDomain();
-  return o;
-}
 
 /// A pure translation of `x` along x (the tests' transform values).
 inline core::RigidTransform Tr(double x) { return core::RigidTransform(core::Rotation(), Eigen::Vector3d(x, 0, 0)); }
