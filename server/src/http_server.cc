@@ -11,10 +11,13 @@
 
 #include <civetweb.h>
 
+#include "framegraph/core/str_cat.h"
+
 namespace framegraph::server {
 namespace {
 
-std::string Quoted(std::string_view s) { return "'" + std::string(s) + "'"; }
+// StrCat, not "'" + std::string: g++ 12 at -O3 misreports that under -Wrestrict (core/str_cat.h).
+std::string Quoted(std::string_view s) { return core::StrCat("'", s, "'"); }
 
 std::uint16_t ParsePort(std::string_view text, std::string_view whole, std::string_view what) {
   unsigned value = 0;

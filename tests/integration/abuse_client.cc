@@ -98,11 +98,11 @@ int Batches(int domain, int ms, int depth, int size) {
   options.domain_id = domain;
   framegraph::client::Client client(options);
   if (!client.WaitForServer(10s)) return 1;
-  std::vector<framegraph::core::ServiceOp> batch;
-  for (int i = 0; i < size; ++i) {
-    batch.emplace_back(framegraph::core::Request(
-        framegraph::core::LookupRequest{framegraph::core::TransformQuery{"world", "base", kTimeZero, std::nullopt}}));
-  }
+  // One op copied `size` times: building each in place inside the loop made g++ 12's Release
+  // build (-O3) report a false -Wmaybe-uninitialized on an unused alternative of the variant.
+  const framegraph::core::ServiceOp lookup = framegraph::core::Request(
+      framegraph::core::LookupRequest{framegraph::core::TransformQuery{"world", "base", kTimeZero, std::nullopt}});
+  const std::vector<framegraph::core::ServiceOp> batch(static_cast<std::size_t>(size), lookup);
   std::atomic<bool> running{true};
   std::atomic<long> sent{0}, answered{0}, busy{0}, other_errors{0};
   std::function<void()> next;

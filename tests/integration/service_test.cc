@@ -513,10 +513,10 @@ TEST(ServiceTest, CompletionCallbacksKeepCallsInFlight) {
   const auto caller = std::this_thread::get_id();
   // Big requests (a batch of 256 lookups, ~20 kB), 8 in flight: more unacknowledged data than
   // Cyclone's initial WHC high-water mark (30 kB).
-  std::vector<core::ServiceOp> batch;
-  for (int i = 0; i < 256; ++i) {
-    batch.emplace_back(core::Request(core::LookupRequest{core::TransformQuery{"world", "arm", core::kTimeZero, std::nullopt}}));
-  }
+  // One op copied 256 times (built in place in a loop, g++ 12 -O3 reports a false
+  // -Wmaybe-uninitialized on an unused alternative of the variant).
+  const core::ServiceOp lookup = core::Request(core::LookupRequest{core::TransformQuery{"world", "arm", core::kTimeZero, std::nullopt}});
+  const std::vector<core::ServiceOp> batch(256, lookup);
   std::function<void(int)> next = [&](int c) {
     ++chains[static_cast<std::size_t>(c)].started;
     client.CallAsync(batch, 10s, [&, c](std::vector<core::ServiceResult> results) {

@@ -16,7 +16,8 @@ struct X509NameFree {
   void operator()(X509_NAME* n) const { X509_NAME_free(n); }
 };
 
-using Rdns = std::vector<std::pair<std::string, std::string>>;
+using Rdn = std::pair<std::string, std::string>;
+using Rdns = std::vector<Rdn>;
 
 // RFC 2253 "CN=a,O=b" → its attribute/value pairs in DER order (RFC 2253 writes the last RDN
 // first). Single-character backslash escapes are undone; multi-valued RDNs ('+') and hex escapes
@@ -30,7 +31,9 @@ core::Result<Rdns> ParseRfc2253(const std::string& text) {
   };
   auto finish = [&]() -> bool {
     if (!in_value || type.empty()) return false;
-    rdns.emplace(rdns.begin(), std::move(type), std::move(value));
+    // Appended in text order and reversed once at the end: an insert at the front made g++ 12's
+    // Release build (-O3) raise a false -Wnull-dereference inside libstdc++.
+    rdns.push_back(Rdn{type, value});
     type.clear();
     value.clear();
     in_value = false;
@@ -60,6 +63,7 @@ core::Result<Rdns> ParseRfc2253(const std::string& text) {
     }
   }
   if (!finish()) return bad("an attribute without a type or '='");
+  std::reverse(rdns.begin(), rdns.end());
   return rdns;
 }
 

@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "framegraph/core/str_cat.h"
 #include "framegraph/server/config.h"
 
 namespace framegraph::server {
@@ -83,7 +84,7 @@ TEST(ConfigTest, MutatingSubjectsAreChecked) {
   EXPECT_THAT(ErrorOf(R"({"authorization": {"mutatingSubjects": ["CN=a,O=b", "CN=a,O=b"]}})"),
               HasSubstr("authorization.mutating_subjects[1] 'CN=a,O=b' is listed twice"));
   std::string many = R"({"authorization": {"mutatingSubjects": [)";
-  for (int i = 0; i < 257; ++i) many += (i == 0 ? "" : ",") + std::string("\"CN=u") + std::to_string(i) + "\"";
+  for (int i = 0; i < 257; ++i) many += framegraph::core::StrCat(i == 0 ? "" : ",", "\"CN=u", std::to_string(i), "\"");
   many += "]}}";
   EXPECT_THAT(ErrorOf(many), HasSubstr("authorization.mutating_subjects holds 257 subjects, more than 256"));
   EXPECT_THAT(ErrorOf(R"({"authorization": {"mutatingSubject": []}})"), HasSubstr("Cannot find field"));

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "framegraph/core/str_cat.h"
 #include "framegraph/server/snapshot.h"
 
 namespace framegraph::server {
@@ -119,7 +120,7 @@ TEST(SnapshotTest, ConcurrentFlushesLoseNothing) {
   for (int t = 0; t < 4; ++t) {
     threads.emplace_back([&state, t] {
       for (int i = 0; i < 25; ++i) {
-        state.RecordSet(Set("f" + std::to_string(t) + "_" + std::to_string(i), true));
+        state.RecordSet(Set(framegraph::core::StrCat("f", std::to_string(t), "_", std::to_string(i)), true));
         ASSERT_TRUE(state.Flush().ok());
       }
     });

@@ -1,5 +1,6 @@
 // The status page's data: frames in tree order, rates from the cached history, the Graphviz text
 // (capped, static frames marked, independent of stamps) and /status.json.
+#include "framegraph/core/str_cat.h"
 #include "framegraph/server/status_page.h"
 
 #include <nlohmann/json.hpp>
@@ -49,7 +50,7 @@ TEST(StatusPageTest, TreeOrderKeepsFramesOnACycleAndDeepChains) {
   std::vector<core::FrameInfo> frames = {Frame("a", "b"), Frame("b", "a"), Frame("c", "")};
   EXPECT_EQ(TreeOrder(frames).size(), 3u);
   std::vector<core::FrameInfo> chain;
-  for (int i = 1; i <= 20000; ++i) chain.push_back(Frame("f" + std::to_string(i), "f" + std::to_string(i - 1)));
+  for (int i = 1; i <= 20000; ++i) chain.push_back(Frame(framegraph::core::StrCat("f", std::to_string(i)), framegraph::core::StrCat("f", std::to_string(i - 1))));
   const std::vector<StatusFrame> ordered = TreeOrder(chain);
   ASSERT_EQ(ordered.size(), 20001u);
   EXPECT_EQ(ordered.back().depth, 20000);
@@ -79,7 +80,7 @@ TEST(StatusPageTest, DotMarksStaticFramesAndDependsOnShapeOnly) {
 
 TEST(StatusPageTest, DotIsCappedAndEscapesNames) {
   std::vector<core::FrameInfo> frames;
-  for (int i = 0; i < 50; ++i) frames.push_back(Frame("s" + std::to_string(i), "root", true));
+  for (int i = 0; i < 50; ++i) frames.push_back(Frame(framegraph::core::StrCat("s", std::to_string(i)), "root", true));
   frames.push_back(Frame("x<y>&\"q\"", "root", true));
   const std::string dot = StatusDot(TreeOrder(frames), 10);
   EXPECT_NE(dot.find(R"(label="showing 10 of 52 frames")"), std::string::npos);
