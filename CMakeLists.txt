@@ -7,6 +7,8 @@ option(FRAMEGRAPH_BUILD_BENCHMARKS "Build framegraph-bench" ON)
 # turn it on), not for someone who builds the project: a new compiler's new warning must not break
 # their build. The code is kept warning-free on g++ 12 and clang 14 in every build type anyway.
 option(FRAMEGRAPH_WERROR "Treat warnings in project code as errors" OFF)
+# The Python module `framegraph` (python/): built when pybind11 (Debian pybind11-dev) is found.
+option(FRAMEGRAPH_BUILD_PYTHON "Build the Python module framegraph when pybind11 is found" ON)
 option(FRAMEGRAPH_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only: see scripts/fuzz.sh)" OFF)
 set(FRAMEGRAPH_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined or thread")
 
@@ -47,4 +49,9 @@ endif()
 if(FRAMEGRAPH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# After tests/: its pytest entry needs enable_testing() and the framegraphd target.
+if(FRAMEGRAPH_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()

@@ -18,6 +18,9 @@ packages=(
   "${build_packages[@]}"
   libbenchmark-dev
   libtf2-dev python3-scipy
+  # The Python module (python/): pybind11 and the Python headers to build it, numpy for its
+  # arrays, pytest for its tests (ctest -L python).
+  pybind11-dev python3-dev python3-numpy python3-pytest
   graphviz gnuplot-nox
   fastddsgen  # tests/idl: another vendor's generator must take the wire contract verbatim
   openssl tcpdump libssl-dev  # tests/security: make-pki.sh, the capture test, the subject prototype

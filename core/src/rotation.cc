@@ -5,8 +5,11 @@
 #include <numbers>
 #include <string>
 
+#include <Eigen/Eigenvalues>
+
 #include "framegraph/core/assert.h"
 #include "framegraph/core/format.h"
+#include "framegraph/core/str_cat.h"
 
 namespace framegraph::core {
 namespace {
@@ -477,6 +480,31 @@ Rotation Rotation::Slerp(const Rotation& a, const Rotation& b, double fraction) 
   wa = cos_t - d * wb;
   return Rotation(ToEigen(Canonical(
       Quat{wa * qa.w + wb * qb.w, wa * qa.x + wb * qb.x, wa * qa.y + wb * qb.y, wa * qa.z + wb * qb.z})));
+}
+
+Result<Rotation> WeightedMean(std::span<const Rotation> rotations, std::span<const double> weights) {
+  if (rotations.empty()) return InvalidArgument("field \"rotations\" must hold at least one rotation, got none");
+  if (!weights.empty() && weights.size() != rotations.size()) {
+    return InvalidArgument(StrCat("field \"weights\" must hold one weight per rotation: ", std::to_string(weights.size()),
+                                  " weights for ", std::to_string(rotations.size()), " rotations"));
+  }
+  Eigen::Matrix4d K = Eigen::Matrix4d::Zero();
+  double total = 0;
+  for (std::size_t i = 0; i < rotations.size(); ++i) {
+    const double w = weights.empty() ? 1.0 : weights[i];
+    const std::string field = StrCat("weights[", std::to_string(i), "]");
+    if (!std::isfinite(w)) return InvalidArgument(StrCat("field \"", field, "\" must be finite, got ", FormatNumber(w)));
+    if (w < 0) return InvalidArgument(StrCat("field \"", field, "\" must not be negative, got ", FormatNumber(w)));
+    const Eigen::Quaterniond& q = rotations[i].quaternion();
+    const Eigen::Vector4d v(q.w(), q.x(), q.y(), q.z());
+    K.noalias() += w * v * v.transpose();
+    total += w;
+  }
+  if (!(total > 0)) return InvalidArgument("field \"weights\" must not be all zero");
+  // Eigenvalues come in increasing order: the last eigenvector is the mean.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> solver(K);
+  const Eigen::Vector4d q = solver.eigenvectors().col(3);
+  return Rotation::FromQuaternion(q(0), q(1), q(2), q(3));
 }
 
 }  // namespace framegraph::core

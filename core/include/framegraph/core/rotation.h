@@ -1,6 +1,7 @@
 #pragma once
 
 #include <array>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -160,5 +161,15 @@ class Rotation {
   explicit Rotation(const Eigen::Quaterniond& q) : q_AB_(q) {}
   Eigen::Quaterniond q_AB_ = Eigen::Quaterniond::Identity();
 };
+
+/// The weighted chordal L2 mean of `rotations` (the one scipy's Rotation.mean computes): the
+/// rotation R minimising Σ wᵢ ‖R − Rᵢ‖²_F, i.e. the unit quaternion q maximising Σ wᵢ ⟨q, qᵢ⟩²,
+/// the eigenvector of the largest eigenvalue of Σ wᵢ qᵢ qᵢᵀ (so qᵢ's sign does not matter).
+/// `weights` empty means all 1; otherwise one per rotation, each finite and >= 0, not all 0.
+/// Errors (kInvalidArgument, naming `rotations` or `weights[i]`): no rotations; a weights list
+/// of another length; a negative, non-finite or all-zero weight. When the largest eigenvalue is
+/// not simple (e.g. two rotations 180° apart, equally weighted) the mean is not unique and one
+/// of the minimisers is returned.
+Result<Rotation> WeightedMean(std::span<const Rotation> rotations, std::span<const double> weights = {});
 
 }  // namespace framegraph::core

@@ -1,0 +1,61 @@
+#pragma once
+
+// Shared pieces of the Python module framegraph._framegraph (docs/python.md): the exception
+// classes that carry the contract's codes, the edge conventions for times, and the binders of
+// each part (local execution, numpy conversions and algebra, the DDS client).
+
+#include <string>
+#include <string_view>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include "framegraph/core/result.h"
+#include "framegraph/core/rigid_transform.h"
+#include "framegraph/core/time.h"
+
+namespace framegraph::python {
+
+namespace py = pybind11;
+
+/// Creates framegraph.Error and its subclasses in `m` (one per contract code).
+void DefineExceptions(py::module_& m);
+
+/// Raises the exception class of `error.code` with the error's message; the instance carries
+/// `.code` ("LOOKUP", ...), `.message` and `.detail` ("past" | "future" | "no_data" | None).
+/// Precondition: the GIL is held.
+[[noreturn]] void Raise(const core::Error& error);
+/// Raise(InvalidArgument(message)).
+[[noreturn]] void RaiseInvalidArgument(std::string message);
+
+/// Returns the value of `result`, or raises its error.
+template <typename T>
+T Take(core::Result<T> result) {
+  if (!result.ok()) Raise(result.error());
+  return std::move(result).value();
+}
+
+/// A time from Python, at the edge's convention: None or 0 mean "latest" (kTimeZero); otherwise
+/// seconds since 1970 (a float or an int), checked as the JSON contract checks a time (finite,
+/// not negative, within what the DDS wire carries), with `field` naming it in the error.
+core::TimePoint TimeArgument(const py::object& seconds, std::string_view field);
+/// A time to Python: seconds since 1970 as a float.
+double TimeToPython(core::TimePoint t);
+/// A timeout in seconds (None: `fallback`), finite and not negative.
+core::Duration TimeoutArgument(const py::object& seconds, core::Duration fallback);
+
+/// A result class with .translation (3,), .quaternion (w, x, y, z), .matrix (4×4) and .stamp.
+struct StampedPose {
+  core::RigidTransform X;
+  core::TimePoint stamp{};
+  std::string target;
+  std::string source;
+};
+
+void BindLocal(py::module_& m);
+void BindArrays(py::module_& m);
+void BindClient(py::module_& m);
+/// The StampedPose class (framegraph.Transform).
+void BindTransform(py::module_& m);
+
+}  // namespace framegraph::python
