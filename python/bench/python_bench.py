@@ -33,14 +33,14 @@ def python_lookups(client, n):
     return us
 
 
-def cpp_lookup_p50(bin_dir, domain, n, env):
+def cpp_lookup_p50(bin_dir, domain, n, spin_us, env):
     out = subprocess.run([os.path.join(bin_dir, "framegraph-service-bench"), "--domain", str(domain), "--requests",
-                          str(n), "--fresh", "1"], capture_output=True, text=True, timeout=600, env=env)
-    if out.returncode != 0:
-        raise RuntimeError(out.stderr)
+                          str(n), "--fresh", "1", "--spin-us", str(spin_us)], capture_output=True, text=True, timeout=600, env=env)
+    # (Its exit status also counts the errors of its later phases; only the first phase, sequential
+    # lookups at the latest time, is compared here, and the Python side checks its own replies.)
     m = re.search(r"lookup \(sync\)\s+n=\d+ p50=([0-9.]+) p90=([0-9.]+) p99=([0-9.]+)", out.stdout)
     if not m:
-        raise RuntimeError("no lookup line in: " + out.stdout)
+        raise RuntimeError("no lookup line in: " + out.stdout + out.stderr)
     return float(m.group(1)), float(m.group(3))
 
 
@@ -51,7 +51,7 @@ def lookup_figure(args):
     server = subprocess.Popen(["timeout", "900", os.path.join(args.bin, "framegraphd"), "--domain", str(args.domain),
                                "--no-ros2", "--log-level", "warn"], env=env)
     try:
-        client = framegraph.Client(args.domain)
+        client = framegraph.Client(args.domain, spin_us=args.spin_us)
         if not client.wait_for_server(20):
             raise RuntimeError("framegraphd did not answer")
         # The chain framegraph-service-bench sets up (it sets it again itself): world→odom static,
@@ -62,7 +62,7 @@ def lookup_figure(args):
         python_lookups(client, 1000)  # warm-up
         rows = []
         for r in range(args.rounds):
-            cpp50, cpp99 = cpp_lookup_p50(args.bin, args.domain, args.requests, env)
+            cpp50, cpp99 = cpp_lookup_p50(args.bin, args.domain, args.requests, args.spin_us, env)
             us = python_lookups(client, args.requests)
             py50, py99 = percentile(us, 0.5), percentile(us, 0.99)
             rows.append((cpp50, py50, cpp99, py99))
@@ -70,7 +70,7 @@ def lookup_figure(args):
                   f"Python p50 {py50:.1f} us p99 {py99:.1f} us | p50 ratio {py50 / cpp50:.2f}x", flush=True)
         ratios = [py / cpp for cpp, py, _, _ in rows]
         print(f"lookup p50 Python / C++: median {statistics.median(ratios):.2f}x over {len(rows)} rounds "
-              f"of {args.requests} lookups each")
+              f"of {args.requests} lookups each (spin {args.spin_us} us)")
         del client
     finally:
         server.terminate()
@@ -117,6 +117,7 @@ def main():
     parser.add_argument("--domain", type=int, default=None)
     parser.add_argument("--requests", type=int, default=5000)
     parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--spin-us", type=int, default=100, help="both clients' spin budget (ClientOptions::spin)")
     parser.add_argument("figures", nargs="*", default=["convert", "lookup"])
     args = parser.parse_args()
     if "convert" in args.figures:

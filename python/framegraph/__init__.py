@@ -141,7 +141,8 @@ class Client(_Client):
     """A client of framegraphd over DDS.
 
     Client(domain=0, config=None, timeout=2.0): config is a Cyclone XML file (None: CYCLONEDDS_URI
-    if set, else framegraph's loopback default); timeout is the default of every call, in seconds.
+    if set, else framegraph's loopback default); timeout is the default of every call, in seconds;
+    spin_us is how long a waiting call spins before it sleeps (the C++ ClientOptions::spin).
     Every call releases the GIL while it waits; calls may come from any number of threads.
     Times are seconds since 1970; None or 0 means the latest.
     """

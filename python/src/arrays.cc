@@ -90,6 +90,20 @@ Rotations ReadRotations(const DoubleArray& values, RotationKind kind, const std:
   const double* data = values.data();
   for (py::ssize_t i = 0; i < n; ++i) {
     const double* v = data + i * stride;
+    // The common unit-free kinds call the Rotation factory ToRotation would call, without the
+    // representation variant around it (the same numbers, about twice as fast).
+    core::Result<Rotation> direct = core::InvalidArgument("");
+    if (kind == RotationKind::kQuaternion) {
+      direct = Rotation::FromQuaternion(v[0], v[1], v[2], v[3]);
+    } else if (kind == RotationKind::kMatrix) {
+      direct = Rotation::FromMatrix(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(v));
+    } else if (kind == RotationKind::kRotationVector) {
+      direct = Rotation::FromRotationVector(Eigen::Vector3d(v[0], v[1], v[2]));
+    }
+    if (direct.ok()) {
+      out.items.push_back(*direct);
+      continue;
+    }
     core::RotationRep rep;
     switch (kind) {
       case RotationKind::kQuaternion: rep = core::QuaternionRep{{v[0], v[1], v[2], v[3]}}; break;
@@ -128,6 +142,22 @@ py::array WriteRotations(const std::vector<Rotation>& rotations, const std::vect
   if (kind == RotationKind::kEuler) Take(core::EulerSequence::Parse(sequence));
   for (std::size_t i = 0; i < rotations.size(); ++i) {
     double* v = data + static_cast<py::ssize_t>(i) * stride;
+    // As in ReadRotations: what FromRotation returns for these kinds, without the variant.
+    if (kind == RotationKind::kQuaternion) {
+      const Eigen::Quaterniond& q = rotations[i].quaternion();
+      v[0] = q.w(), v[1] = q.x(), v[2] = q.y(), v[3] = q.z();
+      continue;
+    }
+    if (kind == RotationKind::kMatrix) {
+      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> m(v);
+      m = rotations[i].ToMatrix();
+      continue;
+    }
+    if (kind == RotationKind::kRotationVector) {
+      Eigen::Map<Eigen::Vector3d> rv(v);
+      rv = rotations[i].ToRotationVector();
+      continue;
+    }
     const core::RotationRep rep = Take(core::FromRotation(rotations[i], kind, sequence, degrees));
     std::visit(
         [v](const auto& r) {

@@ -81,7 +81,7 @@ void Subscription::Open(client::Client& client, const std::string& name) {
   std::weak_ptr<Subscription> weak = weak_from_this();
   std::unique_ptr<client::PoseSubscription> subscription;
   try {
-    py::gil_scoped_release release;  // the last sample may be delivered right away, on a Cyclone thread
+    ReleaseGil release;  // the last sample may be delivered right away, on a Cyclone thread
     subscription = client.SubscribePose(name, [weak](const client::PoseUpdate& update) {
       if (std::shared_ptr<Subscription> self = weak.lock()) self->Deliver(update);
     });
@@ -115,7 +115,7 @@ void Subscription::Close() {
   {
     std::unique_ptr<client::PoseSubscription> subscription = std::move(subscription_);
     // Destroying the reader waits for a callback in progress, which may be waiting for the GIL.
-    py::gil_scoped_release release;
+    ReleaseGil release;
     subscription.reset();
   }
   Py_CLEAR(callback_);
@@ -138,6 +138,10 @@ void CloseAllAtExit() {
 class SubscriptionHandle {
  public:
   explicit SubscriptionHandle(std::shared_ptr<Subscription> s) : s_(std::move(s)) {}
+  // Never copied: a copy's destructor would close the subscription under the original (returned
+  // to Python as a unique_ptr for that reason).
+  SubscriptionHandle(const SubscriptionHandle&) = delete;
+  SubscriptionHandle& operator=(const SubscriptionHandle&) = delete;
   ~SubscriptionHandle() {
     if (s_ != nullptr && !s_->closed()) s_->Close();
   }
@@ -152,7 +156,7 @@ class SubscriptionHandle {
 class PyBroadcaster {
  public:
   PyBroadcaster(client::Client& client, const std::string& authority, bool is_static) : is_static_(is_static) {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     if (is_static) {
       static_ = std::make_unique<client::StaticBroadcaster>(client, authority);
     } else {
@@ -160,7 +164,7 @@ class PyBroadcaster {
     }
   }
   ~PyBroadcaster() {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     dynamic_.reset();
     static_.reset();
   }
@@ -169,7 +173,7 @@ class PyBroadcaster {
     const core::RigidTransform X_PC = PoseArgument(translation, quaternion);
     const core::TimePoint t = TimeArgument(stamp, "stamp");
     try {
-      py::gil_scoped_release release;
+      ReleaseGil release;
       if (is_static_) {
         static_->SendTransform(parent, child, X_PC);
       } else {
@@ -188,22 +192,26 @@ class PyBroadcaster {
 
 class PyClient {
  public:
-  PyClient(int domain, const std::optional<std::string>& config, double timeout_s) {
+  PyClient(int domain, const std::optional<std::string>& config, double timeout_s, int spin_us) {
     if (domain < 0 || domain > 232) {
       RaiseInvalidArgument(core::StrCat("field \"domain\" must be a DDS domain id in [0, 232], got ",
                                         std::to_string(domain)));
     }
+    if (spin_us < 0 || spin_us > 10000) {
+      RaiseInvalidArgument(core::StrCat("field \"spin_us\" must be in [0, 10000], got ", std::to_string(spin_us)));
+    }
     client::ClientOptions options;
     options.domain_id = domain;
+    options.spin = std::chrono::microseconds(spin_us);
     options.cyclone_config = config.value_or("");
     const core::Duration timeout = TimeoutArgument(py::float_(timeout_s), core::Duration{});
     options.default_timeout = std::chrono::duration_cast<std::chrono::milliseconds>(timeout);
     timeout_ = timeout;
-    py::gil_scoped_release release;
+    ReleaseGil release;
     client_ = std::make_unique<client::Client>(options);
   }
   ~PyClient() {
-    py::gil_scoped_release release;  // joins the client's thread, which may wait for the GIL
+    ReleaseGil release;  // joins the client's thread, which may wait for the GIL
     client_.reset();
   }
 
@@ -211,7 +219,7 @@ class PyClient {
 
   bool WaitForServer(const py::object& timeout) {
     const core::Duration t = TimeoutArgument(timeout, timeout_);
-    py::gil_scoped_release release;
+    ReleaseGil release;
     return client_->WaitForServer(t);
   }
 
@@ -226,10 +234,10 @@ class PyClient {
     client::Client::StampedResult result = [&] {
       if (fixed) {
         const core::TimePoint ts = TimeArgument(source_time, "source_time");
-        py::gil_scoped_release release;
+        ReleaseGil release;
         return client_->Lookup(target, t, source, ts, *fixed, d);
       }
-      py::gil_scoped_release release;
+      ReleaseGil release;
       return client_->Lookup(target, source, t, d);
     }();
     const core::StampedTransform st = Take(std::move(result));
@@ -241,7 +249,7 @@ class PyClient {
     const core::TimePoint t = TimeArgument(time, "time");
     const core::Duration d = TimeoutArgument(timeout, timeout_);
     core::Result<core::CanTransformReply> reply = [&] {
-      py::gil_scoped_release release;
+      ReleaseGil release;
       return client_->CanTransform(target, source, t, d);
     }();
     return Take(std::move(reply)).possible();
@@ -252,7 +260,7 @@ class PyClient {
     const core::TimePoint t = TimeArgument(time, "time");
     const core::Duration d = TimeoutArgument(timeout, timeout_);
     client::Client::StampedResult result = [&] {
-      py::gil_scoped_release release;
+      ReleaseGil release;
       return client_->WaitForTransform(target, source, t, d);
     }();
     const core::StampedTransform st = Take(std::move(result));
@@ -265,7 +273,7 @@ class PyClient {
     const core::TimePoint t = TimeArgument(stamp, "stamp");
     const core::Duration d = TimeoutArgument(timeout, timeout_);
     core::Status status = [&] {
-      py::gil_scoped_release release;
+      ReleaseGil release;
       return client_->Set(parent, child, t, X_PC, is_static, d);
     }();
     Take(std::move(status));
@@ -274,7 +282,7 @@ class PyClient {
   py::list Frames(const py::object& timeout) {
     const core::Duration d = TimeoutArgument(timeout, timeout_);
     core::Result<std::vector<core::FrameInfo>> frames = [&] {
-      py::gil_scoped_release release;
+      ReleaseGil release;
       return client_->ListFrames(d);
     }();
     py::list out;
@@ -296,7 +304,7 @@ class PyClient {
   // the server's core::Execute, FormatReply.
   std::string ExecuteLine(const std::string& line, const py::object& timeout) {
     const core::Duration d = TimeoutArgument(timeout, timeout_);
-    py::gil_scoped_release release;
+    ReleaseGil release;
     client::ParsedLine parsed = client::ParseLine(line);
     const core::Reply reply = parsed.request ? client_->Execute(*parsed.request, d) : core::Reply(parsed.request.error());
     return client::FormatReply(reply, parsed.id);
@@ -305,7 +313,7 @@ class PyClient {
   // its error in its place). The server answers them in order, so a set before a lookup counts.
   std::vector<std::string> ExecuteLines(const std::vector<std::string>& lines, const py::object& timeout) {
     const core::Duration d = TimeoutArgument(timeout, timeout_);
-    py::gil_scoped_release release;
+    ReleaseGil release;
     std::vector<client::ParsedLine> parsed;
     parsed.reserve(lines.size());
     std::vector<core::Request> requests;
@@ -329,7 +337,7 @@ class PyClient {
                         const py::object& timeout) {
     const core::Duration d = TimeoutArgument(timeout, timeout_);
     core::Status status = [&] {
-      py::gil_scoped_release release;
+      ReleaseGil release;
       return client_->CreatePoseStream(name, target, source, rate_hz, d);
     }();
     Take(std::move(status));
@@ -337,7 +345,7 @@ class PyClient {
   void DeletePoseStream(const std::string& name, const py::object& timeout) {
     const core::Duration d = TimeoutArgument(timeout, timeout_);
     core::Status status = [&] {
-      py::gil_scoped_release release;
+      ReleaseGil release;
       return client_->DeletePoseStream(name, d);
     }();
     Take(std::move(status));
@@ -352,7 +360,7 @@ class PyClient {
     // A raw reference, released under the GIL once called: the lambda itself is destroyed on a
     // thread that does not hold the GIL. (At exit it is left: no Python is left to release it to.)
     PyObject* callback = done.inc_ref().ptr();
-    py::gil_scoped_release release;
+    ReleaseGil release;
     client_->LookupAsync(target, source, t, d, [callback, target, source](client::Client::StampedResult result) {
       if (g_finishing.load()) return;
       py::gil_scoped_acquire gil;
@@ -393,8 +401,8 @@ void BindClient(py::module_& m) {
            py::arg("quaternion"), py::arg("stamp") = py::none());
 
   py::class_<PyClient>(m, "_Client")
-      .def(py::init<int, const std::optional<std::string>&, double>(), py::arg("domain") = 0,
-           py::arg("config") = py::none(), py::arg("timeout") = 2.0)
+      .def(py::init<int, const std::optional<std::string>&, double, int>(), py::arg("domain") = 0,
+           py::arg("config") = py::none(), py::arg("timeout") = 2.0, py::kw_only(), py::arg("spin_us") = 100)
       .def("wait_for_server", &PyClient::WaitForServer, py::arg("timeout") = py::none())
       .def("lookup", &PyClient::Lookup, py::arg("target"), py::arg("source"), py::arg("time") = py::none(),
            py::kw_only(), py::arg("source_time") = py::none(), py::arg("fixed") = py::none(),
@@ -417,7 +425,7 @@ void BindClient(py::module_& m) {
           [](PyClient& self, const std::string& name, py::function callback) {
             auto subscription = std::make_shared<Subscription>(callback);
             subscription->Open(self.client(), name);
-            return SubscriptionHandle(std::move(subscription));
+            return std::make_unique<SubscriptionHandle>(std::move(subscription));
           },
           py::arg("name"), py::arg("callback"), py::keep_alive<0, 1>())
       .def(

@@ -18,6 +18,24 @@ namespace framegraph::python {
 
 namespace py = pybind11;
 
+/// Releases the GIL for its scope, like py::gil_scoped_release, except at interpreter exit: a
+/// thread other than the main one (e.g. a daemon thread blocked in a lookup) that ends its wait
+/// once Python is finalizing never takes the GIL back but parks until the process ends. Taking it
+/// would make CPython end the thread with pthread_exit, whose forced unwind through this module's
+/// noexcept destructors calls std::terminate.
+class ReleaseGil {
+ public:
+  ReleaseGil();
+  ~ReleaseGil();
+  ReleaseGil(const ReleaseGil&) = delete;
+  ReleaseGil& operator=(const ReleaseGil&) = delete;
+
+ private:
+  PyThreadState* state_;
+};
+/// Records the calling thread as the main one (at import).
+void RecordMainThread();
+
 /// Creates framegraph.Error and its subclasses in `m` (one per contract code).
 void DefineExceptions(py::module_& m);
 

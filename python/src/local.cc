@@ -35,11 +35,11 @@ class LocalGraph {
   explicit LocalGraph(double cache_time_s) : graph_(Options(cache_time_s)) {}
 
   std::string ExecuteLine(const std::string& line) {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     return AnswerLine(graph_, line);
   }
   std::vector<std::string> ExecuteLines(const std::vector<std::string>& lines) {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     std::vector<std::string> out;
     out.reserve(lines.size());
     for (const std::string& line : lines) out.push_back(AnswerLine(graph_, line));
@@ -87,7 +87,7 @@ class LocalGraph {
     return options;
   }
   core::Reply Run(const core::Request& request) {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     return core::Execute(graph_, request);
   }
 

@@ -2,8 +2,10 @@
 // This file holds the exception classes, the time conventions and the Transform result class;
 // local.cc, arrays.cc and client.cc bind the rest.
 
+#include <chrono>
 #include <cmath>
 #include <string>
+#include <thread>
 
 #include <pybind11/eigen.h>
 
@@ -48,7 +50,20 @@ PyObject* ClassOf(core::ErrorCode code) {
   return g_exceptions.error;
 }
 
+std::thread::id g_main_thread;
+
 }  // namespace
+
+void RecordMainThread() { g_main_thread = std::this_thread::get_id(); }
+
+ReleaseGil::ReleaseGil() : state_(PyEval_SaveThread()) {}
+
+ReleaseGil::~ReleaseGil() {
+  if (_Py_IsFinalizing() && std::this_thread::get_id() != g_main_thread) {
+    for (;;) std::this_thread::sleep_for(std::chrono::hours(1));
+  }
+  PyEval_RestoreThread(state_);
+}
 
 void DefineExceptions(py::module_& m) {
   const py::object exception = py::reinterpret_borrow<py::object>(PyExc_Exception);
@@ -94,11 +109,16 @@ void RaiseInvalidArgument(std::string message) { Raise(core::InvalidArgument(std
 
 core::TimePoint TimeArgument(const py::object& seconds, std::string_view field) {
   if (seconds.is_none()) return core::kTimeZero;
-  if (!py::isinstance<py::float_>(seconds) && !py::isinstance<py::int_>(seconds)) {
+  // Any real number (float, int, numpy scalars), but not a bool or a string.
+  const bool number = !PyBool_Check(seconds.ptr()) && !PyUnicode_Check(seconds.ptr()) &&
+                      PyNumber_Check(seconds.ptr()) != 0;
+  const double value = number ? PyFloat_AsDouble(seconds.ptr()) : -1.0;
+  if (!number || (value == -1.0 && PyErr_Occurred() != nullptr)) {
+    PyErr_Clear();
     RaiseInvalidArgument(core::StrCat("field \"", field, "\" must be seconds since 1970 (a number) or None, got ",
                                       std::string(py::str(py::type::of(seconds).attr("__name__")))));
   }
-  return Take(core::TimeFromSeconds(seconds.cast<double>(), field));
+  return Take(core::TimeFromSeconds(value, field));
 }
 
 double TimeToPython(core::TimePoint t) { return core::ToSeconds(t); }
@@ -159,6 +179,7 @@ void BindTransform(py::module_& m) {
 
 PYBIND11_MODULE(_framegraph, m) {
   m.doc() = "framegraph's extension module; import the package `framegraph` instead (docs/python.md).";
+  framegraph::python::RecordMainThread();
   framegraph::python::DefineExceptions(m);
   framegraph::python::BindTransform(m);
   framegraph::python::BindLocal(m);

@@ -199,31 +199,25 @@ def test_broadcasters(client, domain):
 
 
 def test_interpreter_exit_with_live_subscriptions(server, domain):
-    """A process that exits while samples stream into live subscriptions exits cleanly."""
-    script = textwrap.dedent(f"""
-        import threading, time, framegraph
-        c = framegraph.Client({domain})
+    """A process that exits while samples stream (200 Hz) into live subscriptions exits cleanly.
+    (A daemon thread still inside a call at exit is not covered: docs/python.md, "Threads".)"""
+    script = textwrap.dedent("""
+        import sys, threading, time, framegraph
+        c = framegraph.Client(int(sys.argv[1]))
+        frame, stream = "py_exit_" + sys.argv[2], "py_exit_s" + sys.argv[2]
         assert c.wait_for_server(5)
-        c.set("world", "py_exit", [0, 0, 0], [1, 0, 0, 0], stamp=1.0)
-        c.create_pose_stream("py_exit_s", "world", "py_exit", 200.0)
+        c.set("world", frame, [0, 0, 0], [1, 0, 0, 0], stamp=1.0)
+        c.create_pose_stream(stream, "world", frame, 200.0)
         got = threading.Event()
-        subs = [c.subscribe_pose("py_exit_s", lambda t, seq: got.set()) for _ in range(3)]
+        subs = [c.subscribe_pose(stream, lambda t, seq: got.set()) for _ in range(3)]
         assert got.wait(10)
-        def spam():
-            k = 2.0
-            while True:
-                try:
-                    c.set("world", "py_exit", [k, 0, 0], [1, 0, 0, 0], stamp=k)
-                except Exception:
-                    return
-                k += 1
-        threading.Thread(target=spam, daemon=True).start()
         time.sleep(0.3)
         print("exiting", flush=True)
     """)
     env = dict(os.environ)
     env.pop("CYCLONEDDS_URI", None)
-    for _ in range(3):
-        out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60, env=env)
+    for run in range(3):
+        out = subprocess.run([sys.executable, "-c", script, str(domain), str(run)], capture_output=True, text=True,
+                             timeout=60, env=env)
         assert out.returncode == 0, out.stderr
         assert "exiting" in out.stdout

@@ -228,6 +228,18 @@ def test_convert_equals_the_contract_element_by_element():
     replies = framegraph.batch([{"op": "convert", "from": {"quaternion": dict(zip("wxyz", map(float, qi)))},
                                  "to": "euler", "sequence": "zxz", "degrees": True} for qi in q])
     assert [r["result"]["euler"]["angles"] for r in replies] == arrays.tolist()  # bit for bit
+    # The direct paths (quaternion, matrix, rotation_vector in and out) too.
+    m = framegraph.convert(q * 3.0, "quaternion", "matrix")
+    replies = framegraph.batch([{"op": "convert", "from": {"quaternion": dict(zip("wxyz", map(float, qi * 3.0)))},
+                                 "to": "matrix"} for qi in q])
+    assert [r["result"]["matrix"] for r in replies] == m.tolist()
+    rv = framegraph.convert(m, "matrix", "rotation_vector")
+    replies = framegraph.batch([{"op": "convert", "from": {"matrix": mi.tolist()}, "to": "rotation_vector"} for mi in m])
+    assert [r["result"]["rotation_vector"] for r in replies] == rv.tolist()
+    back = framegraph.convert(rv, "rotation_vector", "quaternion")
+    replies = framegraph.batch([{"op": "convert", "from": {"rotation_vector": v.tolist()}, "to": "quaternion"}
+                                for v in rv])
+    assert [list(r["result"]["quaternion"].values()) for r in replies] == back.tolist()
 
 
 @pytest.mark.parametrize("values,args,needle", [
@@ -342,3 +354,17 @@ def test_algebra_refuses_bad_input():
         framegraph.apply([1, 0, 0, 0], [[np.nan, 0, 0]])
     with pytest.raises(framegraph.InvalidArgumentError, match="det"):
         framegraph.inverse(np.diag([1.0, -1.0, 1.0]), kind="matrix")
+
+
+def test_time_arguments():
+    g = framegraph.Graph()
+    g.set("world", "base", [0, 0, 0], [1, 0, 0, 0], stamp=np.float64(2.0))
+    assert g.lookup("world", "base", np.int64(2)).stamp == 2.0
+    assert g.lookup("world", "base", 0).stamp == 2.0  # 0: latest, as at the edges
+    for bad in ("2", True, [2.0]):
+        with pytest.raises(framegraph.InvalidArgumentError, match='field "time" must be seconds'):
+            g.lookup("world", "base", bad)
+    with pytest.raises(framegraph.InvalidArgumentError, match='field "time" must be finite'):
+        g.lookup("world", "base", float("nan"))
+    with pytest.raises(framegraph.InvalidArgumentError, match="outside the range the DDS wire carries"):
+        g.lookup("world", "base", 2.0**32)
