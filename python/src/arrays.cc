@@ -231,6 +231,27 @@ void RequireNonEmpty(const Rotations& r, std::string_view field) {
   if (r.items.empty()) RaiseInvalidArgument(core::StrCat("field \"", field, "\" must hold at least one rotation, got none"));
 }
 
+// The two operands of a pairwise function (compose, angle), read and checked, and the shape of
+// its result.
+struct Pair {
+  Representation rep;
+  Rotations a;
+  Rotations b;
+  std::vector<py::ssize_t> shape;
+  std::size_t size() const { return std::max(a.items.size(), b.items.size()); }
+};
+
+Pair ReadPair(const DoubleArray& a, const DoubleArray& b, const std::string& kind,
+              const std::optional<std::string>& sequence, bool degrees, std::string_view what) {
+  Pair p{RepresentationArgument(kind, sequence, degrees), {}, {}, {}};
+  p.a = Read(a, p.rep, "a");
+  p.b = Read(b, p.rep, "b");
+  RequireNonEmpty(p.a, "a");
+  RequireNonEmpty(p.b, "b");
+  p.shape = PairShape(p.a, p.b, what);
+  return p;
+}
+
 }  // namespace
 
 void BindArrays(py::module_& m) {
@@ -260,18 +281,14 @@ void BindArrays(py::module_& m) {
       "compose",
       [](const DoubleArray& a, const DoubleArray& b, const std::string& kind, const std::optional<std::string>& sequence,
          bool degrees) {
-        const Representation rep = RepresentationArgument(kind, sequence, degrees);
-        const Rotations ra = Read(a, rep, "a");
-        const Rotations rb = Read(b, rep, "b");
-        RequireNonEmpty(ra, "a");
-        RequireNonEmpty(rb, "b");
-        const std::vector<py::ssize_t> shape = PairShape(ra, rb, "compose");
-        std::vector<Rotation> out(std::max(ra.items.size(), rb.items.size()));
+        const Pair p = ReadPair(a, b, kind, sequence, degrees, "compose");
+        std::vector<Rotation> out(p.size());
         for (std::size_t i = 0; i < out.size(); ++i) {
           // Renormalised (MakeUnchecked keeps the product's norm drift out of every result).
-          out[i] = Rotation::MakeUnchecked((Broadcast(ra.items, i) * Broadcast(rb.items, i)).quaternion().normalized());
+          out[i] =
+              Rotation::MakeUnchecked((Broadcast(p.a.items, i) * Broadcast(p.b.items, i)).quaternion().normalized());
         }
-        return Write(out, shape, rep);
+        return Write(out, p.shape, p.rep);
       },
       py::arg("a"), py::arg("b"), py::kw_only(), py::arg("kind") = "quaternion", py::arg("sequence") = py::none(),
       py::arg("degrees") = false);
@@ -357,16 +374,10 @@ void BindArrays(py::module_& m) {
       "angle",
       [](const DoubleArray& a, const DoubleArray& b, const std::string& kind, const std::optional<std::string>& sequence,
          bool degrees) {
-        const Representation rep = RepresentationArgument(kind, sequence, degrees);
-        const Rotations ra = Read(a, rep, "a");
-        const Rotations rb = Read(b, rep, "b");
-        RequireNonEmpty(ra, "a");
-        RequireNonEmpty(rb, "b");
-        const std::vector<py::ssize_t> shape = PairShape(ra, rb, "angle");
-        DoubleArray out(shape);
+        const Pair p = ReadPair(a, b, kind, sequence, degrees, "angle");
+        DoubleArray out(p.shape);
         double* o = out.mutable_data();
-        const std::size_t n = std::max(ra.items.size(), rb.items.size());
-        for (std::size_t i = 0; i < n; ++i) o[i] = Broadcast(ra.items, i).AngleTo(Broadcast(rb.items, i));
+        for (std::size_t i = 0; i < p.size(); ++i) o[i] = Broadcast(p.a.items, i).AngleTo(Broadcast(p.b.items, i));
         return py::array(std::move(out));
       },
       py::arg("a"), py::arg("b"), py::kw_only(), py::arg("kind") = "quaternion", py::arg("sequence") = py::none(),

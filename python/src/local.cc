@@ -59,25 +59,24 @@ class LocalGraph {
   }
 
   StampedPose Lookup(const std::string& target, const std::string& source, const py::object& time) {
-    core::LookupRequest request;
-    request.query.target = target;
-    request.query.source = source;
-    request.query.time = TimeArgument(time, "time");
-    const core::Reply reply = Run(request);
+    const core::Reply reply = Run(core::LookupRequest{Query(target, source, time)});
     const auto& transform = std::get<core::LookupReply>(Checked(reply)).transform;
     return StampedPose{transform.X_target_source, transform.stamp, target, source};
   }
 
   bool CanTransform(const std::string& target, const std::string& source, const py::object& time) {
-    core::CanTransformRequest request;
-    request.query.target = target;
-    request.query.source = source;
-    request.query.time = TimeArgument(time, "time");
-    const core::Reply reply = Run(request);
+    const core::Reply reply = Run(core::CanTransformRequest{Query(target, source, time)});
     return std::get<core::CanTransformReply>(Checked(reply)).possible();
   }
 
  private:
+  static core::TransformQuery Query(const std::string& target, const std::string& source, const py::object& time) {
+    core::TransformQuery query;
+    query.target = target;
+    query.source = source;
+    query.time = TimeArgument(time, "time");
+    return query;
+  }
   static core::FrameGraphOptions Options(double cache_time_s) {
     if (!(cache_time_s >= 1e-9 && cache_time_s <= 9.2e9)) {
       RaiseInvalidArgument("field \"cache_time\" must be seconds in [1e-9, 9.2e9], got " + std::to_string(cache_time_s));
