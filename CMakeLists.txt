@@ -52,6 +52,7 @@ if(FRAMEGRAPH_BUILD_TESTS)
 endif()
 
 # After tests/: its pytest entry needs enable_testing() and the framegraphd target.
-if(FRAMEGRAPH_BUILD_PYTHON)
+# (A tree without python/, as the container's build stage copies, builds without it.)
+if(FRAMEGRAPH_BUILD_PYTHON AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python/CMakeLists.txt)
   add_subdirectory(python)
 endif()
