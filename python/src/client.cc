@@ -125,6 +125,7 @@ void Subscription::Close() {
 }
 
 void CloseAllAtExit() {
+  CloseTheGilGate();
   g_finishing.store(true);
   std::set<std::shared_ptr<Subscription>> live;
   {

@@ -35,6 +35,12 @@ class ReleaseGil {
 };
 /// Records the calling thread as the main one (at import).
 void RecordMainThread();
+/// Called by the atexit hook (main thread, GIL held) before anything else it does. From then on
+/// every ReleaseGil on another thread parks instead of taking the GIL back; threads already
+/// waiting for the GIL get it first, while this waits (bounded) with the GIL released. Without
+/// that wait, such a thread would still be blocked in PyEval_RestoreThread when finalization
+/// starts and CPython would end it with pthread_exit, a forced unwind through ~ReleaseGil.
+void CloseTheGilGate();
 
 /// Creates framegraph.Error and its subclasses in `m` (one per contract code).
 void DefineExceptions(py::module_& m);

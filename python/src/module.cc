@@ -2,6 +2,7 @@
 // This file holds the exception classes, the time conventions and the Transform result class;
 // local.cc, arrays.cc and client.cc bind the rest.
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -51,6 +52,10 @@ PyObject* ClassOf(core::ErrorCode code) {
 }
 
 std::thread::id g_main_thread;
+// The exit gate (CloseTheGilGate): closed at exit; the count is of other threads between asking
+// for the GIL back and having it.
+std::atomic<bool> g_gate_closed{false};
+std::atomic<int> g_reacquiring{0};
 
 }  // namespace
 
@@ -59,10 +64,30 @@ void RecordMainThread() { g_main_thread = std::this_thread::get_id(); }
 ReleaseGil::ReleaseGil() : state_(PyEval_SaveThread()) {}
 
 ReleaseGil::~ReleaseGil() {
-  if (_Py_IsFinalizing() && std::this_thread::get_id() != g_main_thread) {
-    for (;;) std::this_thread::sleep_for(std::chrono::hours(1));
+  if (std::this_thread::get_id() != g_main_thread) {
+    // Announce first, then look at the gate (both seq_cst, as CloseTheGilGate sets the gate then
+    // reads the count): either this thread sees the gate closed, or the hook waits for it.
+    g_reacquiring.fetch_add(1);
+    if (g_gate_closed.load() || _Py_IsFinalizing()) {
+      g_reacquiring.fetch_sub(1);
+      for (;;) std::this_thread::sleep_for(std::chrono::hours(1));
+    }
+    PyEval_RestoreThread(state_);
+    g_reacquiring.fetch_sub(1);
+    return;
   }
   PyEval_RestoreThread(state_);
+}
+
+void CloseTheGilGate() {
+  g_gate_closed.store(true);
+  PyThreadState* main = PyEval_SaveThread();
+  // Each waiting thread gets the GIL within a switch interval (5 ms) of asking; 2 s is generous.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  while (g_reacquiring.load() > 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  PyEval_RestoreThread(main);
 }
 
 void DefineExceptions(py::module_& m) {

@@ -199,8 +199,7 @@ def test_broadcasters(client, domain):
 
 
 def test_interpreter_exit_with_live_subscriptions(server, domain):
-    """A process that exits while samples stream (200 Hz) into live subscriptions exits cleanly.
-    (A daemon thread still inside a call at exit is not covered: docs/python.md, "Threads".)"""
+    """A process that exits while samples stream (200 Hz) into live subscriptions exits cleanly."""
     script = textwrap.dedent("""
         import sys, threading, time, framegraph
         c = framegraph.Client(int(sys.argv[1]))
@@ -220,4 +219,41 @@ def test_interpreter_exit_with_live_subscriptions(server, domain):
         out = subprocess.run([sys.executable, "-c", script, str(domain), str(run)], capture_output=True, text=True,
                              timeout=60, env=env)
         assert out.returncode == 0, out.stderr
+        assert "exiting" in out.stdout
+
+
+def test_interpreter_exit_with_daemon_threads_inside_calls(server, domain):
+    """A process that exits while daemon threads are inside calls (sets, and lookups that fail and
+    raise) exits cleanly: each thread parks at its next return to Python instead of being unwound
+    by CPython's pthread_exit through the module (which aborted 2 exits in 6 before the exit gate,
+    CloseTheGilGate)."""
+    script = textwrap.dedent("""
+        import sys, threading, time, framegraph
+        c = framegraph.Client(int(sys.argv[1]))
+        assert c.wait_for_server(5)
+        calls = [0]
+        def setter(i):
+            while True:
+                c.set("world", "py_daemon_%s_%d" % (sys.argv[2], i), [0, 0, 0], [1, 0, 0, 0], stamp=1.0)
+                calls[0] += 1
+        def failer():
+            while True:
+                try:
+                    c.lookup("world", "py_no_such_frame")
+                except framegraph.LookupError:
+                    calls[0] += 1
+        for i in range(3):
+            threading.Thread(target=setter, args=(i,), daemon=True).start()
+        for _ in range(3):
+            threading.Thread(target=failer, daemon=True).start()
+        time.sleep(0.3)
+        assert calls[0] > 0
+        print("exiting", flush=True)
+    """)
+    env = dict(os.environ)
+    env.pop("CYCLONEDDS_URI", None)
+    for run in range(8):
+        out = subprocess.run([sys.executable, "-c", script, str(domain), str(run)], capture_output=True, text=True,
+                             timeout=60, env=env)
+        assert out.returncode == 0, (run, out.returncode, out.stderr[-2000:])
         assert "exiting" in out.stdout
