@@ -195,42 +195,69 @@ bool ServerChannel::WriterPrefix(dds_instance_handle_t publication, Prefix* pref
   return true;
 }
 
-void ServerChannel::Admit(IncomingRequest&& request, const Prefix& writer_prefix) {
+void ServerChannel::Admit(IncomingRequest&& request, const Prefix& writer_prefix, bool was_parked) {
+  const Guid128 client = request.client;
   bool run = false;
+  bool verify = false;
   {
     std::lock_guard lock(mutex_);
     // A client id is its reply reader's GUID, so its prefix is the writing participant's. Anything
     // else is another participant's id (or made up): never served.
-    if (PrefixOf(request.client) != writer_prefix) {
+    if (PrefixOf(client) != writer_prefix) {
       ++refused_;
+      if (was_parked) Unpark(client);
       return;
     }
     const auto now = Clock::now();
-    if (auto it = clients_.find(request.client); it != clients_.end()) {
+    if (!was_parked && parked_.contains(client)) {
+      // Older requests of this client are parked, or being admitted on the owner thread: this
+      // one waits behind them (and asks the owner thread to look again).
+      if (unverified_.size() >= options_.max_unverified_requests) {
+        ++refused_;
+        return;
+      }
+      unverified_.push_back(UnverifiedRequest{std::move(request), writer_prefix});
+      ++parked_[client];
+      verify = true;
+    } else if (auto it = clients_.find(client); it != clients_.end()) {
       it->second->last_used = now;
       request.subject = it->second->subject;
       run = true;
-    } else if (auto r = readers_.find(request.client); r != readers_.end() && r->second.in_own_partition) {
+    } else if (auto r = readers_.find(client); r != readers_.end() && r->second.in_own_partition) {
       auto state = std::make_shared<ClientState>();
-      state->id = request.client;
-      state->bucket = ReplyBucket(request.client);
+      state->id = client;
+      state->bucket = ReplyBucket(client);
       state->reader_handle = r->second.handle;
       // Once per client: its id has the writer's GUID prefix (checked above), which under DDS
       // Security starts with its authenticated subject's hash.
-      state->subject = options_.subjects ? options_.subjects->Find(request.client) : nullptr;
+      state->subject = options_.subjects ? options_.subjects->Find(client) : nullptr;
       request.subject = state->subject;
       state->since = state->last_used = now;
-      clients_.emplace(request.client, std::move(state));
-      Enqueue(Command{Command::Kind::kCreateWriter, request.client});
+      clients_.emplace(client, std::move(state));
+      Enqueue(Command{Command::Kind::kCreateWriter, client});
       run = true;
+    } else if (was_parked) {
+      // Its reader went again before it was admitted: back in line (it keeps its count).
+      unverified_.push_back(UnverifiedRequest{std::move(request), writer_prefix});
     } else if (unverified_.size() >= options_.max_unverified_requests) {
       ++refused_;
     } else {
       // Most likely its reply reader's discovery is still on its way: wait for it, bounded.
       unverified_.push_back(UnverifiedRequest{std::move(request), writer_prefix});
+      ++parked_[client];
     }
   }
-  if (run) on_request_(std::move(request));
+  if (verify) Enqueue(Command{Command::Kind::kVerify, client});
+  if (!run) return;
+  on_request_(std::move(request));
+  if (was_parked) {
+    std::lock_guard lock(mutex_);
+    Unpark(client);
+  }
+}
+
+void ServerChannel::Unpark(const Guid128& client) {
+  if (auto it = parked_.find(client); it != parked_.end() && --it->second == 0) parked_.erase(it);
 }
 
 void ServerChannel::TakeSubscriptions(dds_entity_t reader) {
@@ -357,7 +384,8 @@ void ServerChannel::OwnerLoop() {
                 }
               }
             }
-            for (auto& u : ready) Admit(std::move(u.request), u.writer_prefix);
+            // In the order they came; the client's newer requests park behind these meanwhile.
+            for (auto& u : ready) Admit(std::move(u.request), u.writer_prefix, /*was_parked=*/true);
             // A known client whose reader came back (or changed) may now match.
             CheckMatched(c.client);
             break;
@@ -454,16 +482,24 @@ void ServerChannel::CheckMatched(const Guid128& client) {
   dds_builtintopic_endpoint_t* ep = dds_get_matched_subscription_data(writer, reader);
   if (ep == nullptr) return;
   dds_builtintopic_free_endpoint(ep);
-  std::vector<Parked> parked;
-  {
-    std::lock_guard lock(mutex_);
-    auto it = clients_.find(client);
-    if (it == clients_.end()) return;
-    it->second->ready = true;
-    parked.swap(it->second->parked);
-    parked_count_ -= parked.size();
+  // Flushed before `ready` is set, and again until nothing more was parked meanwhile: a reply
+  // written directly (Reply, once ready) must never overtake one still parked, so the client gets
+  // its replies in the order the server produced them.
+  for (;;) {
+    std::vector<Parked> parked;
+    {
+      std::lock_guard lock(mutex_);
+      auto it = clients_.find(client);
+      if (it == clients_.end()) return;
+      if (it->second->parked.empty()) {
+        it->second->ready = true;
+        return;
+      }
+      parked.swap(it->second->parked);
+      parked_count_ -= parked.size();
+    }
+    for (const Parked& p : parked) WriteReply(writer, client, p.seq, p.results);
   }
-  for (const Parked& p : parked) WriteReply(writer, client, p.seq, p.results);
 }
 
 void ServerChannel::CheckBucket(std::uint32_t bucket) {
@@ -516,9 +552,12 @@ void ServerChannel::Housekeeping() {
   {
     std::lock_guard lock(mutex_);
     const auto verify_cutoff = now - options_.verify_timeout;
-    const auto before = unverified_.size();
-    std::erase_if(unverified_, [&](const UnverifiedRequest& u) { return u.request.received < verify_cutoff; });
-    refused_ += before - unverified_.size();
+    std::erase_if(unverified_, [&](const UnverifiedRequest& u) {
+      if (u.request.received >= verify_cutoff) return false;
+      ++refused_;
+      Unpark(u.request.client);
+      return true;
+    });
     const auto match_cutoff = now - options_.match_timeout;
     for (const auto& [id, s] : clients_) {
       if (s->ready) continue;

@@ -39,6 +39,9 @@ struct EchoServer {
           gone.insert(ToString(client));
         });
   }
+  // The channel first: its owner thread calls the handlers above (on_gone inserts into `gone`)
+  // until it is stopped, and members die in reverse order (`gone` was freed under it: ASan).
+  ~EchoServer() { channel.reset(); }
   Participant participant;
   std::unique_ptr<ServerChannel> channel;
   std::atomic<int> handled{0};
@@ -102,11 +105,25 @@ TEST(ChannelTest, RepliesReachOnlyTheAskingClient) {
   std::vector<std::thread> threads;
   for (auto& c : clients) {
     threads.emplace_back([&c] {
-      for (std::uint64_t s = 1; s <= kRequests; ++s) c->Send(s);
+      // At most kRequestHistory unanswered, the request writer's KEEP_LAST depth: past that, a
+      // request lost on the wire may already have left the history and is never retransmitted
+      // (transport/src/topics.cc). 200 unpaced sends did lose some on a loaded machine.
+      for (std::uint64_t s = 1; s <= kRequests; ++s) {
+        const auto deadline = std::chrono::steady_clock::now() + 10s;
+        while (s > c->received() + static_cast<std::uint64_t>(kRequestHistory) &&
+               std::chrono::steady_clock::now() < deadline) {
+          std::this_thread::sleep_for(100us);
+        }
+        c->Send(s);
+      }
     });
   }
   for (auto& t : threads) t.join();
-  for (auto& c : clients) ASSERT_TRUE(c->WaitReplies(kRequests, 10s)) << "replies missing";
+  for (auto& c : clients) {
+    ASSERT_TRUE(c->WaitReplies(kRequests, 10s))
+        << "replies missing: " << c->received() << " of " << kRequests << ", server handled " << server.handled.load()
+        << ", refused " << server.channel->counters().refused_requests;
+  }
   for (auto& c : clients) {
     std::lock_guard lock(c->mutex);
     ASSERT_EQ(c->seqs.size(), kRequests);

@@ -168,7 +168,10 @@ class ServerChannel {
   /// The GUID prefix of the writer of a request sample (cached by publication handle).
   bool WriterPrefix(dds_instance_handle_t publication, std::array<std::uint8_t, 12>* prefix);
   /// Admits `request` if its client is verified; parks or refuses it otherwise. Takes mutex_.
-  void Admit(IncomingRequest&& request, const std::array<std::uint8_t, 12>& writer_prefix);
+  /// `was_parked`: it comes out of unverified_ (the owner thread admitting what waited).
+  void Admit(IncomingRequest&& request, const std::array<std::uint8_t, 12>& writer_prefix, bool was_parked = false);
+  /// One parked request of `client` is admitted, refused or expired. Under mutex_.
+  void Unpark(const Guid128& client);
   void Enqueue(Command command);
 
   // ---- owner thread ----
@@ -194,6 +197,10 @@ class ServerChannel {
   std::unordered_map<Guid128, KnownReader, Guid128Hash> readers_;        // reply readers by GUID
   std::unordered_map<dds_instance_handle_t, Guid128> reader_by_handle_;  // for disposals
   std::deque<UnverifiedRequest> unverified_;
+  // Per client: its requests in unverified_ or being admitted from there by the owner thread.
+  // While a client has any, its newer requests park behind them, so on_request_ sees every
+  // client's requests in the order it sent them (a set, then the lookup that needs it).
+  std::unordered_map<Guid128, std::size_t, Guid128Hash> parked_;
   std::unordered_map<dds_instance_handle_t, std::array<std::uint8_t, 12>> writer_prefixes_;
   std::uint64_t refused_ = 0;
   std::uint64_t dropped_replies_ = 0;
