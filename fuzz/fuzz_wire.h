@@ -87,9 +87,30 @@ class Arena {
     }
     return r;
   }
+  // The algebra's lists: up to 8 items (the size bound itself is checked by Execute, not here).
+  template <typename Sequence, typename Element, typename Make>
+  void List(Sequence& seq, std::deque<std::vector<Element>>& store, Make make) {
+    auto& items = store.emplace_back();
+    const std::uint32_t n = U32(8);
+    for (std::uint32_t i = 0; i < n && more(); ++i) items.push_back(make());
+    seq._length = seq._maximum = static_cast<std::uint32_t>(items.size());
+    seq._buffer = items.data();
+    seq._release = false;
+  }
+  framegraph_wire_RepOutput Output() { return {U32(7), Str(), Bool()}; }
+  framegraph_wire_RepPose Pose() { return {Vec(), Rep()}; }
+  template <typename Sequence>
+  void Reps(Sequence& seq) {
+    List(seq, reps_, [this] { return Rep(); });
+  }
+  template <typename Sequence>
+  void Numbers(Sequence& seq) {
+    List(seq, numbers_, [this] { return in_.ConsumeBool() ? in_.ConsumeProbability<double>() : Num(); });
+  }
+
   framegraph_wire_Op Op() {
     framegraph_wire_Op op{};
-    op._d = U32(15);  // 0, 14 and 15 are not kinds
+    op._d = U32(24);  // 0, 23 and 24 are not kinds
     auto& u = op._u;
     switch (op._d) {
       case 1: u.set_transform = {Str(), Str(), Time(), Bool(), Xform(), Str()}; break;
@@ -101,6 +122,44 @@ class Arena {
       case 8: u.wait_for_transform = {Query(), U32()}; break;
       case 10: u.create_stream = {Str(), Str(), Str(), Num()}; break;
       case 11: u.delete_stream.stream_name = Str(); break;
+      case 14:
+        Reps(u.compose.rotations);
+        u.compose.output = Output();
+        break;
+      case 15: u.inverse = {Rep(), Output()}; break;
+      case 16:
+        u.apply.rotation = Rep();
+        List(u.apply.vectors, vectors_, [this] { return Vec(); });
+        break;
+      case 17:
+        u.slerp.a = Rep();
+        u.slerp.b = Rep();
+        Numbers(u.slerp.t);
+        u.slerp.output = Output();
+        break;
+      case 18: u.angle = {Rep(), Rep()}; break;
+      case 19:
+        Reps(u.mean.rotations);
+        if (in_.ConsumeBool()) {
+          auto& w = weights_.emplace_back();
+          w = framegraph_wire_MeanWeights{};
+          Numbers(w.values);
+          u.mean.weights._length = u.mean.weights._maximum = 1;
+          u.mean.weights._buffer = &w;
+        }
+        u.mean.output = Output();
+        break;
+      case 20:
+        List(u.compose_poses.poses, poses_, [this] { return Pose(); });
+        u.compose_poses.output = Output();
+        break;
+      case 21: u.inverse_pose = {Pose(), Output()}; break;
+      case 22:
+        u.interpolate.a = Pose();
+        u.interpolate.b = Pose();
+        Numbers(u.interpolate.t);
+        u.interpolate.output = Output();
+        break;
       default: break;
     }
     return op;
@@ -123,6 +182,11 @@ class Arena {
   FuzzedDataProvider& in_;
   std::deque<std::string> strings_;  // deque: pointers into it stay valid as it grows
   std::deque<framegraph_wire_TimeTravelArgs> travels_;
+  std::deque<std::vector<framegraph_wire_RotationRep>> reps_;
+  std::deque<std::vector<framegraph_wire_Vec3>> vectors_;
+  std::deque<std::vector<double>> numbers_;
+  std::deque<std::vector<framegraph_wire_RepPose>> poses_;
+  std::deque<framegraph_wire_MeanWeights> weights_;
 };
 
 }  // namespace framegraph::fuzz

@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "algebra_command.h"
 #include "batch_command.h"
 #include "convert_command.h"
 #include "demo_command.h"
@@ -25,6 +26,8 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<framegraph::cli::Command>> commands;
   commands.push_back(std::make_unique<framegraph::cli::BatchCommand>());
   commands.push_back(std::make_unique<framegraph::cli::ConvertCommand>());
+  commands.push_back(std::make_unique<framegraph::cli::AlgebraCommand>("rot"));
+  commands.push_back(std::make_unique<framegraph::cli::AlgebraCommand>("pose"));
   commands.push_back(std::make_unique<framegraph::cli::LookupCommand>());
   commands.push_back(std::make_unique<framegraph::cli::FramesCommand>());
   commands.push_back(std::make_unique<framegraph::cli::PublishCommand>());

@@ -285,6 +285,146 @@ core::Request ParseConvert(ObjectReader& r) {
   return c;
 }
 
+// ---- algebra ----
+
+// The optional output fields of every op answering with rotations: convert's `to` (default
+// quaternion here), `sequence`, `degrees`.
+core::RepOutput ParseOutput(ObjectReader& r) {
+  core::RepOutput out;
+  if (std::optional<std::string> to = r.OptionalString("to")) {
+    const std::optional<core::RotationKind> kind = core::ParseRotationKind(*to);
+    if (!kind) {
+      Fail(ErrorCode::kParse, "field \"to\" must be one of quaternion, matrix, euler, rpy, axis_angle, "
+                              "rotation_vector; got " + Quoted(*to));
+    }
+    out.to = *kind;
+  }
+  out.sequence = r.OptionalString("sequence").value_or("");
+  out.degrees = r.OptionalBool("degrees", false);
+  return out;
+}
+
+// A JSON array; its emptiness and size are value checks that Execute() makes (INVALID_ARGUMENT),
+// so the DDS path refuses them with the same texts.
+const Json& AsArray(const Json& value, const std::string& field, std::string_view of) {
+  if (!value.is_array()) FailType(field, core::StrCat("an array of ", of), value);
+  return value;
+}
+
+std::string Indexed(const std::string& field, std::size_t i) { return core::StrCat(field, "[", std::to_string(i), "]"); }
+
+std::vector<double> ParseNumbers(const Json& value, const std::string& field) {
+  const Json& a = AsArray(value, field, "numbers");
+  std::vector<double> out;
+  out.reserve(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) out.push_back(AsNumber(a[i], Indexed(field, i)));
+  return out;
+}
+
+std::vector<core::RotationRep> ParseReps(const Json& value, const std::string& field) {
+  const Json& a = AsArray(value, field, "rotations");
+  std::vector<core::RotationRep> out;
+  out.reserve(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) out.push_back(ParseRep(a[i], Indexed(field, i)));
+  return out;
+}
+
+// POSE: {"translation":{x,y,z},"rotation":REP}, the shape the algebra's replies write.
+core::PoseRep ParsePose(const Json& value, const std::string& field) {
+  ObjectReader r(value, field, Quoted(field));
+  core::PoseRep pose;
+  pose.translation = ParseXyz(r.Require("translation"), r.Field("translation"));
+  pose.rotation = ParseRep(r.Require("rotation"), r.Field("rotation"));
+  r.Finish();
+  return pose;
+}
+
+std::vector<core::PoseRep> ParsePoses(const Json& value, const std::string& field) {
+  const Json& a = AsArray(value, field, "poses");
+  std::vector<core::PoseRep> out;
+  out.reserve(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) out.push_back(ParsePose(a[i], Indexed(field, i)));
+  return out;
+}
+
+// compose and inverse take rotations or poses: exactly one of the two fields.
+void RequireOneOf(ObjectReader& r, const std::string& op, std::string_view rotations, std::string_view poses) {
+  if (r.Has(rotations) == r.Has(poses)) {
+    Fail(ErrorCode::kParse, core::StrCat(op, " needs exactly one of ", Quoted(rotations), " (rotations) or ",
+                                         Quoted(poses), " (poses)"));
+  }
+}
+
+core::Request ParseCompose(ObjectReader& r) {
+  RequireOneOf(r, "compose", "rotations", "poses");
+  if (r.Has("rotations")) {
+    core::ComposeRequest c;
+    c.rotations = ParseReps(r.Require("rotations"), "rotations");
+    c.output = ParseOutput(r);
+    return c;
+  }
+  core::ComposePosesRequest c;
+  c.poses = ParsePoses(r.Require("poses"), "poses");
+  c.output = ParseOutput(r);
+  return c;
+}
+
+core::Request ParseInverse(ObjectReader& r) {
+  RequireOneOf(r, "inverse", "rotation", "pose");
+  if (r.Has("rotation")) {
+    core::InverseRequest c;
+    c.rotation = ParseRep(r.Require("rotation"), "rotation");
+    c.output = ParseOutput(r);
+    return c;
+  }
+  core::InversePoseRequest c;
+  c.pose = ParsePose(r.Require("pose"), "pose");
+  c.output = ParseOutput(r);
+  return c;
+}
+
+core::Request ParseApply(ObjectReader& r) {
+  core::ApplyRequest c;
+  c.rotation = ParseRep(r.Require("rotation"), "rotation");
+  const Json& vectors = AsArray(r.Require("vectors"), "vectors", "[x,y,z] vectors");
+  c.vectors.reserve(vectors.size());
+  for (std::size_t i = 0; i < vectors.size(); ++i) c.vectors.push_back(ToVector(AsNumberArray3(vectors[i], Indexed("vectors", i))));
+  return c;
+}
+
+core::Request ParseSlerp(ObjectReader& r) {
+  core::SlerpRequest c;
+  c.a = ParseRep(r.Require("a"), "a");
+  c.b = ParseRep(r.Require("b"), "b");
+  c.t = ParseNumbers(r.Require("t"), "t");
+  c.output = ParseOutput(r);
+  return c;
+}
+
+core::Request ParseAngle(ObjectReader& r) {
+  core::AngleRequest c;
+  c.a = ParseRep(r.Require("a"), "a");
+  c.b = ParseRep(r.Require("b"), "b");
+  return c;
+}
+
+core::Request ParseMean(ObjectReader& r) {
+  core::MeanRequest c;
+  c.rotations = ParseReps(r.Require("rotations"), "rotations");
+  if (const Json* w = r.Find("weights")) c.weights = ParseNumbers(*w, "weights");
+  c.output = ParseOutput(r);
+  return c;
+}
+
+core::Request ParseInterpolate(ObjectReader& r) {
+  core::InterpolateRequest c;
+  c.a = ParsePose(r.Require("a"), "a");
+  c.b = ParsePose(r.Require("b"), "b");
+  c.t = ParseNumbers(r.Require("t"), "t");
+  c.output = ParseOutput(r);
+  return c;
+}
+
 core::Request ParseRequestObject(ObjectReader& r, const std::string& op) {
   if (op == "set") return ParseSet(r);
   if (op == "lookup") return core::LookupRequest{ParseQuery(r)};
@@ -304,8 +444,16 @@ core::Request ParseRequestObject(ObjectReader& r, const std::string& op) {
   }
   if (op == "frames") return core::FramesRequest{};
   if (op == "convert") return ParseConvert(r);
+  if (op == "compose") return ParseCompose(r);
+  if (op == "inverse") return ParseInverse(r);
+  if (op == "apply") return ParseApply(r);
+  if (op == "slerp") return ParseSlerp(r);
+  if (op == "angle") return ParseAngle(r);
+  if (op == "mean") return ParseMean(r);
+  if (op == "interpolate") return ParseInterpolate(r);
   Fail(ErrorCode::kParse, "unknown op " + Quoted(op) +
-                              "; expected set, lookup, can_transform, transform_point, transform_pose, frames or convert");
+                              "; expected set, lookup, can_transform, transform_point, transform_pose, frames, convert, "
+                              "compose, inverse, apply, slerp, angle, mean or interpolate");
 }
 
 // Rejects duplicate keys, which nlohmann would otherwise resolve silently (last one wins).
@@ -477,6 +625,21 @@ class Writer {
         rep);
   }
 
+  OrderedJson Pose(const core::PoseResult& pose) {
+    return OrderedJson{{"translation", Xyz(pose.translation)}, {"rotation", Rep(pose.rotation.result)}};
+  }
+  // A list result's gimbal-lock flags, one per item, written only when one is set (as convert
+  // writes its flag only when set).
+  template <typename T, typename Flag>
+  static void GimbalLocks(const std::vector<T>& items, Flag flag, OrderedJson& out) {
+    bool any = false;
+    for (const T& item : items) any = any || flag(item);
+    if (!any) return;
+    OrderedJson flags = OrderedJson::array();
+    for (const T& item : items) flags.push_back(flag(item));
+    out["gimbal_lock"] = std::move(flags);
+  }
+
   static OrderedJson ErrorBody(const Error& e) {
     OrderedJson body{{"code", std::string(core::ToString(e.code))}, {"message", e.message}};
     if (e.extrapolation != core::ExtrapolationKind::kNone) {
@@ -528,6 +691,28 @@ class Writer {
       void operator()(const core::ConvertReply& r) const {
         out["result"] = w.Rep(r.result);
         if (r.gimbal_lock) out["gimbal_lock"] = true;
+      }
+      void operator()(const core::RotationListReply& r) const {
+        OrderedJson results = OrderedJson::array();
+        for (const core::ConvertReply& c : r.results) results.push_back(w.Rep(c.result));
+        out["results"] = std::move(results);
+        GimbalLocks(r.results, [](const core::ConvertReply& c) { return c.gimbal_lock; }, out);
+      }
+      void operator()(const core::VectorsReply& r) const {
+        OrderedJson vectors = OrderedJson::array();
+        for (const Eigen::Vector3d& v : r.vectors) vectors.push_back(w.Array3(v.x(), v.y(), v.z()));
+        out["vectors"] = std::move(vectors);
+      }
+      void operator()(const core::AngleReply& r) const { out["angle"] = w.Num(r.angle_rad); }
+      void operator()(const core::PoseReply& r) const {
+        out["pose"] = w.Pose(r.pose);
+        if (r.pose.rotation.gimbal_lock) out["gimbal_lock"] = true;
+      }
+      void operator()(const core::PoseListReply& r) const {
+        OrderedJson poses = OrderedJson::array();
+        for (const core::PoseResult& p : r.poses) poses.push_back(w.Pose(p));
+        out["poses"] = std::move(poses);
+        GimbalLocks(r.poses, [](const core::PoseResult& p) { return p.rotation.gimbal_lock; }, out);
       }
     };
     std::visit(Visitor{*this, out}, reply);

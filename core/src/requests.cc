@@ -3,11 +3,13 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <span>
 #include <string>
 #include <type_traits>
 #include <utility>
 
 #include "framegraph/core/checks.h"
+#include "framegraph/core/format.h"
 #include "framegraph/core/str_cat.h"
 
 namespace framegraph::core {
@@ -197,25 +199,225 @@ Reply Run(const FrameGraph& graph, const TransformPointRequest& request) {
 
 Reply Run(const FrameGraph& graph, const FramesRequest&) { return FramesReply{graph.Frames()}; }
 
-Reply Run(const ConvertRequest& request) {
-  if (request.to != RotationKind::kEuler && !request.sequence.empty()) {
+// The output half of convert, shared by every op that answers with rotations: `sequence` is
+// required for and only for euler.
+Status CheckOutput(const RepOutput& output) {
+  if (output.to != RotationKind::kEuler && !output.sequence.empty()) {
     return InvalidArgument("sequence applies only to conversions to euler, not to " +
-                           std::string(ToString(request.to)));
+                           std::string(ToString(output.to)));
   }
-  if (request.to == RotationKind::kEuler && request.sequence.empty()) {
+  if (output.to == RotationKind::kEuler && output.sequence.empty()) {
     return InvalidArgument("a conversion to euler needs a sequence, e.g. \"ZYX\"");
   }
-  if (Status s = CheckFinite(request.from, "from"); !s) return std::move(s).error();
-  Result<Rotation> R = ToRotation(request.from);
-  if (!R) {
-    Error error = std::move(R).error();
-    error.message = "from." + std::string(ToString(KindOf(request.from))) + ": " + error.message;
-    return error;
-  }
+  return Ok{};
+}
+
+Result<ConvertReply> Express(const Rotation& R, const RepOutput& output) {
   ConvertReply reply;
-  Result<RotationRep> out = FromRotation(*R, request.to, request.sequence, request.degrees, &reply.gimbal_lock);
+  Result<RotationRep> out = FromRotation(R, output.to, output.sequence, output.degrees, &reply.gimbal_lock);
   if (!out) return std::move(out).error();
   reply.result = std::move(*out);
+  return reply;
+}
+
+// The input half of convert: every number finite, then a rotation, errors prefixed with the REP's
+// path (`from.quaternion: ...`, `rotations[2].matrix: ...`).
+Result<Rotation> ReadRep(const RotationRep& rep, std::string_view field) {
+  if (Status s = CheckFinite(rep, field); !s) return std::move(s).error();
+  Result<Rotation> R = ToRotation(rep);
+  if (!R) {
+    Error error = std::move(R).error();
+    error.message = StrCat(field, ".", ToString(KindOf(rep)), ": ", error.message);
+    return error;
+  }
+  return R;
+}
+
+Reply Run(const ConvertRequest& request) {
+  const RepOutput output{request.to, request.sequence, request.degrees};
+  if (Status s = CheckOutput(output); !s) return std::move(s).error();
+  Result<Rotation> R = ReadRep(request.from, "from");
+  if (!R) return std::move(R).error();
+  Result<ConvertReply> reply = Express(*R, output);
+  if (!reply) return std::move(reply).error();
+  return std::move(*reply);
+}
+
+// ---- algebra ----
+
+// A list of an algebra request: not empty, and within kMaxAlgebraItems.
+Status CheckListSize(std::size_t size, std::string_view field) {
+  if (size == 0) return InvalidArgument(StrCat("field \"", field, "\" must not be empty"));
+  if (size > kMaxAlgebraItems) {
+    return InvalidArgument(StrCat("field \"", field, "\" holds ", std::to_string(size), " items, more than the limit of ",
+                                  std::to_string(kMaxAlgebraItems)));
+  }
+  return Ok{};
+}
+
+Result<std::vector<Rotation>> ReadReps(const std::vector<RotationRep>& reps, std::string_view field) {
+  if (Status s = CheckListSize(reps.size(), field); !s) return std::move(s).error();
+  std::vector<Rotation> out;
+  out.reserve(reps.size());
+  for (std::size_t i = 0; i < reps.size(); ++i) {
+    Result<Rotation> R = ReadRep(reps[i], StrCat(field, Index(i)));
+    if (!R) return std::move(R).error();
+    out.push_back(*R);
+  }
+  return out;
+}
+
+Result<RigidTransform> ReadPose(const PoseRep& pose, std::string_view field) {
+  if (Status s = CheckFinite3(pose.translation, StrCat(field, ".translation")); !s) return std::move(s).error();
+  Result<Rotation> R = ReadRep(pose.rotation, StrCat(field, ".rotation"));
+  if (!R) return std::move(R).error();
+  return RigidTransform(*R, pose.translation);
+}
+
+// Fractions of slerp and interpolate: finite and in [0, 1] (no extrapolation: the contract is
+// interpolation between the two given ends).
+Status CheckFractions(const std::vector<double>& t) {
+  if (Status s = CheckListSize(t.size(), "t"); !s) return s;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const std::string field = StrCat("t", Index(i));
+    if (Status s = CheckFinite(t[i], field); !s) return s;
+    if (!(t[i] >= 0 && t[i] <= 1)) {
+      return InvalidArgument(StrCat("field \"", field, "\" must be in [0, 1], got ", FormatNumber(t[i])));
+    }
+  }
+  return Ok{};
+}
+
+Result<PoseResult> ExpressPose(const RigidTransform& X, const RepOutput& output) {
+  if (!AllFinite(X.translation())) return Overflow("the resulting translation");
+  Result<ConvertReply> R = Express(X.rotation(), output);
+  if (!R) return std::move(R).error();
+  return PoseResult{X.translation(), std::move(*R)};
+}
+
+Reply Run(const ComposeRequest& request) {
+  if (Status s = CheckOutput(request.output); !s) return std::move(s).error();
+  Result<std::vector<Rotation>> rotations = ReadReps(request.rotations, "rotations");
+  if (!rotations) return std::move(rotations).error();
+  Rotation R;
+  for (const Rotation& R_i : *rotations) R = R * R_i;
+  // Renormalised once here (operator* does not, for the lookup hot path): a chain of 4096
+  // products must still give a unit quaternion.
+  Result<Rotation> unit = Rotation::FromQuaternion(R.quaternion());
+  if (!unit) return std::move(unit).error();
+  Result<ConvertReply> reply = Express(*unit, request.output);
+  if (!reply) return std::move(reply).error();
+  return std::move(*reply);
+}
+
+Reply Run(const InverseRequest& request) {
+  if (Status s = CheckOutput(request.output); !s) return std::move(s).error();
+  Result<Rotation> R = ReadRep(request.rotation, "rotation");
+  if (!R) return std::move(R).error();
+  Result<ConvertReply> reply = Express(R->inverse(), request.output);
+  if (!reply) return std::move(reply).error();
+  return std::move(*reply);
+}
+
+Reply Run(const ApplyRequest& request) {
+  Result<Rotation> R = ReadRep(request.rotation, "rotation");
+  if (!R) return std::move(R).error();
+  if (Status s = CheckListSize(request.vectors.size(), "vectors"); !s) return std::move(s).error();
+  VectorsReply reply;
+  reply.vectors.reserve(request.vectors.size());
+  for (std::size_t i = 0; i < request.vectors.size(); ++i) {
+    const std::string field = StrCat("vectors", Index(i));
+    const Eigen::Vector3d& v = request.vectors[i];
+    if (Status s = CheckFiniteArray3({v.x(), v.y(), v.z()}, field); !s) return std::move(s).error();
+    const Eigen::Vector3d out = *R * v;
+    if (!AllFinite(out)) return Overflow(StrCat("the rotated ", field));
+    reply.vectors.push_back(out);
+  }
+  return reply;
+}
+
+Reply Run(const SlerpRequest& request) {
+  if (Status s = CheckOutput(request.output); !s) return std::move(s).error();
+  Result<Rotation> a = ReadRep(request.a, "a");
+  if (!a) return std::move(a).error();
+  Result<Rotation> b = ReadRep(request.b, "b");
+  if (!b) return std::move(b).error();
+  if (Status s = CheckFractions(request.t); !s) return std::move(s).error();
+  RotationListReply reply;
+  reply.results.reserve(request.t.size());
+  for (double t : request.t) {
+    Result<ConvertReply> R = Express(Rotation::Slerp(*a, *b, t), request.output);
+    if (!R) return std::move(R).error();
+    reply.results.push_back(std::move(*R));
+  }
+  return reply;
+}
+
+Reply Run(const AngleRequest& request) {
+  Result<Rotation> a = ReadRep(request.a, "a");
+  if (!a) return std::move(a).error();
+  Result<Rotation> b = ReadRep(request.b, "b");
+  if (!b) return std::move(b).error();
+  return AngleReply{a->AngleTo(*b)};
+}
+
+Reply Run(const MeanRequest& request) {
+  if (Status s = CheckOutput(request.output); !s) return std::move(s).error();
+  Result<std::vector<Rotation>> rotations = ReadReps(request.rotations, "rotations");
+  if (!rotations) return std::move(rotations).error();
+  // Weights are optional (all 1); given, they are as many as the rotations (WeightedMean checks
+  // that and each weight's value, naming it).
+  std::span<const double> weights;
+  if (request.weights) {
+    if (Status s = CheckListSize(request.weights->size(), "weights"); !s) return std::move(s).error();
+    weights = *request.weights;
+  }
+  Result<Rotation> mean = WeightedMean(*rotations, weights);
+  if (!mean) return std::move(mean).error();
+  Result<ConvertReply> reply = Express(*mean, request.output);
+  if (!reply) return std::move(reply).error();
+  return std::move(*reply);
+}
+
+Reply Run(const ComposePosesRequest& request) {
+  if (Status s = CheckOutput(request.output); !s) return std::move(s).error();
+  if (Status s = CheckListSize(request.poses.size(), "poses"); !s) return std::move(s).error();
+  RigidTransform X;
+  for (std::size_t i = 0; i < request.poses.size(); ++i) {
+    Result<RigidTransform> X_i = ReadPose(request.poses[i], StrCat("poses", Index(i)));
+    if (!X_i) return std::move(X_i).error();
+    X = X * *X_i;
+  }
+  Result<Rotation> unit = Rotation::FromQuaternion(X.rotation().quaternion());
+  if (!unit) return std::move(unit).error();
+  Result<PoseResult> pose = ExpressPose(RigidTransform(*unit, X.translation()), request.output);
+  if (!pose) return std::move(pose).error();
+  return PoseReply{std::move(*pose)};
+}
+
+Reply Run(const InversePoseRequest& request) {
+  if (Status s = CheckOutput(request.output); !s) return std::move(s).error();
+  Result<RigidTransform> X = ReadPose(request.pose, "pose");
+  if (!X) return std::move(X).error();
+  Result<PoseResult> pose = ExpressPose(X->inverse(), request.output);
+  if (!pose) return std::move(pose).error();
+  return PoseReply{std::move(*pose)};
+}
+
+Reply Run(const InterpolateRequest& request) {
+  if (Status s = CheckOutput(request.output); !s) return std::move(s).error();
+  Result<RigidTransform> a = ReadPose(request.a, "a");
+  if (!a) return std::move(a).error();
+  Result<RigidTransform> b = ReadPose(request.b, "b");
+  if (!b) return std::move(b).error();
+  if (Status s = CheckFractions(request.t); !s) return std::move(s).error();
+  PoseListReply reply;
+  reply.poses.reserve(request.t.size());
+  for (double t : request.t) {
+    Result<PoseResult> pose = ExpressPose(RigidTransform::Interpolate(*a, *b, t), request.output);
+    if (!pose) return std::move(pose).error();
+    reply.poses.push_back(std::move(*pose));
+  }
   return reply;
 }
 
@@ -332,6 +534,15 @@ std::string_view OpName(const Request& request) {
     }
     std::string_view operator()(const FramesRequest&) const { return "frames"; }
     std::string_view operator()(const ConvertRequest&) const { return "convert"; }
+    std::string_view operator()(const ComposeRequest&) const { return "compose"; }
+    std::string_view operator()(const InverseRequest&) const { return "inverse"; }
+    std::string_view operator()(const ApplyRequest&) const { return "apply"; }
+    std::string_view operator()(const SlerpRequest&) const { return "slerp"; }
+    std::string_view operator()(const AngleRequest&) const { return "angle"; }
+    std::string_view operator()(const MeanRequest&) const { return "mean"; }
+    std::string_view operator()(const ComposePosesRequest&) const { return "compose"; }
+    std::string_view operator()(const InversePoseRequest&) const { return "inverse"; }
+    std::string_view operator()(const InterpolateRequest&) const { return "interpolate"; }
   };
   return std::visit(Namer{}, request);
 }
@@ -344,7 +555,17 @@ Reply Execute(FrameGraph& graph, const Request& request) {
     Reply operator()(const CanTransformRequest& r) const { return Run(std::as_const(graph), r); }
     Reply operator()(const TransformPointRequest& r) const { return Run(std::as_const(graph), r); }
     Reply operator()(const FramesRequest& r) const { return Run(std::as_const(graph), r); }
+    // The algebra needs no graph: each op is answered from its own values.
     Reply operator()(const ConvertRequest& r) const { return Run(r); }
+    Reply operator()(const ComposeRequest& r) const { return Run(r); }
+    Reply operator()(const InverseRequest& r) const { return Run(r); }
+    Reply operator()(const ApplyRequest& r) const { return Run(r); }
+    Reply operator()(const SlerpRequest& r) const { return Run(r); }
+    Reply operator()(const AngleRequest& r) const { return Run(r); }
+    Reply operator()(const MeanRequest& r) const { return Run(r); }
+    Reply operator()(const ComposePosesRequest& r) const { return Run(r); }
+    Reply operator()(const InversePoseRequest& r) const { return Run(r); }
+    Reply operator()(const InterpolateRequest& r) const { return Run(r); }
   };
   return std::visit(Executor{graph}, request);
 }

@@ -33,6 +33,25 @@ bool ReplyAnswers(const Request& request, const Reply& reply) {
     }
     bool operator()(const FramesRequest&) const { return std::holds_alternative<FramesReply>(reply); }
     bool operator()(const ConvertRequest&) const { return std::holds_alternative<ConvertReply>(reply); }
+    // compose, inverse and mean give one rotation, as convert does.
+    bool operator()(const ComposeRequest&) const { return std::holds_alternative<ConvertReply>(reply); }
+    bool operator()(const InverseRequest&) const { return std::holds_alternative<ConvertReply>(reply); }
+    bool operator()(const MeanRequest&) const { return std::holds_alternative<ConvertReply>(reply); }
+    bool operator()(const ApplyRequest& r) const {
+      const auto* out = std::get_if<VectorsReply>(&reply);
+      return out != nullptr && out->vectors.size() == r.vectors.size();
+    }
+    bool operator()(const SlerpRequest& r) const {
+      const auto* out = std::get_if<RotationListReply>(&reply);
+      return out != nullptr && out->results.size() == r.t.size();
+    }
+    bool operator()(const AngleRequest&) const { return std::holds_alternative<AngleReply>(reply); }
+    bool operator()(const ComposePosesRequest&) const { return std::holds_alternative<PoseReply>(reply); }
+    bool operator()(const InversePoseRequest&) const { return std::holds_alternative<PoseReply>(reply); }
+    bool operator()(const InterpolateRequest& r) const {
+      const auto* out = std::get_if<PoseListReply>(&reply);
+      return out != nullptr && out->poses.size() == r.t.size();
+    }
   };
   return std::visit(Check{reply}, request);
 }

@@ -29,6 +29,13 @@ const std::array<core::ServiceOp, kOpKinds - 1>& OneOpOfEachKind() {
       core::ServiceOp(core::DeleteStreamOp{}),
       core::ServiceOp(core::StatsOp{}),
       core::ServiceOp(core::PingOp{}),
+      core::ServiceOp(core::Request(core::ComposeRequest{})),
+      core::ServiceOp(core::Request(core::InverseRequest{})),
+      core::ServiceOp(core::Request(core::ApplyRequest{})),
+      core::ServiceOp(core::Request(core::SlerpRequest{})),
+      core::ServiceOp(core::Request(core::AngleRequest{})),
+      core::ServiceOp(core::Request(core::MeanRequest{})),
+      core::ServiceOp(core::Request(core::InterpolateRequest{})),
   };
   return ops;
 }
@@ -109,6 +116,17 @@ OpKind OpKindOf(const core::ServiceOp& op) {
     }
     OpKind operator()(const core::FramesRequest&) const { return 5; }
     OpKind operator()(const core::ConvertRequest&) const { return 6; }
+    // Rotations and poses share a kind where they share an op name (compose, inverse), so each
+    // name is one label set.
+    OpKind operator()(const core::ComposeRequest&) const { return 13; }
+    OpKind operator()(const core::ComposePosesRequest&) const { return 13; }
+    OpKind operator()(const core::InverseRequest&) const { return 14; }
+    OpKind operator()(const core::InversePoseRequest&) const { return 14; }
+    OpKind operator()(const core::ApplyRequest&) const { return 15; }
+    OpKind operator()(const core::SlerpRequest&) const { return 16; }
+    OpKind operator()(const core::AngleRequest&) const { return 17; }
+    OpKind operator()(const core::MeanRequest&) const { return 18; }
+    OpKind operator()(const core::InterpolateRequest&) const { return 19; }
   };
   struct Kind {
     OpKind operator()(const core::Request& r) const { return std::visit(RequestKind{}, r); }
@@ -119,7 +137,7 @@ OpKind OpKindOf(const core::ServiceOp& op) {
     OpKind operator()(const core::StatsOp&) const { return 11; }
     OpKind operator()(const core::PingOp&) const { return 12; }
   };
-  static_assert(kUnknownOp == 13, "one kind per op above, then unknown");
+  static_assert(kUnknownOp == 20, "one kind per op name above, then unknown");
   return std::visit(Kind{}, op);
 }
 

@@ -18,9 +18,9 @@ namespace {
 template <typename>
 inline constexpr bool kAlwaysFalse = false;
 
-static_assert(std::variant_size_v<core::Request> == 6, "core::Request changed: map it to OpKind below");
+static_assert(std::variant_size_v<core::Request> == 15, "core::Request changed: map it to OpKind below");
 static_assert(std::variant_size_v<core::ServiceOp> == 7, "core::ServiceOp changed: map it to OpKind below");
-static_assert(std::variant_size_v<core::Reply> == 7, "core::Reply changed: map it to ResultShape below");
+static_assert(std::variant_size_v<core::Reply> == 12, "core::Reply changed: map it to ResultShape below");
 static_assert(std::variant_size_v<core::ServiceResult> == 5, "core::ServiceResult changed: map it to ResultShape");
 // RotationRep's union discriminator is the variant index and RotationKind's value (the IDL says so).
 static_assert(std::variant_size_v<core::RotationRep> == 6, "core::RotationRep changed: extend the RotationRep union");
@@ -212,6 +212,24 @@ core::Status CheckQuery(const core::TransformQuery& q) {
   return core::Ok{};
 }
 
+core::Status CheckRepString(const core::RotationRep& rep, std::string_view field) {
+  if (const auto* euler = std::get_if<core::EulerRep>(&rep)) return CheckString(euler->sequence, field);
+  return core::Ok{};
+}
+core::Status CheckRepStrings(const std::vector<core::RotationRep>& reps, std::string_view field) {
+  for (const core::RotationRep& r : reps) {
+    if (core::Status s = CheckRepString(r, field); !s) return s;
+  }
+  return core::Ok{};
+}
+core::Status CheckOutput(const core::RepOutput& output) { return CheckString(output.sequence, "sequence"); }
+// A sequence's length is a uint32 on the wire.
+core::Status CheckLength(std::size_t n, std::string_view field) {
+  if (n <= std::numeric_limits<std::uint32_t>::max()) return core::Ok{};
+  return core::InvalidArgument(std::string(field) + " holds " + std::to_string(n) +
+                               " items, more than a DDS sequence carries");
+}
+
 core::Status CheckLimits(const core::Request& request) {
   struct Check {
     core::Status operator()(const core::SetRequest& r) const {
@@ -229,6 +247,54 @@ core::Status CheckLimits(const core::Request& request) {
         if (core::Status s = CheckString(euler->sequence, "from.sequence"); !s) return s;
       }
       return CheckString(r.sequence, "sequence");
+    }
+    core::Status operator()(const core::ComposeRequest& r) const {
+      if (core::Status s = CheckLength(r.rotations.size(), "rotations"); !s) return s;
+      if (core::Status s = CheckRepStrings(r.rotations, "rotations.euler.sequence"); !s) return s;
+      return CheckOutput(r.output);
+    }
+    core::Status operator()(const core::InverseRequest& r) const {
+      if (core::Status s = CheckRepString(r.rotation, "rotation.euler.sequence"); !s) return s;
+      return CheckOutput(r.output);
+    }
+    core::Status operator()(const core::ApplyRequest& r) const {
+      if (core::Status s = CheckLength(r.vectors.size(), "vectors"); !s) return s;
+      return CheckRepString(r.rotation, "rotation.euler.sequence");
+    }
+    core::Status operator()(const core::SlerpRequest& r) const {
+      if (core::Status s = CheckRepString(r.a, "a.euler.sequence"); !s) return s;
+      if (core::Status s = CheckRepString(r.b, "b.euler.sequence"); !s) return s;
+      if (core::Status s = CheckLength(r.t.size(), "t"); !s) return s;
+      return CheckOutput(r.output);
+    }
+    core::Status operator()(const core::AngleRequest& r) const {
+      if (core::Status s = CheckRepString(r.a, "a.euler.sequence"); !s) return s;
+      return CheckRepString(r.b, "b.euler.sequence");
+    }
+    core::Status operator()(const core::MeanRequest& r) const {
+      if (core::Status s = CheckLength(r.rotations.size(), "rotations"); !s) return s;
+      if (r.weights) {
+        if (core::Status s = CheckLength(r.weights->size(), "weights"); !s) return s;
+      }
+      if (core::Status s = CheckRepStrings(r.rotations, "rotations.euler.sequence"); !s) return s;
+      return CheckOutput(r.output);
+    }
+    core::Status operator()(const core::ComposePosesRequest& r) const {
+      if (core::Status s = CheckLength(r.poses.size(), "poses"); !s) return s;
+      for (const core::PoseRep& p : r.poses) {
+        if (core::Status s = CheckRepString(p.rotation, "poses.rotation.euler.sequence"); !s) return s;
+      }
+      return CheckOutput(r.output);
+    }
+    core::Status operator()(const core::InversePoseRequest& r) const {
+      if (core::Status s = CheckRepString(r.pose.rotation, "pose.rotation.euler.sequence"); !s) return s;
+      return CheckOutput(r.output);
+    }
+    core::Status operator()(const core::InterpolateRequest& r) const {
+      if (core::Status s = CheckRepString(r.a.rotation, "a.rotation.euler.sequence"); !s) return s;
+      if (core::Status s = CheckRepString(r.b.rotation, "b.rotation.euler.sequence"); !s) return s;
+      if (core::Status s = CheckLength(r.t.size(), "t"); !s) return s;
+      return CheckOutput(r.output);
     }
   };
   return std::visit(Check{}, request);
@@ -279,6 +345,49 @@ core::FramesReply FramesFromWire(const framegraph_wire_FramesResult& r) {
     f.frames.push_back(std::move(info));
   }
   return f;
+}
+
+// ---- algebra, wire → core ----
+core::Result<core::RepOutput> OutputFromWire(const framegraph_wire_RepOutput& o, std::string_view op) {
+  if (o.to_kind >= kRotationKinds) {
+    return core::InvalidArgument(std::string(op) + ": unknown 'to' kind " + std::to_string(o.to_kind));
+  }
+  return core::RepOutput{static_cast<core::RotationKind>(o.to_kind), Own(o.euler_sequence), o.degrees};
+}
+
+template <typename Sequence>
+core::Result<std::vector<core::RotationRep>> RepsFromWire(const Sequence& seq, std::string_view field) {
+  std::vector<core::RotationRep> out;
+  out.reserve(seq._length);
+  for (std::uint32_t i = 0; i < seq._length; ++i) {
+    core::Result<core::RotationRep> r = RepFromWire(seq._buffer[i], field);
+    if (!r) return std::move(r).error();
+    out.push_back(std::move(*r));
+  }
+  return out;
+}
+
+template <typename Sequence>
+std::vector<double> NumbersFromWire(const Sequence& seq) {
+  return std::vector<double>(seq._buffer, seq._buffer + seq._length);
+}
+
+core::Result<core::PoseRep> PoseFromWire(const framegraph_wire_RepPose& p, std::string_view field) {
+  core::Result<core::RotationRep> r = RepFromWire(p.rotation, field);
+  if (!r) return std::move(r).error();
+  return core::PoseRep{Vec(p.translation), std::move(*r)};
+}
+
+core::Result<core::ConvertReply> ConvertFromWire(const framegraph_wire_ConvertResult& c, std::string_view what) {
+  core::Result<core::RotationRep> rep = RepFromWire(c.result, what);
+  if (!rep) return std::move(rep).error();
+  return core::ConvertReply{std::move(*rep), c.gimbal_lock};
+}
+
+core::Result<core::PoseResult> PoseResultFromWire(const framegraph_wire_PoseRepResult& p, std::string_view what) {
+  core::Result<core::ConvertReply> R = ConvertFromWire(p.rotation, what);
+  if (!R) return std::move(R).error();
+  return core::PoseResult{Vec(p.translation), std::move(*R)};
 }
 
 // The counters have the same names in the wire struct and in StatsSnapshot: one copy both ways.
@@ -397,6 +506,15 @@ OpKind KindOf(const core::ServiceOp& op) {
         }
         OpKind operator()(const core::FramesRequest&) const { return OpKind::kFrames; }
         OpKind operator()(const core::ConvertRequest&) const { return OpKind::kConvert; }
+        OpKind operator()(const core::ComposeRequest&) const { return OpKind::kCompose; }
+        OpKind operator()(const core::InverseRequest&) const { return OpKind::kInverse; }
+        OpKind operator()(const core::ApplyRequest&) const { return OpKind::kApply; }
+        OpKind operator()(const core::SlerpRequest&) const { return OpKind::kSlerp; }
+        OpKind operator()(const core::AngleRequest&) const { return OpKind::kAngle; }
+        OpKind operator()(const core::MeanRequest&) const { return OpKind::kMean; }
+        OpKind operator()(const core::ComposePosesRequest&) const { return OpKind::kComposePoses; }
+        OpKind operator()(const core::InversePoseRequest&) const { return OpKind::kInversePose; }
+        OpKind operator()(const core::InterpolateRequest&) const { return OpKind::kInterpolate; }
       };
       return std::visit(RequestKind{}, r);
     }
@@ -481,6 +599,107 @@ core::Result<core::ServiceOp> FromWire(const framegraph_wire_Op& op) {
       return core::ServiceOp(core::StatsOp{});
     case OpKind::kPing:
       return core::ServiceOp(core::PingOp{});
+    case OpKind::kCompose: {
+      core::ComposeRequest c;
+      core::Result<std::vector<core::RotationRep>> reps = RepsFromWire(u.compose.rotations, "compose: 'rotations'");
+      if (!reps) return std::move(reps).error();
+      core::Result<core::RepOutput> out = OutputFromWire(u.compose.output, "compose");
+      if (!out) return std::move(out).error();
+      c.rotations = std::move(*reps);
+      c.output = std::move(*out);
+      return core::ServiceOp(core::Request(std::move(c)));
+    }
+    case OpKind::kInverse: {
+      core::InverseRequest c;
+      core::Result<core::RotationRep> rep = RepFromWire(u.inverse.rotation, "inverse: 'rotation'");
+      if (!rep) return std::move(rep).error();
+      core::Result<core::RepOutput> out = OutputFromWire(u.inverse.output, "inverse");
+      if (!out) return std::move(out).error();
+      c.rotation = std::move(*rep);
+      c.output = std::move(*out);
+      return core::ServiceOp(core::Request(std::move(c)));
+    }
+    case OpKind::kApply: {
+      core::ApplyRequest c;
+      core::Result<core::RotationRep> rep = RepFromWire(u.apply.rotation, "apply: 'rotation'");
+      if (!rep) return std::move(rep).error();
+      c.rotation = std::move(*rep);
+      c.vectors.reserve(u.apply.vectors._length);
+      for (std::uint32_t i = 0; i < u.apply.vectors._length; ++i) c.vectors.push_back(Vec(u.apply.vectors._buffer[i]));
+      return core::ServiceOp(core::Request(std::move(c)));
+    }
+    case OpKind::kSlerp: {
+      core::SlerpRequest c;
+      core::Result<core::RotationRep> a = RepFromWire(u.slerp.a, "slerp: 'a'");
+      if (!a) return std::move(a).error();
+      core::Result<core::RotationRep> b = RepFromWire(u.slerp.b, "slerp: 'b'");
+      if (!b) return std::move(b).error();
+      core::Result<core::RepOutput> out = OutputFromWire(u.slerp.output, "slerp");
+      if (!out) return std::move(out).error();
+      c.a = std::move(*a);
+      c.b = std::move(*b);
+      c.t = NumbersFromWire(u.slerp.t);
+      c.output = std::move(*out);
+      return core::ServiceOp(core::Request(std::move(c)));
+    }
+    case OpKind::kAngle: {
+      core::AngleRequest c;
+      core::Result<core::RotationRep> a = RepFromWire(u.angle.a, "angle: 'a'");
+      if (!a) return std::move(a).error();
+      core::Result<core::RotationRep> b = RepFromWire(u.angle.b, "angle: 'b'");
+      if (!b) return std::move(b).error();
+      c.a = std::move(*a);
+      c.b = std::move(*b);
+      return core::ServiceOp(core::Request(std::move(c)));
+    }
+    case OpKind::kMean: {
+      core::MeanRequest c;
+      core::Result<std::vector<core::RotationRep>> reps = RepsFromWire(u.mean.rotations, "mean: 'rotations'");
+      if (!reps) return std::move(reps).error();
+      core::Result<core::RepOutput> out = OutputFromWire(u.mean.output, "mean");
+      if (!out) return std::move(out).error();
+      c.rotations = std::move(*reps);
+      if (u.mean.weights._length > 0) c.weights = NumbersFromWire(u.mean.weights._buffer[0].values);
+      c.output = std::move(*out);
+      return core::ServiceOp(core::Request(std::move(c)));
+    }
+    case OpKind::kComposePoses: {
+      core::ComposePosesRequest c;
+      c.poses.reserve(u.compose_poses.poses._length);
+      for (std::uint32_t i = 0; i < u.compose_poses.poses._length; ++i) {
+        core::Result<core::PoseRep> pose = PoseFromWire(u.compose_poses.poses._buffer[i], "compose: 'poses'");
+        if (!pose) return std::move(pose).error();
+        c.poses.push_back(std::move(*pose));
+      }
+      core::Result<core::RepOutput> out = OutputFromWire(u.compose_poses.output, "compose");
+      if (!out) return std::move(out).error();
+      c.output = std::move(*out);
+      return core::ServiceOp(core::Request(std::move(c)));
+    }
+    case OpKind::kInversePose: {
+      core::InversePoseRequest c;
+      core::Result<core::PoseRep> pose = PoseFromWire(u.inverse_pose.pose, "inverse: 'pose'");
+      if (!pose) return std::move(pose).error();
+      core::Result<core::RepOutput> out = OutputFromWire(u.inverse_pose.output, "inverse");
+      if (!out) return std::move(out).error();
+      c.pose = std::move(*pose);
+      c.output = std::move(*out);
+      return core::ServiceOp(core::Request(std::move(c)));
+    }
+    case OpKind::kInterpolate: {
+      core::InterpolateRequest c;
+      core::Result<core::PoseRep> a = PoseFromWire(u.interpolate.a, "interpolate: 'a'");
+      if (!a) return std::move(a).error();
+      core::Result<core::PoseRep> b = PoseFromWire(u.interpolate.b, "interpolate: 'b'");
+      if (!b) return std::move(b).error();
+      core::Result<core::RepOutput> out = OutputFromWire(u.interpolate.output, "interpolate");
+      if (!out) return std::move(out).error();
+      c.a = std::move(*a);
+      c.b = std::move(*b);
+      c.t = NumbersFromWire(u.interpolate.t);
+      c.output = std::move(*out);
+      return core::ServiceOp(core::Request(std::move(c)));
+    }
   }
   return core::InvalidArgument("unknown op kind " + std::to_string(op._d));
 }
@@ -507,8 +726,23 @@ WireRequest::WireRequest(const Guid128& client, std::uint64_t seq, std::span<con
       BorrowOne(args.time_travel, travel);
     };
     struct Fill {
+      WireRequest& self;
       decltype(op_union)& u;
       const decltype(fill_query)& query;
+      static framegraph_wire_RepOutput Output(const core::RepOutput& o) {
+        return {static_cast<std::uint32_t>(o.to), Borrow(o.sequence), o.degrees};
+      }
+      static framegraph_wire_RepPose Pose(const core::PoseRep& p) { return {Vec(p.translation), RepToWire(p.rotation)}; }
+      void Reps(dds_sequence_framegraph_wire_RotationRep& seq, const std::vector<core::RotationRep>& reps) const {
+        auto& buffer = self.reps_.emplace_back();
+        buffer.reserve(reps.size());
+        for (const core::RotationRep& r : reps) buffer.push_back(RepToWire(r));
+        BorrowAll(seq, buffer);
+      }
+      void Numbers(dds_sequence_double& seq, const std::vector<double>& numbers) const {
+        auto& buffer = self.numbers_.emplace_back(numbers);
+        BorrowAll(seq, buffer);
+      }
       void operator()(const core::Request& r) const { std::visit(*this, r); }
       void operator()(const core::SetRequest& r) const {
         u.set_transform.parent = Borrow(r.parent);
@@ -539,6 +773,59 @@ WireRequest::WireRequest(const Guid128& client, std::uint64_t seq, std::span<con
         u.convert.euler_sequence = Borrow(r.sequence);
         u.convert.degrees = r.degrees;
       }
+      void operator()(const core::ComposeRequest& r) const {
+        Reps(u.compose.rotations, r.rotations);
+        u.compose.output = Output(r.output);
+      }
+      void operator()(const core::InverseRequest& r) const {
+        u.inverse.rotation = RepToWire(r.rotation);
+        u.inverse.output = Output(r.output);
+      }
+      void operator()(const core::ApplyRequest& r) const {
+        u.apply.rotation = RepToWire(r.rotation);
+        auto& buffer = self.vectors_.emplace_back();
+        buffer.reserve(r.vectors.size());
+        for (const Eigen::Vector3d& v : r.vectors) buffer.push_back(Vec(v));
+        BorrowAll(u.apply.vectors, buffer);
+      }
+      void operator()(const core::SlerpRequest& r) const {
+        u.slerp.a = RepToWire(r.a);
+        u.slerp.b = RepToWire(r.b);
+        Numbers(u.slerp.t, r.t);
+        u.slerp.output = Output(r.output);
+      }
+      void operator()(const core::AngleRequest& r) const {
+        u.angle.a = RepToWire(r.a);
+        u.angle.b = RepToWire(r.b);
+      }
+      void operator()(const core::MeanRequest& r) const {
+        Reps(u.mean.rotations, r.rotations);
+        framegraph_wire_MeanWeights* weights = nullptr;
+        if (r.weights) {
+          weights = &self.weights_.emplace_back();
+          *weights = framegraph_wire_MeanWeights{};
+          Numbers(weights->values, *r.weights);
+        }
+        BorrowOne(u.mean.weights, weights);
+        u.mean.output = Output(r.output);
+      }
+      void operator()(const core::ComposePosesRequest& r) const {
+        auto& buffer = self.poses_.emplace_back();
+        buffer.reserve(r.poses.size());
+        for (const core::PoseRep& p : r.poses) buffer.push_back(Pose(p));
+        BorrowAll(u.compose_poses.poses, buffer);
+        u.compose_poses.output = Output(r.output);
+      }
+      void operator()(const core::InversePoseRequest& r) const {
+        u.inverse_pose.pose = Pose(r.pose);
+        u.inverse_pose.output = Output(r.output);
+      }
+      void operator()(const core::InterpolateRequest& r) const {
+        u.interpolate.a = Pose(r.a);
+        u.interpolate.b = Pose(r.b);
+        Numbers(u.interpolate.t, r.t);
+        u.interpolate.output = Output(r.output);
+      }
       void operator()(const core::WaitOp& w) const {
         query(w.query, u.wait_for_transform.query);
         const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(w.timeout).count();
@@ -552,7 +839,7 @@ WireRequest::WireRequest(const Guid128& client, std::uint64_t seq, std::span<con
       void operator()(const core::StatsOp&) const {}
       void operator()(const core::PingOp&) const {}
     };
-    std::visit(Fill{op_union, fill_query}, sop);
+    std::visit(Fill{*this, op_union, fill_query}, sop);
   }
   request_.header = {client.hi, client.lo, seq};
   BorrowAll(request_.ops, ops_);
@@ -572,6 +859,11 @@ ResultShape ShapeOf(const core::ServiceResult& result) {
         }
         ResultShape operator()(const core::FramesReply&) const { return ResultShape::kFrames; }
         ResultShape operator()(const core::ConvertReply&) const { return ResultShape::kConvert; }
+        ResultShape operator()(const core::RotationListReply&) const { return ResultShape::kRotations; }
+        ResultShape operator()(const core::VectorsReply&) const { return ResultShape::kVectors; }
+        ResultShape operator()(const core::AngleReply&) const { return ResultShape::kAngle; }
+        ResultShape operator()(const core::PoseReply&) const { return ResultShape::kAlgebraPose; }
+        ResultShape operator()(const core::PoseListReply&) const { return ResultShape::kAlgebraPoses; }
       };
       return std::visit(ReplyShape{}, reply);
     }
@@ -619,6 +911,39 @@ core::ServiceResult FromWire(const framegraph_wire_ResultBody& body) {
       return core::StreamResult{};
     case ResultShape::kPong:
       return core::PongResult{};
+    case ResultShape::kRotations: {
+      core::RotationListReply r;
+      r.results.reserve(u.rotations.results._length);
+      for (std::uint32_t i = 0; i < u.rotations.results._length; ++i) {
+        core::Result<core::ConvertReply> c = ConvertFromWire(u.rotations.results._buffer[i], "slerp reply");
+        if (!c) return core::Reply(ParseError(c.error().message));
+        r.results.push_back(std::move(*c));
+      }
+      return core::Reply(std::move(r));
+    }
+    case ResultShape::kVectors: {
+      core::VectorsReply r;
+      r.vectors.reserve(u.vectors.vectors._length);
+      for (std::uint32_t i = 0; i < u.vectors.vectors._length; ++i) r.vectors.push_back(Vec(u.vectors.vectors._buffer[i]));
+      return core::Reply(std::move(r));
+    }
+    case ResultShape::kAngle:
+      return core::Reply(core::AngleReply{u.angle.angle_rad});
+    case ResultShape::kAlgebraPose: {
+      core::Result<core::PoseResult> p = PoseResultFromWire(u.algebra_pose, "pose reply");
+      if (!p) return core::Reply(ParseError(p.error().message));
+      return core::Reply(core::PoseReply{std::move(*p)});
+    }
+    case ResultShape::kAlgebraPoses: {
+      core::PoseListReply r;
+      r.poses.reserve(u.algebra_poses.poses._length);
+      for (std::uint32_t i = 0; i < u.algebra_poses.poses._length; ++i) {
+        core::Result<core::PoseResult> p = PoseResultFromWire(u.algebra_poses.poses._buffer[i], "interpolate reply");
+        if (!p) return core::Reply(ParseError(p.error().message));
+        r.poses.push_back(std::move(*p));
+      }
+      return core::Reply(std::move(r));
+    }
   }
   return core::Reply(ParseError("unknown result shape " + std::to_string(body._d)));
 }
@@ -640,7 +965,14 @@ std::size_t WireSize(const core::ServiceResult& result) {
       for (const core::FrameInfo& info : f.frames) n += 48 + t(info.name) + t(info.parent) + t(info.authority);
       return n;
     }
+    // A result rotation is at most a matrix (72 bytes) or an Euler rep with its sequence; 96 each
+    // covers every kind with its discriminator and flag.
     std::size_t operator()(const core::ConvertReply&) const { return 0; }
+    std::size_t operator()(const core::RotationListReply& r) const { return 96 * r.results.size(); }
+    std::size_t operator()(const core::VectorsReply& r) const { return 24 * r.vectors.size(); }
+    std::size_t operator()(const core::AngleReply&) const { return 0; }
+    std::size_t operator()(const core::PoseReply&) const { return 0; }
+    std::size_t operator()(const core::PoseListReply& r) const { return 120 * r.poses.size(); }
     std::size_t operator()(const core::GraphResult& g) const { return t(g.dot); }
     std::size_t operator()(const core::StatsResult& s) const { return t(s.stats.server_id); }
     std::size_t operator()(const core::StreamResult&) const { return 0; }
@@ -691,6 +1023,29 @@ WireReply::WireReply(const Guid128& client, std::uint64_t seq, std::span<const c
         BorrowAll(body._u.frames.frames, entries);
       }
       void operator()(const core::ConvertReply& c) const { body._u.convert = {RepToWire(c.result), c.gimbal_lock}; }
+      void operator()(const core::RotationListReply& r) const {
+        auto& buffer = self.rotations_.emplace_back();
+        buffer.reserve(r.results.size());
+        for (const core::ConvertReply& c : r.results) buffer.push_back({RepToWire(c.result), c.gimbal_lock});
+        BorrowAll(body._u.rotations.results, buffer);
+      }
+      void operator()(const core::VectorsReply& r) const {
+        auto& buffer = self.vectors_.emplace_back();
+        buffer.reserve(r.vectors.size());
+        for (const Eigen::Vector3d& v : r.vectors) buffer.push_back(Vec(v));
+        BorrowAll(body._u.vectors.vectors, buffer);
+      }
+      void operator()(const core::AngleReply& r) const { body._u.angle.angle_rad = r.angle_rad; }
+      static framegraph_wire_PoseRepResult Pose(const core::PoseResult& p) {
+        return {Vec(p.translation), {RepToWire(p.rotation.result), p.rotation.gimbal_lock}};
+      }
+      void operator()(const core::PoseReply& r) const { body._u.algebra_pose = Pose(r.pose); }
+      void operator()(const core::PoseListReply& r) const {
+        auto& buffer = self.poses_.emplace_back();
+        buffer.reserve(r.poses.size());
+        for (const core::PoseResult& p : r.poses) buffer.push_back(Pose(p));
+        BorrowAll(body._u.algebra_poses.poses, buffer);
+      }
       void operator()(const core::GraphResult& g) const { body._u.graph.text = Borrow(g.dot); }
       void operator()(const core::StatsResult& s) const { body._u.server_stats = ToWire(s.stats); }
       void operator()(const core::StreamResult&) const {}

@@ -28,8 +28,18 @@ TEST(MetricsTest, EveryOpKindIsNamedAsTheContractNamesIt) {
       core::DeleteStreamOp{},
       core::StatsOp{},
       core::PingOp{},
+      core::Request(core::ComposeRequest{}),
+      core::Request(core::InverseRequest{}),
+      core::Request(core::ApplyRequest{}),
+      core::Request(core::SlerpRequest{}),
+      core::Request(core::AngleRequest{}),
+      core::Request(core::MeanRequest{}),
+      core::Request(core::InterpolateRequest{}),
   };
   ASSERT_EQ(ops.size() + 1, kOpKinds);  // + unknown
+  // Poses share their rotation counterpart's kind, as they share its op name.
+  EXPECT_EQ(OpKindOf(core::Request(core::ComposePosesRequest{})), OpKindOf(core::Request(core::ComposeRequest{})));
+  EXPECT_EQ(OpKindOf(core::Request(core::InversePoseRequest{})), OpKindOf(core::Request(core::InverseRequest{})));
   std::set<OpKind> kinds;
   std::set<std::string_view> names;
   for (const auto& op : ops) {

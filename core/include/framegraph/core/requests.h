@@ -16,6 +16,7 @@
 // the same texts.
 
 #include <array>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -170,11 +171,89 @@ struct ConvertRequest {
   bool degrees = false;  ///< output angle unit for kEuler, kRpy, kAxisAngle
 };
 
+// ---------------------------------------------------------------------------------------------
+// Rotation and pose algebra (docs/batch.md, "Algebra"). Answered from the request alone: the
+// graph is not read. Inputs are RotationReps, validated exactly as convert's `from`; every result
+// rotation is written as convert writes its `result` (RepOutput, FromRotation).
+
+/// The most items any list of an algebra request may hold (rotations, poses, vectors, t, weights).
+/// A bound of the contract, so `batch --local` refuses what the service refuses; 4096 matrices
+/// make a request of about 300 KB, well inside the service's request and reply limits.
+inline constexpr std::size_t kMaxAlgebraItems = 4096;
+
+/// How a result rotation is written: convert's `to`, `sequence`, `degrees` (same rules: sequence
+/// required for and only for kEuler).
+struct RepOutput {
+  RotationKind to = RotationKind::kQuaternion;
+  std::string sequence;
+  bool degrees = false;
+};
+
+/// A pose X_AB as the algebra takes it: translation p_AoBo_A (meters) and rotation R_AB.
+struct PoseRep {
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  RotationRep rotation;
+};
+
+/// R = R_1 · R_2 · … · R_n (R_AB · R_BC · … : inner letters cancel).
+struct ComposeRequest {
+  std::vector<RotationRep> rotations;
+  RepOutput output;
+};
+/// R⁻¹.
+struct InverseRequest {
+  RotationRep rotation;
+  RepOutput output;
+};
+/// v_A = R_AB · v_B for each vector (free vectors: rotated, not translated).
+struct ApplyRequest {
+  RotationRep rotation;
+  std::vector<Eigen::Vector3d> vectors;
+};
+/// Rotation::Slerp(a, b, t) for each t in [0, 1]: the short arc.
+struct SlerpRequest {
+  RotationRep a;
+  RotationRep b;
+  std::vector<double> t;
+  RepOutput output;
+};
+/// The geodesic angle of a⁻¹ · b, in [0, π] radians.
+struct AngleRequest {
+  RotationRep a;
+  RotationRep b;
+};
+/// WeightedMean (scipy's Rotation.mean). No weights means all 1; weights given must be one per
+/// rotation (an empty list is refused, like every empty list of the contract).
+struct MeanRequest {
+  std::vector<RotationRep> rotations;
+  std::optional<std::vector<double>> weights;
+  RepOutput output;
+};
+/// X = X_1 · X_2 · … · X_n.
+struct ComposePosesRequest {
+  std::vector<PoseRep> poses;
+  RepOutput output;
+};
+/// X⁻¹ = (R⁻¹, −R⁻¹·p).
+struct InversePoseRequest {
+  PoseRep pose;
+  RepOutput output;
+};
+/// tf2's interpolation for each t in [0, 1]: translation lerp, rotation slerp (RigidTransform::Interpolate).
+struct InterpolateRequest {
+  PoseRep a;
+  PoseRep b;
+  std::vector<double> t;
+  RepOutput output;
+};
+
 using Request = std::variant<SetRequest, LookupRequest, CanTransformRequest, TransformPointRequest, FramesRequest,
-                             ConvertRequest>;
+                             ConvertRequest, ComposeRequest, InverseRequest, ApplyRequest, SlerpRequest, AngleRequest,
+                             MeanRequest, ComposePosesRequest, InversePoseRequest, InterpolateRequest>;
 
 /// Contract op names: "set", "lookup", "can_transform", "transform_point" (or "transform_pose"
-/// when the input is a pose), "frames", "convert".
+/// when the input is a pose), "frames", "convert", "compose" (rotations or poses), "inverse"
+/// (a rotation or a pose), "apply", "slerp", "angle", "mean", "interpolate".
 std::string_view OpName(const Request& request);
 
 // ---------------------------------------------------------------------------------------------
@@ -215,10 +294,38 @@ struct ConvertReply {
   bool gimbal_lock = false;
 };
 
+// compose, inverse and mean answer with a ConvertReply: one rotation, written as convert writes it.
+
+/// slerp: one rotation per t, in order.
+struct RotationListReply {
+  std::vector<ConvertReply> results;
+};
+/// apply: v_A = R · v_B for each input vector, in order.
+struct VectorsReply {
+  std::vector<Eigen::Vector3d> vectors;
+};
+/// angle: radians in [0, π].
+struct AngleReply {
+  double angle_rad = 0;
+};
+/// A result pose: translation (meters) and the rotation as written by RepOutput.
+struct PoseResult {
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  ConvertReply rotation;
+};
+/// compose (poses), inverse (a pose).
+struct PoseReply {
+  PoseResult pose;
+};
+/// interpolate: one pose per t, in order.
+struct PoseListReply {
+  std::vector<PoseResult> poses;
+};
+
 /// Each success payload, or the Error. Error is the first alternative, so a default-constructed
 /// Reply is an error, never a silent success.
 using Reply = std::variant<Error, SetReply, LookupReply, CanTransformReply, TransformPointReply, FramesReply,
-                           ConvertReply>;
+                           ConvertReply, RotationListReply, VectorsReply, AngleReply, PoseReply, PoseListReply>;
 
 inline bool IsError(const Reply& reply) { return std::holds_alternative<Error>(reply); }
 
@@ -231,6 +338,10 @@ inline bool IsError(const Reply& reply) { return std::holds_alternative<Error>(r
 ///  - transform_point: Lookup, then applies X_TS to the point or pose.
 ///  - frames: FrameGraph::Frames().
 ///  - convert: ToRotation(from), then FromRotation(to, sequence, degrees).
+///  - compose, inverse, apply, slerp, angle, mean, interpolate: ToRotation of every REP (errors
+///    prefixed with its path, e.g. `rotations[1].quaternion: ...`), the lists checked (not empty,
+///    at most kMaxAlgebraItems, t in [0, 1], weights as WeightedMean), then the algebra; each
+///    result rotation through FromRotation as convert's.
 /// Before any of that, every value from outside is checked, each error kInvalidArgument naming the
 /// field by its contract path (docs/batch.md), so every transport gets the same texts:
 ///  - every number finite: `field "translation.x" must be finite, got nan` (the DDS wire can

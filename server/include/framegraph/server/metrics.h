@@ -15,7 +15,7 @@ namespace framegraph::server {
 /// "lookup", ..., "transform_point" and "transform_pose" apart), plus "unknown" for an op that
 /// could not be decoded and for a request that held no ops or too many.
 using OpKind = std::uint8_t;
-inline constexpr std::size_t kOpKinds = 14;
+inline constexpr std::size_t kOpKinds = 21;
 inline constexpr OpKind kUnknownOp = kOpKinds - 1;
 
 /// The op's kind. Exhaustive by construction (one overload per alternative), like OpName.

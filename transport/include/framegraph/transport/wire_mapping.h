@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <span>
 #include <string>
 #include <string_view>
@@ -93,6 +94,15 @@ enum class OpKind : std::uint32_t {
   kDeleteStream = 11,
   kStats = 12,
   kPing = 13,
+  kCompose = 14,
+  kInverse = 15,
+  kApply = 16,
+  kSlerp = 17,
+  kAngle = 18,
+  kMean = 19,
+  kComposePoses = 20,
+  kInversePose = 21,
+  kInterpolate = 22,
 };
 OpKind KindOf(const core::ServiceOp& op);
 
@@ -115,6 +125,13 @@ class WireRequest {
  private:
   std::vector<framegraph_wire_Op> ops_;
   std::vector<framegraph_wire_TimeTravelArgs> time_travel_;  // the ops' optional time travel
+  // The algebra's lists, one wire buffer per list: a deque never moves its elements, and a moved
+  // vector keeps its buffer, so the sequences pointing into these stay valid.
+  std::deque<std::vector<framegraph_wire_RotationRep>> reps_;
+  std::deque<std::vector<framegraph_wire_Vec3>> vectors_;
+  std::deque<std::vector<double>> numbers_;
+  std::deque<std::vector<framegraph_wire_RepPose>> poses_;
+  std::deque<framegraph_wire_MeanWeights> weights_;
   framegraph_wire_Request request_{};
 };
 
@@ -133,6 +150,11 @@ enum class ResultShape : std::uint32_t {
   kStats = 9,
   kStream = 10,  ///< stream created or deleted
   kPong = 11,
+  kRotations = 12,     ///< slerp
+  kVectors = 13,       ///< apply
+  kAngle = 14,         ///< angle
+  kAlgebraPose = 15,   ///< compose or inverse of poses
+  kAlgebraPoses = 16,  ///< interpolate
 };
 ResultShape ShapeOf(const core::ServiceResult& result);
 
@@ -155,6 +177,9 @@ class WireReply {
   std::vector<framegraph_wire_ResultBody> results_;
   std::vector<framegraph_wire_ErrorInfo> reasons_;  // can_transform's optional reason
   std::vector<std::vector<framegraph_wire_FrameEntry>> frames_;
+  std::deque<std::vector<framegraph_wire_ConvertResult>> rotations_;  // slerp
+  std::deque<std::vector<framegraph_wire_Vec3>> vectors_;             // apply
+  std::deque<std::vector<framegraph_wire_PoseRepResult>> poses_;      // interpolate
   framegraph_wire_Reply reply_{};
 };
 
