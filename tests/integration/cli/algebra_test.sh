@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
 # The rotation and pose algebra (docs/batch.md, "Algebra") against scipy, through `batch --local`
 # and through a real framegraphd (remote batch): the same random cases in every representation and
-# the same refusals; the two outputs are also identical line for line. Then the `rot`/`pose`
-# subcommands, --local and via the server.
+# the same refusals. Then the `rot`/`pose` subcommands, whose --local and remote lines must be equal.
 source "$(dirname "$0")/lib.sh"
 HERE="$(cd "$(dirname "$0")" && pwd)"
 CHECK=(/usr/bin/python3 "$HERE/algebra_crosscheck.py" --cases 40 --seed 16 --)

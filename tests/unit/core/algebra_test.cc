@@ -20,20 +20,20 @@ using ::testing::HasSubstr;
 
 constexpr double kPi = std::numbers::pi;
 
-Reply Run(const Request& request) {
+Reply RunOne(const Request& request) {
   FrameGraph graph;
   return Execute(graph, request);
 }
 
 template <typename T>
 T Ok(const Request& request) {
-  const Reply reply = Run(request);
+  const Reply reply = RunOne(request);
   EXPECT_TRUE(std::holds_alternative<T>(reply)) << (IsError(reply) ? std::get<Error>(reply).message : "other reply");
   return std::holds_alternative<T>(reply) ? std::get<T>(reply) : T{};
 }
 
 std::string Refusal(const Request& request) {
-  const Reply reply = Run(request);
+  const Reply reply = RunOne(request);
   EXPECT_TRUE(IsError(reply));
   if (!IsError(reply)) return "";
   EXPECT_EQ(std::get<Error>(reply).code, ErrorCode::kInvalidArgument);
@@ -77,7 +77,7 @@ TEST(AlgebraTest, ComposeIsLeftToRightAndEveryOutputKindIsConvertsOutput) {
     const RepOutput out{kind, kind == RotationKind::kEuler ? "zxz" : "", true};
     const ConvertReply got = Ok<ConvertReply>(ComposeRequest{{Q(A), MatrixRep{}, Q(B)}, out});
     EXPECT_EQ(KindOf(got.result), kind);
-    const Reply convert = Run(ConvertRequest{Q(A * B), kind, out.sequence, true});
+    const Reply convert = RunOne(ConvertRequest{Q(A * B), kind, out.sequence, true});
     ASSERT_TRUE(std::holds_alternative<ConvertReply>(convert));
     EXPECT_LT(Back(got.result).AngleTo(Back(std::get<ConvertReply>(convert).result)), 1e-15) << ToString(kind);
   }
