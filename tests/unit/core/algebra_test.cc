@@ -112,7 +112,7 @@ TEST(AlgebraTest, AngleIsGeodesicAndSymmetric) {
       EXPECT_NEAR(ab, ba, 1e-15);
       EXPECT_GE(ab, 0);
       EXPECT_LE(ab, kPi);
-      EXPECT_NEAR(ab, a.AngleTo(b), 0);
+      EXPECT_NEAR(ab, a.AngleTo(b), 1e-15);  // the input went through FromQuaternion's renormalisation
     }
   }
 }
