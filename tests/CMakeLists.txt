@@ -146,7 +146,9 @@ endif()
 option(FRAMEGRAPH_CONTAINER_TEST "Register the container deployment test (label container)" ON)
 if(FRAMEGRAPH_CONTAINER_TEST)
   add_test(NAME container_deploy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/container/run.sh $<TARGET_FILE:framegraph>)
-  set_tests_properties(container_deploy PROPERTIES LABELS container TIMEOUT 900 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
+  # 1800 s: a cold run (no cached base image or build layers) compiles the whole tree inside the
+  # image without ccache; on a loaded 2-core machine one run took 2026 s, so 900 s was too tight.
+  set_tests_properties(container_deploy PROPERTIES LABELS container TIMEOUT 1800 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
 endif()
 
 # A short fuzz run (label fuzz): scripts/fuzz.sh builds every fuzz/ target with clang into a

@@ -67,6 +67,10 @@ int MadeUp(int domain, int count) {
     request.header.client_lo = rng();
     request.header.seq = static_cast<std::uint64_t>(i) + 1;
     while (!channel.TrySend(request)) std::this_thread::sleep_for(100us);
+    // Paced: made-up ids get no replies to pace by, and a sample lost on a loaded machine can only
+    // be retransmitted while it is among the writer's last kRequestHistory (KEEP_LAST); 2000
+    // unpaced sends lost 65 once. The test counts refusals, so every request must arrive.
+    if (i % 16 == 15) std::this_thread::sleep_for(1ms);
   }
   std::this_thread::sleep_for(200ms);  // let the last samples go out before the participant does
   return 0;

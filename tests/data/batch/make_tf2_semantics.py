@@ -120,7 +120,7 @@ pairs += [
  '{"ok":false,"error":{"code":"PARSE","message":"field \\"to\\" must be one of quaternion, matrix, euler, rpy, axis_angle, rotation_vector; got \\"quat\\""}}'),
 # --- grammar errors name the field; the id is echoed even then
 ('{"op":"lookpu","id":5}',
- '{"ok":false,"id":5,"error":{"code":"PARSE","message":"unknown op \\"lookpu\\"; expected set, lookup, can_transform, transform_point, transform_pose, frames or convert"}}'),
+ '{"ok":false,"id":5,"error":{"code":"PARSE","message":"unknown op \\"lookpu\\"; expected set, lookup, can_transform, transform_point, transform_pose, frames, convert, compose, inverse, apply, slerp, angle, mean or interpolate"}}'),
 ('{"op":"lookup","target":"a","source":"b","tme":1}',
  '{"ok":false,"error":{"code":"PARSE","message":"unknown field \\"tme\\" in lookup request"}}'),
 ('{"op":"set","parent":"a","child":"b","stamp":"1"}',

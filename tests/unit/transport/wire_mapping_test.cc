@@ -378,11 +378,11 @@ TEST(WireMappingTest, UnknownDiscriminatorsAreRefusedByName) {
   EXPECT_EQ(FromWire(op).error().message, "convert: unknown 'to' kind 6");
 
   framegraph_wire_ResultBody body{};
-  body._d = 12;
+  body._d = 99;  // (12-16 are the algebra's results)
   const core::ServiceResult shape = FromWire(body);
   ASSERT_TRUE(core::IsError(shape));
   EXPECT_EQ(std::get<core::Error>(core::AsReply(shape)),
-            (core::Error{core::ErrorCode::kParse, "unknown result shape 12", core::ExtrapolationKind::kNone}));
+            (core::Error{core::ErrorCode::kParse, "unknown result shape 99", core::ExtrapolationKind::kNone}));
   body._d = 0;
   body._u.error.code = 42;
   body._u.error.message = const_cast<char*>("from a newer server");
