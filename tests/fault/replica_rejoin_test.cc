@@ -1,0 +1,195 @@
+// Issue 13, "Done when": each replica killed in turn, with a restart in between. Two replicas, one
+// client looking up back to back; kill -9 of replica A, A restarted and caught up (service
+// statics from B, the dynamic transform from its publisher) and discovered by the client, then
+// kill -9 of replica B. The client must see no error and no wrong reply; the restarted A takes the
+// load (the rejoin). Printed, not asserted (shared machine): the longest gap between replies and
+// each replica's CPU per phase. Bounded (ctest TIMEOUT 60), own claimed domain, loopback only.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "framegraph/client/broadcaster.h"
+#include "framegraph/client/client.h"
+#include "framegraph/testing/http_replica.h"
+#include "framegraph/testing/replicas.h"
+#include "framegraph/testing/server_process.h"
+#include "framegraph/testing/test_domain.h"
+
+namespace framegraph {
+namespace {
+
+using client::Client;
+using testing::ServerProcess;
+using testing::TestDomain;
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+double Ms(Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
+
+using Replica = testing::HttpReplica;
+
+/// Polls `ok` every 20 ms until true or `timeout`.
+template <typename F>
+bool Eventually(F ok, std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  while (Clock::now() < deadline) {
+    if (ok()) return true;
+    std::this_thread::sleep_for(20ms);
+  }
+  return ok();
+}
+
+TEST(ReplicaRejoinTest, KillEachReplicaInTurnWithARestartInBetweenGivesNoErrors) {
+  // Frames: W world, M mount, C camera (service statics, replicated), B base (dynamic, from a
+  // publisher in this process at 50 Hz). The load looks up X_BC = X_WB⁻¹ · X_WM · X_MC.
+  auto a = std::make_unique<Replica>();
+  Replica b;
+  Client setter(testing::Options());
+  ASSERT_TRUE(setter.WaitForServer(10s));
+  ASSERT_TRUE(setter.Set("world", "mount", core::kTimeZero, testing::Tr(0.75), true, 5s));
+  ASSERT_TRUE(setter.Set("mount", "camera", core::kTimeZero, testing::Tr(0.125), true, 5s));
+  client::Broadcaster tf(setter, "rejoin_test");
+  std::atomic<bool> publishing{true};
+  std::thread publisher([&] {
+    while (publishing.load()) {
+      try {
+        tf.SendTransform("world", "base", std::chrono::time_point_cast<core::Duration>(std::chrono::system_clock::now()),
+                         testing::Tr(1.5));
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "publisher: %s\n", e.what());
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+  });
+  struct Join {
+    std::atomic<bool>& flag;
+    std::thread& t;
+    ~Join() {
+      flag.store(false);
+      if (t.joinable()) t.join();
+    }
+  } join_publisher{publishing, publisher};
+  const std::vector<std::string> all_frames = {"world", "mount", "camera", "base"};
+  ASSERT_TRUE(Eventually([&] { return a->HasFrames(all_frames) && b.HasFrames(all_frames); }, 10000ms));
+
+  // The load client talks to A (B stopped while it makes its first call).
+  Client c(testing::Options());
+  ASSERT_TRUE(c.WaitForServer(10s));
+  const std::string id_a = testing::PinTo({&c}, *b.process);
+  const std::string id_b = b.Id();
+  ASSERT_FALSE(id_a.empty());
+  ASSERT_EQ(id_a, a->Id());
+  ASSERT_TRUE(Eventually([&] { return c.replicas().size() == 2; }, 5000ms));
+
+  std::atomic<bool> running{true};
+  std::atomic<long> calls{0}, errors{0}, wrong{0};
+  std::atomic<std::int64_t> longest_gap_ns{0}, longest_call_ns{0};
+  std::string first_error;
+  std::thread load([&] {
+    Clock::time_point last_reply = Clock::now();
+    while (running.load()) {
+      const auto t0 = Clock::now();
+      auto got = c.Lookup("base", "camera", core::kTimeZero, 2s);
+      const auto t1 = Clock::now();
+      calls.fetch_add(1);
+      longest_call_ns.store(std::max<std::int64_t>(longest_call_ns.load(), (t1 - t0).count()));
+      if (!got.ok()) {
+        if (errors.fetch_add(1) == 0) first_error = got.error().message;
+        continue;
+      }
+      if (std::abs(got->X_target_source.translation().x() - (0.875 - 1.5)) > 1e-9) wrong.fetch_add(1);
+      longest_gap_ns.store(std::max<std::int64_t>(longest_gap_ns.load(), (t1 - last_reply).count()));
+      last_reply = t1;
+    }
+  });
+  struct StopLoad {
+    std::atomic<bool>& flag;
+    std::thread& t;
+    ~StopLoad() {
+      flag.store(false);
+      if (t.joinable()) t.join();
+    }
+  } stop_load{running, load};
+
+  // Phase 1: A answers. CPU of each replica over one second of load.
+  double cpu_a = testing::CpuSeconds(a->process->pid()), cpu_b = testing::CpuSeconds(b.process->pid());
+  std::this_thread::sleep_for(1000ms);
+  const double phase1_a = testing::CpuSeconds(a->process->pid()) - cpu_a;
+  const double phase1_b = testing::CpuSeconds(b.process->pid()) - cpu_b;
+  const long calls_phase1 = calls.load();
+
+  // Kill A; the client moves to B. Restart A (a new process, a new GUID) and wait until it has
+  // caught up (every frame, from B's republished statics and the publisher) and the client has
+  // discovered it.
+  const auto kill_a = Clock::now();
+  a->process->Kill();
+  // Restarted once the client has moved to B: a replica that has just started may not have had
+  // its publishers' next dynamic sample yet (it answers "unknown frame" until then), and a client
+  // failing over at that moment could pick it (docs/reliability.md, "Rejoin").
+  ASSERT_TRUE(Eventually([&] { return c.server() == id_b; }, 5000ms)) << "the client did not move to B";
+  const auto moved = Clock::now();
+  a = std::make_unique<Replica>();
+  ASSERT_TRUE(Eventually([&] { return a->HasFrames(all_frames); }, 10000ms)) << "restarted A did not catch up";
+  const auto caught_up = Clock::now();
+  // The dead A stays matched until its lease ends: wait until the new one is among the client's
+  // replicas (three listed, or two once the old lease has run out).
+  const std::string id_a2 = a->Id();
+  ASSERT_FALSE(id_a2.empty());
+  ASSERT_TRUE(Eventually(
+      [&] {
+        const std::vector<std::string> known = c.replicas();
+        return std::find(known.begin(), known.end(), id_a2) != known.end();
+      },
+      10000ms))
+      << "the client did not discover the restarted A";
+  EXPECT_EQ(c.server(), id_b) << "the client left B";
+  const auto discovered = Clock::now();
+  std::printf("A killed; the client on B after %.0f ms; A restarted then, caught up after %.0f ms more (every frame, "
+              "from B and the publisher), discovered by the client after %.0f ms\n",
+              Ms(moved - kill_a), Ms(caught_up - moved), Ms(discovered - moved));
+
+  // Phase 2: B answers; the restarted A idles.
+  cpu_a = testing::CpuSeconds(a->process->pid());
+  cpu_b = testing::CpuSeconds(b.process->pid());
+  const long calls_phase2_start = calls.load();
+  std::this_thread::sleep_for(1000ms);
+  const double phase2_a = testing::CpuSeconds(a->process->pid()) - cpu_a;
+  const double phase2_b = testing::CpuSeconds(b.process->pid()) - cpu_b;
+  const long calls_phase2 = calls.load() - calls_phase2_start;
+
+  // Kill B: the client must move to the restarted A, which answers from then on.
+  b.process->Kill();
+  const long calls_at_kill_b = calls.load();
+  cpu_a = testing::CpuSeconds(a->process->pid());
+  std::this_thread::sleep_for(1500ms);
+  const double phase3_a = testing::CpuSeconds(a->process->pid()) - cpu_a;
+  const long calls_phase3 = calls.load() - calls_at_kill_b;
+  running.store(false);
+  load.join();
+
+  std::printf("phase 1 (A answers, 1 s): %ld calls; CPU A %.2f s, B %.2f s\n", calls_phase1, phase1_a, phase1_b);
+  std::printf("phase 2 (B answers, 1 s): %ld calls; CPU restarted A %.2f s, B %.2f s\n", calls_phase2, phase2_a,
+              phase2_b);
+  std::printf("phase 3 (B killed, restarted A answers, 1.5 s): %ld calls; CPU restarted A %.2f s\n", calls_phase3,
+              phase3_a);
+  std::printf("kill A, restart A, kill B: %ld calls, %ld errors, %ld wrong, longest gap between replies %.1f ms, "
+              "longest call %.1f ms, %llu failovers\n",
+              calls.load(), errors.load(), wrong.load(), Ms(Clock::duration(longest_gap_ns.load())),
+              Ms(Clock::duration(longest_call_ns.load())), static_cast<unsigned long long>(c.failovers()));
+  EXPECT_EQ(errors.load(), 0) << first_error;
+  EXPECT_EQ(wrong.load(), 0);
+  EXPECT_GE(c.failovers(), 2u);  // one per kill: the mechanism did the work
+  EXPECT_EQ(c.server(), id_a2) << "the restarted A does not take the load after B's kill";
+  EXPECT_GT(calls_phase3, 0);
+}
+
+}  // namespace
+}  // namespace framegraph
