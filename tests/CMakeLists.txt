@@ -177,7 +177,9 @@ add_subdirectory(security)
 file(GLOB fault_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fault/*_test.cc)
 if(fault_test_sources)
   add_executable(framegraph_fault_test ${fault_test_sources})
-  target_link_libraries(framegraph_fault_test PRIVATE framegraph::client framegraph::testing GTest::gtest GTest::gtest_main)
+  target_link_libraries(framegraph_fault_test PRIVATE framegraph::client framegraph::transport framegraph::testing
+                                             Civetweb::civetweb GTest::gtest
+                                             GTest::gtest_main)
   target_compile_definitions(framegraph_fault_test PRIVATE FRAMEGRAPHD_PATH="$<TARGET_FILE:framegraphd>")
   add_dependencies(framegraph_fault_test framegraphd)
   framegraph_set_warnings(framegraph_fault_test)

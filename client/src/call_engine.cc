@@ -281,6 +281,7 @@ CallEngine::SendOutcome CallEngine::TrySend(Pending& p, core::Error* error) {
     }
     if (outcome == Outcome::kSent) {
       p.sent.store(true, std::memory_order_relaxed);
+      if (options_.hedge) Hedge(p);
       return SendOutcome::kSent;
     }
     if (outcome == Outcome::kNoSuchServer) {
@@ -292,6 +293,34 @@ CallEngine::SendOutcome CallEngine::TrySend(Pending& p, core::Error* error) {
   } catch (const std::exception& e) {
     *error = TimeoutError(std::string("could not send the request: ") + e.what());
     return SendOutcome::kFailed;
+  }
+}
+
+void CallEngine::Hedge(Pending& p) {
+  // Quick idempotent calls only: a set waits for the other replicas and a wait for its transform,
+  // so for them a second copy buys nothing; probes are addressed to one replica on purpose.
+  if (p.probe || !p.repeatable || p.slow || p.attempts > 0) return;
+  transport::Guid128 second;
+  bool found = false;
+  {
+    std::lock_guard lock(mutex_);
+    for (const transport::Guid128& s : servers_) {
+      if (s != p.target && channel_->Connected(s)) {
+        second = s;
+        found = true;
+        break;
+      }
+    }
+  }
+  if (!found) return;
+  try {
+    transport::WireRequest wire(channel_->id(), p.seq, p.ops);
+    if (channel_->TrySend(second, wire.get()) == transport::ClientChannel::SendOutcome::kSent) {
+      hedged_.fetch_add(1, std::memory_order_relaxed);
+    }
+    // Throttled or gone: the call still has its first copy (and its failover check).
+  } catch (const std::exception& e) {
+    transport::Logger()->warn("hedging request {}: {}", p.seq, e.what());
   }
 }
 
@@ -425,6 +454,15 @@ constexpr int kFailoverRoundTrips = 8;
 transport::Guid128 CallEngine::preferred_server() const {
   std::lock_guard lock(mutex_);
   return have_preferred_ ? preferred_ : transport::Guid128{};
+}
+
+std::vector<transport::Guid128> CallEngine::connected_servers() const {
+  std::vector<transport::Guid128> out;
+  std::lock_guard lock(mutex_);
+  for (const transport::Guid128& s : servers_) {
+    if (channel_->Connected(s)) out.push_back(s);
+  }
+  return out;
 }
 
 void CallEngine::RefreshServers() {

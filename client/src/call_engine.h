@@ -64,6 +64,8 @@ class CallEngine {
     std::chrono::microseconds spin{100};
     /// ClientOptions::failover_delay.
     std::chrono::milliseconds failover_delay{100};
+    /// ClientOptions::hedge.
+    bool hedge = false;
   };
 
   CallEngine(dds_entity_t participant, Options options);
@@ -87,12 +89,18 @@ class CallEngine {
   std::uint64_t mismatched_replies() const { return mismatched_.load(std::memory_order_relaxed); }
   /// Requests re-sent to another replica because theirs did not answer in time.
   std::uint64_t failovers() const { return failovers_.load(std::memory_order_relaxed); }
+  /// Requests also sent to a second replica (Options::hedge).
+  std::uint64_t hedged() const { return hedged_.load(std::memory_order_relaxed); }
   /// The replica calls go to now ({0,0}: none chosen yet).
   transport::Guid128 preferred_server() const;
+  /// The replicas known (discovered) now whose request reader has matched this client's writer.
+  std::vector<transport::Guid128> connected_servers() const;
 
  private:
   struct Pending;
   enum class SendOutcome { kSent, kThrottled, kFailed };
+  /// Options::hedge: `p`, just sent to its target, goes to one other connected replica too.
+  void Hedge(Pending& p);
 
   /// The pending call for `ops`, or the results that answer it at once (refused before sending).
   std::shared_ptr<Pending> Prepare(std::vector<core::ServiceOp>& ops, Clock::time_point start,
@@ -160,6 +168,7 @@ class CallEngine {
   std::atomic<std::uint64_t> throttled_sends_{0};
   std::atomic<std::uint64_t> mismatched_{0};
   std::atomic<std::uint64_t> failovers_{0};
+  std::atomic<std::uint64_t> hedged_{0};
   std::atomic<std::int64_t> reply_rtt_ewma_ns_{0};  // recent round trips of any call, for FailoverDelay
 
   mutable std::mutex mutex_;  // everything below, down to the executor

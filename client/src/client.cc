@@ -87,7 +87,8 @@ class Client::Impl {
  public:
   explicit Impl(const ClientOptions& options)
       : participant(static_cast<dds_domainid_t>(options.domain_id), options.cyclone_config),
-        engine(participant.get(), internal::CallEngine::Options{options.domain_id, options.spin, options.failover_delay}) {}
+        engine(participant.get(), internal::CallEngine::Options{options.domain_id, options.spin, options.failover_delay,
+                                                                     options.hedge}) {}
 
   transport::Participant participant;
   internal::CallEngine engine;
@@ -261,9 +262,15 @@ std::uint64_t Client::late_replies() const { return impl_->engine.late_replies()
 std::uint64_t Client::mismatched_replies() const { return impl_->engine.mismatched_replies(); }
 std::uint64_t Client::throttled_sends() const { return impl_->engine.throttled_sends(); }
 std::uint64_t Client::failovers() const { return impl_->engine.failovers(); }
+std::uint64_t Client::hedged() const { return impl_->engine.hedged(); }
 std::string Client::server() const {
   const transport::Guid128 g = impl_->engine.preferred_server();
   return g == transport::Guid128{} ? std::string() : transport::ToString(g).substr(0, 24);
+}
+std::vector<std::string> Client::replicas() const {
+  std::vector<std::string> out;
+  for (const transport::Guid128& g : impl_->engine.connected_servers()) out.push_back(transport::ToString(g).substr(0, 24));
+  return out;
 }
 
 }  // namespace framegraph::client

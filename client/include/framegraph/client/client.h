@@ -66,6 +66,12 @@ struct ClientOptions {
   /// sees when its replica dies: about this delay plus one round trip. With one replica, nothing
   /// is re-sent.
   std::chrono::milliseconds failover_delay{100};
+  /// Hedged requests (docs/reliability.md): each call that is safe to repeat and quick (not a
+  /// set, not a wait) is sent to a second connected replica as well, with the same sequence
+  /// number; the first reply wins and the other is counted late. A replica that stalls then
+  /// costs no failover_delay, at the price of every request's server CPU twice. Off by default;
+  /// with one replica it changes nothing.
+  bool hedge = false;
 };
 
 /// A client's id on the wire: the GUID of its reply reader, as two big-endian halves (the
@@ -178,10 +184,16 @@ class Client {
   std::uint64_t throttled_sends() const;
   /// Requests re-sent to another replica (ClientOptions::failover_delay).
   std::uint64_t failovers() const;
+  /// Requests also sent to a second replica (ClientOptions::hedge).
+  std::uint64_t hedged() const;
   /// The replica this client's calls go to now: its participant's GUID prefix, 24 hex digits (as
   /// in its request partition "framegraph.server.<24>", and the first 24 of its stats server_id);
   /// "" before one is chosen.
   std::string server() const;
+  /// The replicas this client has discovered and can send to now (their request readers matched
+  /// its writers), as GUID prefixes like server(). A replica killed with -9 stays listed until
+  /// its lease ends.
+  std::vector<std::string> replicas() const;
   const ClientOptions& options() const { return options_; }
 
  private:
