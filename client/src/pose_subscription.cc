@@ -38,6 +38,7 @@ class PoseSubscription::Impl {
   Impl& operator=(const Impl&) = delete;
 
   std::uint64_t received() const { return received_.load(std::memory_order_relaxed); }
+  std::uint64_t dropped() const { return dropped_.load(std::memory_order_relaxed); }
 
  private:
   static bool Filter(const void* sample, void* arg) {
@@ -49,6 +50,16 @@ class PoseSubscription::Impl {
     internal::Guarded("pose callback failed", [&] {
       transport::TakeEach<framegraph_wire_PoseSample, 8>(reader, [self](const framegraph_wire_PoseSample& s) {
         const PoseUpdate update = transport::FromWire(s);
+        // A replica taking the stream over (OWNERSHIP EXCLUSIVE) may send a sample the previous
+        // one already sent, or its TRANSIENT_LOCAL history may be older: seq is the same number
+        // from every replica, so anything not newer than what was delivered is dropped. Cyclone
+        // runs one listener call at a time per reader: last_seq_ needs no lock.
+        if (self->has_last_ && update.seq <= self->last_seq_) {
+          self->dropped_.fetch_add(1, std::memory_order_relaxed);
+          return;
+        }
+        self->has_last_ = true;
+        self->last_seq_ = update.seq;
         self->received_.fetch_add(1, std::memory_order_relaxed);
         self->callback_(update);
       });
@@ -58,6 +69,9 @@ class PoseSubscription::Impl {
   std::string name_;
   std::function<void(const PoseUpdate&)> callback_;
   std::atomic<std::uint64_t> received_{0};
+  std::atomic<std::uint64_t> dropped_{0};
+  bool has_last_ = false;  // the listener's only
+  std::uint64_t last_seq_ = 0;
   transport::Entity topic_;
   transport::Entity reader_;
 };
@@ -67,5 +81,6 @@ PoseSubscription::PoseSubscription(Client& client, std::string name, std::functi
 PoseSubscription::~PoseSubscription() = default;
 
 std::uint64_t PoseSubscription::received() const { return impl_->received(); }
+std::uint64_t PoseSubscription::dropped() const { return impl_->dropped(); }
 
 }  // namespace framegraph::client

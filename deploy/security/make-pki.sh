@@ -336,10 +336,11 @@ role_rules() {
   case "$1" in
     server)
       # Requests arrive in the replica's own partition, framegraph.server.<GUID prefix>; a replica
-      # republishes the sets it accepts on framegraph/tf and framegraph/tf_static for the others.
-      ps_rule subscribe "$transform_topics"
+      # republishes the sets it accepts on framegraph/tf and framegraph/tf_static for the others,
+      # and the pose streams it holds on framegraph/pose_streams (servers only).
+      ps_rule subscribe "$transform_topics framegraph/pose_streams"
       ps_rule subscribe "framegraph/request" "framegraph.server.*"
-      ps_rule publish "framegraph/pose framegraph/stats framegraph/tf framegraph/tf_static"
+      ps_rule publish "framegraph/pose framegraph/stats framegraph/tf framegraph/tf_static framegraph/pose_streams"
       ps_rule publish "framegraph/reply" "framegraph.reply.*"
       ;;
     client)

@@ -18,9 +18,14 @@ struct PoseStreams::Stream {
   bool has_last = false;
   core::TimePoint last_stamp{};
   bool last_failed = false;
-  std::uint64_t seq = 0;
   bool deleted = false;
 };
+
+std::uint64_t PoseStreams::SeqOf(core::TimePoint stamp) {
+  // Stamps the wire carries start at -2^31 s; the graph holds no earlier one (ValidateWireTime).
+  constexpr std::int64_t kEarliestNs = core::kWireSecondsMin * 1'000'000'000;
+  return static_cast<std::uint64_t>(core::ToNanoseconds(stamp)) - static_cast<std::uint64_t>(kEarliestNs);
+}
 
 core::Status ValidateStreamName(const std::string& name) {
   if (name.empty()) return core::InvalidArgument("pose stream name must not be empty");
@@ -151,7 +156,7 @@ void PoseStreams::EvaluateLocked(Stream& s, bool on_change) {
   sample.source = s.source;
   sample.stamp = X->stamp;
   sample.X_target_source = X->X_target_source;
-  sample.seq = ++s.seq;
+  sample.seq = SeqOf(X->stamp);
   sink_.Publish(sample);
   published_.fetch_add(1, std::memory_order_relaxed);
 }

@@ -31,6 +31,7 @@
 #include "framegraph/server/scheduler.h"
 #include "framegraph/server/snapshot.h"
 #include "framegraph/server/stats.h"
+#include "framegraph/server/stream_replication.h"
 #include "framegraph/server/status_page.h"
 #include "framegraph/server/work_queue.h"
 #include "framegraph/transport/domain.h"
@@ -64,9 +65,11 @@ core::FrameGraphOptions GraphOptions(const ServerLimits& limits) {
 /// worker: its reply can be large (every frame, the whole tree as text), or it waits: a set for
 /// the other replicas' acknowledgements (Replication) and, with a snapshot, for a disk write, a
 /// stream change for the disk write. Neither may hold the receive thread.
-bool AnsweredInline(const core::ServiceOp& op, bool durable) {
+bool AnsweredInline(const core::ServiceOp& op, bool /*durable*/) {
   if (std::holds_alternative<core::GraphOp>(op)) return false;
-  if (durable && (std::holds_alternative<core::CreateStreamOp>(op) || std::holds_alternative<core::DeleteStreamOp>(op))) {
+  // A stream change waits for the other replicas (StreamReplication), and with a snapshot for the
+  // disk.
+  if (std::holds_alternative<core::CreateStreamOp>(op) || std::holds_alternative<core::DeleteStreamOp>(op)) {
     return false;
   }
   const auto* request = std::get_if<core::Request>(&op);
@@ -127,10 +130,14 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   void CheckOwnSubject(const std::string& own_subject) const;
   /// Ingest thread: another replica's accepted set, now in the graph.
   void OnReplicatedSet(const core::SetRequest& set);
+  /// Scheduler thread: a pose stream's definition from another replica (or our own echo).
+  void ApplyReplicatedStream(const StreamReplication::Change& change);
   void OnClientGone(const transport::Guid128& client);
   /// Queues `ops` (one request) for the workers; answers "server busy" when the caps say no.
   void Queue(const RequestContext& ctx, std::vector<core::Result<core::ServiceOp>> ops);
   void PublishStats();
+  /// Keeps this replica the owner of its pose streams while it runs (transport::kPoseLivelinessLease).
+  void AssertPoseLiveliness();
   void ExpireFrames();
   /// The snapshot's transforms and pose streams back into the graph (before anything can ask).
   void Restore();
@@ -174,6 +181,8 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   transport::Entity stats_writer_;
   Scheduler scheduler_;
   PoseStreams streams_;
+  // After the streams and the scheduler it posts to; before the dispatcher that calls it.
+  StreamReplication stream_replication_;
   Dispatcher dispatcher_;
   WorkQueue work_;
   ClientShares shares_;
@@ -199,6 +208,13 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers, Identity id
       replication_(participant_.get(), server_id_, kReplicationAckTimeout, log_),
       scheduler_(log_),
       streams_(graph_, *this, scheduler_, limits_.max_pose_streams),
+      stream_replication_(participant_.get(), kReplicationAckTimeout,
+                          [this](StreamReplication::Change c) {
+                            // Cyclone's listener thread: only enqueue (a write on this topic
+                            // from its own reader's listener would wait for itself).
+                            scheduler_.At(Clock::now(), [this, c = std::move(c)] { ApplyReplicatedStream(c); });
+                          },
+                          log_),
       dispatcher_(graph_, streams_, *this, scheduler_, *this, limits_.dispatch, {}, this),
       work_(limits_.work, log_) {
   // HTTP first, so /healthz answers (and /readyz says "starting") while the rest comes up.
@@ -219,8 +235,12 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers, Identity id
   }
 
   pose_topic_ = transport::CreateTopic(participant_.get(), &framegraph_wire_PoseSample_desc, transport::kPoseTopic);
+  // Every replica publishes every stream; readers take the strongest live writer's samples. The
+  // strength comes from the server id (its GUID), so two replicas practically never tie.
   pose_writer_ = transport::Entity(
-      dds_create_writer(participant_.get(), pose_topic_.get(), transport::PoseWriterQos().get(), nullptr),
+      dds_create_writer(participant_.get(), pose_topic_.get(),
+                        transport::PoseWriterQos(transport::PoseWriterStrength(server_id_)).get(),
+                        nullptr),
       "dds_create_writer(pose)");
   stats_topic_ = transport::CreateTopic(participant_.get(), &framegraph_wire_Stats_desc, transport::kStatsTopic);
   stats_writer_ = transport::Entity(
@@ -250,6 +270,7 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers, Identity id
       [this](const core::SetRequest& set) { OnReplicatedSet(set); });
 
   scheduler_.At(Clock::now() + limits_.stats_period, [this] { PublishStats(); });
+  AssertPoseLiveliness();
   if (limits_.frame_expiry > core::Duration::zero()) {
     scheduler_.At(Clock::now() + std::chrono::seconds(1), [this] { ExpireFrames(); });
   }
@@ -480,13 +501,33 @@ void Server::Impl::OnReplicatedSet(const core::SetRequest& set) {
 }
 
 core::Status Server::Impl::StreamCreated(const core::CreateStreamOp& op) {
+  // On disk (if configured), then at the other replicas, then acknowledged (worker thread).
   durable_.RecordStreamCreated(op);
-  return durable_.Flush();
+  if (core::Status s = durable_.Flush(); !s) return s;
+  return stream_replication_.AcceptedCreate(op);
 }
 
 core::Status Server::Impl::StreamDeleted(const core::DeleteStreamOp& op) {
   durable_.RecordStreamDeleted(op.name);
-  return durable_.Flush();
+  if (core::Status s = durable_.Flush(); !s) return s;
+  return stream_replication_.AcceptedDelete(op.name);
+}
+
+void Server::Impl::ApplyReplicatedStream(const StreamReplication::Change& change) {
+  if (stopped_.load() || !stream_replication_.Adopt(change)) return;
+  // A newer definition replaces whatever this replica has under the name.
+  const bool had = streams_.Delete(core::DeleteStreamOp{change.op.name}).ok();
+  if (change.deleted) {
+    if (had) durable_.RecordStreamDeleted(change.op.name);
+  } else if (core::Status s = streams_.Create(change.op); !s) {
+    log_->warn("replicated pose stream '{}' not created: {}", change.op.name, s.error().message);
+    if (had) durable_.RecordStreamDeleted(change.op.name);
+  } else {
+    durable_.RecordStreamCreated(change.op);
+  }
+  if (durable_.durable()) {
+    if (core::Status s = durable_.Flush(); !s) log_->warn("snapshot: {}", s.error().message);
+  }
 }
 
 // ---- pose streams --------------------------------------------------------------------------
@@ -561,6 +602,12 @@ void Server::Impl::PublishStats() {
   // are empty, give it back to the system so the server's size follows its load.
   if (work_.queued_ops() == 0) ::malloc_trim(0);
   scheduler_.At(now + limits_.stats_period, [this] { PublishStats(); });
+}
+
+void Server::Impl::AssertPoseLiveliness() {
+  const dds_return_t rc = dds_assert_liveliness(pose_writer_.get());
+  if (rc < 0) log_->warn("pose streams: dds_assert_liveliness: {}", dds_strretcode(rc));
+  scheduler_.At(Clock::now() + std::chrono::nanoseconds(transport::kPoseLivelinessAssert), [this] { AssertPoseLiveliness(); });
 }
 
 void Server::Impl::ExpireFrames() {

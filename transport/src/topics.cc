@@ -30,8 +30,24 @@ Qos RequestReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll())
 // slow client can never block the writer (and with it the server's listener).
 Qos ReplyWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1024)); }
 Qos ReplyReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
-Qos PoseWriterQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepLast(1)); }
-Qos PoseReaderQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepLast(16)); }
+int32_t PoseWriterStrength(const std::string& server_id) {
+  // FNV-1a, not std::hash: the same number in every build and every language.
+  std::uint32_t h = 2166136261u;
+  for (const char c : server_id) {
+    h ^= static_cast<std::uint8_t>(c);
+    h *= 16777619u;
+  }
+  return static_cast<int32_t>(h & 0x7fffffffu);
+}
+Qos PoseWriterQos(int32_t strength) {
+  return std::move(
+      Qos().Reliable().TransientLocal(1).KeepLast(1).Exclusive(strength).ManualLiveliness(kPoseLivelinessLease));
+}
+Qos PoseReaderQos() {
+  return std::move(Qos().Reliable().TransientLocal(1).KeepLast(16).Exclusive());
+}
+Qos PoseStreamsWriterQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepLast(1)); }
+Qos PoseStreamsReaderQos() { return std::move(Qos().Reliable().TransientLocal(1).KeepAll()); }
 Qos StatsWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1)); }
 Qos StatsReaderQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1)); }
 

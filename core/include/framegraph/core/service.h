@@ -111,8 +111,8 @@ inline bool IsError(const ServiceResult& result) { return ErrorOf(result) != nul
 /// result types, which carry none, a kParse Error that says so.
 const Reply& AsReply(const ServiceResult& result);
 
-/// One sample of a pose stream: X_target_source at `stamp`. `seq` counts the samples the stream
-/// has published, from 1.
+/// One sample of a pose stream: X_target_source at `stamp`. `seq` grows with the stamp and is the
+/// same from every replica (server PoseStreams::SeqOf: ns from -2^31 s to the stamp).
 struct PoseStreamSample {
   std::string stream;
   std::string target;

@@ -25,7 +25,9 @@ class PoseSink {
 
 /// The server's pose streams: each publishes X_target_source under its name, at a rate (a timer
 /// tick) or on every change of the graph (rate 0). A sample is published only when its stamp is
-/// new, so subscribers never see the same pose twice; `seq` counts a stream's samples from 1.
+/// new, so subscribers never see the same pose twice. `seq` is SeqOf(stamp): the same number for
+/// the same sample from any replica (every replica runs every stream, StreamReplication), growing
+/// along a stream, so a subscriber that switches replicas drops what is not newer.
 ///
 /// Thread-safety: every method may be called from any thread; a stream's evaluations are
 /// serialised by its own lock (a tick and an on-change evaluation may race). Non-copyable.
@@ -41,6 +43,9 @@ class PoseStreams final : public PoseStreamRegistry {
   void GraphChanged() override;
 
   std::size_t size() const;
+  /// A sample's seq: nanoseconds from the wire's earliest time (-2^31 s, 1901-12-13T20:45:52Z)
+  /// to `stamp`; strictly increasing with the stamp.
+  static std::uint64_t SeqOf(core::TimePoint stamp);
   std::uint64_t published() const { return published_.load(std::memory_order_relaxed); }
   /// Evaluations whose lookup failed (an on-change stream counts a failure once per outage).
   std::uint64_t failures() const { return failures_.load(std::memory_order_relaxed); }

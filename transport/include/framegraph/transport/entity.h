@@ -113,6 +113,18 @@ class Qos {
     dds_qset_writer_data_lifecycle(qos_, false);
     return *this;
   }
+  /// OWNERSHIP EXCLUSIVE (readers and writers alike; a writer's `strength` decides, readers pass 0).
+  Qos& Exclusive(int32_t strength = 0) {
+    dds_qset_ownership(qos_, DDS_OWNERSHIP_EXCLUSIVE);
+    dds_qset_ownership_strength(qos_, strength);
+    return *this;
+  }
+  /// LIVELINESS MANUAL_BY_TOPIC: the writer is alive while it writes or asserts liveliness
+  /// (dds_assert_liveliness) at least once per `lease`; readers see it lose liveliness after that.
+  Qos& ManualLiveliness(dds_duration_t lease) {
+    dds_qset_liveliness(qos_, DDS_LIVELINESS_MANUAL_BY_TOPIC, lease);
+    return *this;
+  }
   /// One partition (for publishers and subscribers).
   Qos& Partition(const char* name) {
     dds_qset_partition1(qos_, name);

@@ -18,6 +18,7 @@ inline constexpr const char* kRequestTopic = "framegraph/request";
 inline constexpr const char* kReplyTopic = "framegraph/reply";
 inline constexpr const char* kPoseTopic = "framegraph/pose";
 inline constexpr const char* kStatsTopic = "framegraph/stats";
+inline constexpr const char* kPoseStreamsTopic = "framegraph/pose_streams";
 /// ROS 2 (rmw_cyclonedds: "rt" + ROS name).
 inline constexpr const char* kRosTfTopic = "rt/tf";
 inline constexpr const char* kRosTfStaticTopic = "rt/tf_static";
@@ -43,8 +44,21 @@ Qos RequestWriterQos();  // RELIABLE (max_blocking 0), VOLATILE, KEEP_LAST kRequ
 Qos RequestReaderQos();
 Qos ReplyWriterQos();
 Qos ReplyReaderQos();
-Qos PoseWriterQos();
-Qos PoseReaderQos();
+/// Pose streams continue from a surviving replica (docs/reliability.md): every replica publishes
+/// every stream, OWNERSHIP EXCLUSIVE with its own `strength`, so a reader takes the strongest live
+/// writer's samples only. Liveliness is MANUAL_BY_TOPIC with this lease: a server asserts it every
+/// kPoseLivelinessAssert (and with each write), so a replica killed or stopped loses its streams to
+/// the next strongest within the lease, not its participant's 10 s. (A DEADLINE would not do: a
+/// Cyclone reader renews an instance's deadline on the other writers' rejected samples too.)
+inline constexpr dds_duration_t kPoseLivelinessLease = DDS_MSECS(250);
+inline constexpr dds_duration_t kPoseLivelinessAssert = DDS_MSECS(80);
+/// The ownership strength of a replica's pose writer: from its server id (the participant GUID as
+/// text), so two replicas practically never tie, and anyone who knows the id can tell the owner.
+int32_t PoseWriterStrength(const std::string& server_id);
+Qos PoseWriterQos(int32_t strength);  // RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1, EXCLUSIVE, MANUAL_BY_TOPIC
+Qos PoseReaderQos();                  // RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 16, EXCLUSIVE
+Qos PoseStreamsWriterQos();  // RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1
+Qos PoseStreamsReaderQos();  // RELIABLE, TRANSIENT_LOCAL, KEEP_ALL
 Qos StatsWriterQos();
 Qos StatsReaderQos();
 
