@@ -18,6 +18,8 @@ x-lan-environment: &lan
 services:
   framegraphd:
     environment: *lan
+  framegraphd-2:
+    environment: *lan
   demo:
     environment: *lan
   checker:

@@ -23,6 +23,12 @@ services:
       FRAMEGRAPH_LOG_LEVEL: ${FRAMEGRAPH_LOG_LEVEL:-info}
     volumes:
       - ${FRAMEGRAPH_PKI:?set FRAMEGRAPH_PKI to the directory make-pki.sh made}/server:/etc/framegraph/pki:ro
+  framegraphd-2:  # the second replica: the same `server` identity
+    environment:
+      <<: *pki
+      FRAMEGRAPH_LOG_LEVEL: ${FRAMEGRAPH_LOG_LEVEL:-info}
+    volumes:
+      - ${FRAMEGRAPH_PKI:?set FRAMEGRAPH_PKI to the directory make-pki.sh made}/server:/etc/framegraph/pki:ro
   demo:
     environment: *pki
     volumes:

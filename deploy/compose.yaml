@@ -1,4 +1,4 @@
-# framegraph on one host: framegraphd, the demo publisher (a robot driving a circle,
+# framegraph on one host: two framegraphd replicas, the demo publisher (a robot driving a circle,
 # map->odom->base_link->{laser,camera}) and a checker that exits 0 only if the service's answers
 # are right. Every container uses the host network and the loopback Cyclone config, so nothing
 # leaves the host. Needs podman-compose >= 1.0.6 (1.0.3 cannot do network_mode: host).
@@ -13,7 +13,10 @@
 # Environment (all optional): FRAMEGRAPH_IMAGE (default localhost/framegraph:latest),
 # FRAMEGRAPH_DOMAIN (DDS domain id, default 0), FRAMEGRAPH_LOG_LEVEL (default info),
 # FRAMEGRAPH_HTTP (framegraphd's metrics, health and status page; default 127.0.0.1:9464, on the
-# host's loopback since the stack uses the host network: open http://127.0.0.1:9464/).
+# host's loopback since the stack uses the host network: open http://127.0.0.1:9464/),
+# FRAMEGRAPH_HTTP_2 (the second replica's, default 127.0.0.1:9465). Two replicas on one domain
+# are safe: each request is answered by one (docs/reliability.md); kill either and clients move
+# to the other within ~100 ms.
 # For a real network use the overlay compose.lan.yaml (docs/deploy.md).
 # No healthchecks: Podman 4.3 needs systemd for them; the checker waits with a retry loop.
 name: framegraph
@@ -42,6 +45,18 @@ services:
       - ./config/framegraph.json:/etc/framegraph/config.json:ro
     stop_grace_period: 10s
 
+  # The second replica: the same image, config and domain; only its HTTP port differs (host network).
+  framegraphd-2:
+    <<: *framegraph
+    environment:
+      <<: *environment
+      FRAMEGRAPH_LOG_LEVEL: ${FRAMEGRAPH_LOG_LEVEL:-info}
+      FRAMEGRAPH_HTTP: ${FRAMEGRAPH_HTTP_2:-127.0.0.1:9465}
+    volumes:
+      - ./cyclonedds/loopback.xml:/etc/framegraph/cyclonedds.xml:ro
+      - ./config/framegraph.json:/etc/framegraph/config.json:ro
+    stop_grace_period: 10s
+
   demo:
     <<: *framegraph
     depends_on: [framegraphd]
@@ -49,7 +64,7 @@ services:
 
   checker:
     <<: *framegraph
-    depends_on: [framegraphd, demo]
+    depends_on: [framegraphd, framegraphd-2, demo]
     environment:
       <<: *environment
       CHECK_TIMEOUT_S: "60"

@@ -1,9 +1,14 @@
-# framegraphd on Kubernetes. A Deployment with exactly one replica and the Recreate strategy:
+# framegraphd on Kubernetes. A Deployment of two replicas (docs/reliability.md):
 # - the service's state is in memory and rebuilt from its publishers (static transforms are
-#   TRANSIENT_LOCAL and republished by their writers, config statics are loaded at start), so it
-#   needs no stable storage or identity, which is what a StatefulSet would add;
-# - two framegraphd on one DDS domain would both answer every request, so a rolling update (old
-#   and new pod at once) is avoided: Recreate stops the old pod first.
+#   TRANSIENT_LOCAL and republished by their writers, config statics are loaded at start, service
+#   sets and pose streams are replicated between the replicas), so it needs no stable storage or
+#   identity, which is what a StatefulSet would add;
+# - each request is addressed to one replica (partition framegraph.server.<GUID prefix>), so two
+#   replicas on one domain never answer twice; a client moves to the other within ~100 ms when
+#   one dies;
+# - hostNetwork: two replicas on one node would both listen on port 9464, so the anti-affinity
+#   below puts them on different nodes, and a rolling update replaces one pod at a time without
+#   a surge (maxSurge 0). pdb.yaml keeps one running through voluntary disruptions (drains).
 # DDS discovery: hostNetwork, so Cyclone uses the node's interface and multicast on the node's LAN
 # (robots, other hosts). Multicast across pod networks is usually unavailable; docs/deploy.md
 # explains the unicast peer-list alternative for pod networking.
@@ -13,8 +18,10 @@ metadata:
   name: framegraphd
   labels: {app.kubernetes.io/name: framegraph, app.kubernetes.io/component: server}
 spec:
-  replicas: 1
-  strategy: {type: Recreate}
+  replicas: 2
+  strategy:
+    type: RollingUpdate
+    rollingUpdate: {maxSurge: 0, maxUnavailable: 1}
   selector:
     matchLabels: {app.kubernetes.io/name: framegraph, app.kubernetes.io/component: server}
   template:
@@ -27,6 +34,12 @@ spec:
         prometheus.io/port: "9464"
         prometheus.io/path: /metrics
     spec:
+      affinity:
+        podAntiAffinity:
+          requiredDuringSchedulingIgnoredDuringExecution:
+            - labelSelector:
+                matchLabels: {app.kubernetes.io/name: framegraph, app.kubernetes.io/component: server}
+              topologyKey: kubernetes.io/hostname
       hostNetwork: true
       dnsPolicy: ClusterFirstWithHostNet
       # framegraphd stops cleanly on SIGTERM within a second; leave room for a slow node.

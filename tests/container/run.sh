@@ -126,6 +126,8 @@ t=$SECONDS
 compose=(podman-compose -p "$project" -f deploy/compose.yaml)
 compose_http=127.0.0.1:$(free_port)
 export FRAMEGRAPH_HTTP=$compose_http
+FRAMEGRAPH_HTTP_2=127.0.0.1:$(free_port)
+export FRAMEGRAPH_HTTP_2
 FRAMEGRAPH_IMAGE=$tag FRAMEGRAPH_DOMAIN=$compose_domain "${compose[@]}" up -d --no-build >"$work/compose.log" 2>&1 || {
   cat "$work/compose.log"
   fail "podman-compose up failed"
@@ -151,6 +153,19 @@ if command -v promtool >/dev/null; then promtool check metrics <"$work/metrics" 
 [[ $(http_get "http://$compose_http/graph.svg" "$work/graph.svg") == 200 ]] || { cat "$work/graph.svg"; fail "compose: /graph.svg"; }
 grep -q '<title>base_link</title>' "$work/graph.svg" || fail "compose: the drawing lacks base_link"
 log "4. compose stack: /readyz, /healthz, /metrics (promtool), /graph.svg answer on $compose_http"
+
+# Two replicas: kill -9 of the second while a host client looks up back to back; every lookup
+# must be answered (the client moves to the first replica). The first stays for the SIGTERM check.
+[[ $(http_get "http://$FRAMEGRAPH_HTTP_2/readyz" "$work/readyz2") == 200 ]] || { cat "$work/readyz2"; fail "compose: replica 2 /readyz"; }
+"$cli" lookup --domain "$compose_domain" --timeout 2 --watch --rate 20 --duration 4 map base_link >"$work/failover.txt" 2>&1 &
+watch_pid=$!
+sleep 1.5
+podman kill -s KILL "${project}_framegraphd-2_1" >/dev/null || fail "cannot kill replica 2"
+wait "$watch_pid" || { tail -5 "$work/failover.txt"; fail "compose: the watching lookup exited non-zero"; }
+answered=$(grep -c '^pose of' "$work/failover.txt" || true)
+failed=$(grep -c 'lookup failed' "$work/failover.txt" || true)
+[[ $failed == 0 && $answered -ge 40 ]] || { grep -m3 'lookup failed' "$work/failover.txt"; fail "compose: $failed failed lookups, $answered answered across the kill of replica 2"; }
+log "4. compose stack: kill -9 of replica 2: $answered lookups answered, none failed"
 
 # SIGTERM: podman stop sends the image's STOPSIGNAL (SIGTERM) to catatonit, which forwards it;
 # framegraphd must exit 0 well before the 10 s kill timeout.
