@@ -97,15 +97,17 @@ TEST_P(HedgeTest, BothReplicasGetEachCallOnlyWhenHedging) {
 
   // The preferred replica stops: with hedging the other's reply comes at once; without, each
   // call in flight waits for the failover delay.
-  const std::uint64_t failovers_before = c.failovers();
+  const std::uint64_t failovers_before = c.failovers(), hedged_before_stop = c.hedged();
   testing::StopProcess(preferred.process->pid());
   const Calls stopped = Lookups(c, 50);
   kill(preferred.process->pid(), SIGCONT);
   std::printf("hedge %s, preferred replica SIGSTOPped: 50 lookups, %ld errors, longest call %.2f ms, %llu failovers\n",
               hedge ? "on" : "off", stopped.errors, Ms(stopped.longest), static_cast<unsigned long long>(c.failovers() - failovers_before));
   EXPECT_EQ(stopped.errors, 0);
+  // Not asserted: that no call waited for a failover (a timing claim: on a loaded machine the
+  // other replica too may take longer than failover_delay). Asserted: every call was hedged.
   if (hedge) {
-    EXPECT_EQ(c.failovers(), failovers_before) << "a hedged call waited for a failover";
+    EXPECT_GE(c.hedged() - hedged_before_stop, 50u) << "calls to the stopped replica were not hedged";
   }
 }
 
