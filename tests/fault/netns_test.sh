@@ -32,8 +32,13 @@ WORK=$(mktemp -d)
 pids=()
 hosts=(a b c)
 cleanup() {
-  local p
+  local p h
   for p in "${pids[@]}"; do kill -9 "$p" 2>/dev/null; done
+  # `ip netns exec` forks: killing it leaves its child running (reparented to init), so every
+  # process still inside one of our namespaces goes too, before the namespace does.
+  for h in br "${hosts[@]}"; do
+    for p in $(ip netns pids "${tag}-$h" 2>/dev/null); do kill -9 "$p" 2>/dev/null; done
+  done
   wait 2>/dev/null
   for h in br "${hosts[@]}"; do ip netns del "${tag}-$h" 2>/dev/null; done
   rm -rf "$WORK"
