@@ -263,7 +263,7 @@ podman play kube --down "$work/pod.yaml" >/dev/null 2>&1 || fail "podman play ku
 log "5. pod stopped (framegraphd exit 0) and removed"
 
 # 5b. The Kubernetes Deployment itself (deploy/k8s/configmap.yaml + deployment.yaml) with podman play
-# kube: the same manifests with three test-only changes, so nothing leaves loopback: the ConfigMap's
+# kube: the same manifests with test-only changes (the two for Podman are explained below), so nothing leaves loopback: the ConfigMap's
 # Cyclone XML is pod-test.yaml's loopback one, the domain is the test's own and the image is the
 # test's. Its probes' command (framegraph health) is run by hand, since Podman 4.3 cannot schedule
 # healthchecks without systemd.
@@ -293,6 +293,20 @@ for kind in ("readinessProbe", "livenessProbe"):
     paths.append(get["path"])
     get["port"] = int(port)  # the test's own port, on loopback only
 env["FRAMEGRAPH_HTTP"]["value"] = "127.0.0.1:" + port
+# Two changes for Podman, which is one node with no scheduler: one replica (on one node the
+# required anti-affinity would keep a second pending, as a single-node cluster does; Podman would
+# start both, on one host network), and no `ports` (Podman 4.3 refuses port mappings with host
+# networking: "PortMappings can only be used with Bridge or slirp4netns networking"). What they
+# drop is checked here instead.
+assert dep["spec"]["replicas"] == 2, dep["spec"]["replicas"]
+anti = dep["spec"]["template"]["spec"]["affinity"]["podAntiAffinity"]["requiredDuringSchedulingIgnoredDuringExecution"]
+assert anti[0]["topologyKey"] == "kubernetes.io/hostname", anti
+pdb = yaml.safe_load(open("deploy/k8s/pdb.yaml"))
+assert pdb["kind"] == "PodDisruptionBudget" and pdb["spec"]["minAvailable"] == 1, pdb
+assert pdb["spec"]["selector"]["matchLabels"] == dep["spec"]["selector"]["matchLabels"], pdb
+assert [p["containerPort"] for p in container["ports"]] == [int(listen_port)], container["ports"]
+dep["spec"]["replicas"] = 1
+del container["ports"]
 open(probes, "w").write("\n".join(paths) + "\n")
 yaml.safe_dump_all([cm, dep], open(out, "w"))
 PY

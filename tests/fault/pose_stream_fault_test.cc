@@ -56,27 +56,11 @@ TEST(PoseStreamFaultTest, AStreamContinuesFromTheSurvivorWhenItsReplicaIsKilled)
   // A moving base at 100 Hz; the stream, created through whichever replica c talks to, at 50 Hz.
   Client publisher_client(testing::Options());
   client::Broadcaster tf(publisher_client, "pose_stream_fault_test");
-  std::atomic<bool> publishing{true};
-  std::thread publisher([&] {
-    int i = 0;
-    while (publishing.load()) {
-      try {
-        tf.SendTransform("world", "base", std::chrono::time_point_cast<core::Duration>(std::chrono::system_clock::now()),
-                         testing::Tr(++i));
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "publisher: %s\n", e.what());
-      }
-      std::this_thread::sleep_for(10ms);
-    }
+  int published = 0;
+  testing::Repeating publisher(10ms, [&] {
+    tf.SendTransform("world", "base", std::chrono::time_point_cast<core::Duration>(std::chrono::system_clock::now()),
+                     testing::Tr(++published));
   });
-  struct Join {
-    std::atomic<bool>& flag;
-    std::thread& t;
-    ~Join() {
-      flag.store(false);
-      if (t.joinable()) t.join();
-    }
-  } join_publisher{publishing, publisher};
 
   std::mutex mutex;
   std::vector<Arrival> arrivals;
@@ -111,8 +95,7 @@ TEST(PoseStreamFaultTest, AStreamContinuesFromTheSurvivorWhenItsReplicaIsKilled)
   const auto kill_at = Clock::now();
   owner.Kill();
   std::this_thread::sleep_for(2000ms);
-  publishing.store(false);
-  publisher.join();
+  publisher.Stop();
   const std::uint64_t dropped = sub->dropped();
   sub.reset();  // no callback runs after this
 

@@ -57,26 +57,10 @@ TEST(ReplicaRejoinTest, KillEachReplicaInTurnWithARestartInBetweenGivesNoErrors)
   ASSERT_TRUE(setter.Set("world", "mount", core::kTimeZero, testing::Tr(0.75), true, 5s));
   ASSERT_TRUE(setter.Set("mount", "camera", core::kTimeZero, testing::Tr(0.125), true, 5s));
   client::Broadcaster tf(setter, "rejoin_test");
-  std::atomic<bool> publishing{true};
-  std::thread publisher([&] {
-    while (publishing.load()) {
-      try {
-        tf.SendTransform("world", "base", std::chrono::time_point_cast<core::Duration>(std::chrono::system_clock::now()),
-                         testing::Tr(1.5));
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "publisher: %s\n", e.what());
-      }
-      std::this_thread::sleep_for(20ms);
-    }
+  testing::Repeating publisher(20ms, [&] {
+    tf.SendTransform("world", "base", std::chrono::time_point_cast<core::Duration>(std::chrono::system_clock::now()),
+                     testing::Tr(1.5));
   });
-  struct Join {
-    std::atomic<bool>& flag;
-    std::thread& t;
-    ~Join() {
-      flag.store(false);
-      if (t.joinable()) t.join();
-    }
-  } join_publisher{publishing, publisher};
   const std::vector<std::string> all_frames = {"world", "mount", "camera", "base"};
   ASSERT_TRUE(Eventually([&] { return a->HasFrames(all_frames) && b.HasFrames(all_frames); }, 10000ms));
 

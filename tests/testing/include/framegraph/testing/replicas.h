@@ -5,9 +5,13 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -85,5 +89,34 @@ inline double CpuSeconds(pid_t pid) {
   }
   return static_cast<double>(utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
 }
+
+/// Runs `step` every `period` on a thread of its own until Stop() or destruction, e.g. a
+/// publisher feeding replicas while a fault test kills them. A step that throws is reported on
+/// stderr and the loop goes on: a publisher's hiccup must not end the test.
+class Repeating {
+ public:
+  Repeating(std::chrono::milliseconds period, std::function<void()> step)
+      : thread_([this, period, step = std::move(step)] {
+          while (running_.load()) {
+            try {
+              step();
+            } catch (const std::exception& e) {
+              std::fprintf(stderr, "repeating step: %s\n", e.what());
+            }
+            std::this_thread::sleep_for(period);
+          }
+        }) {}
+  Repeating(const Repeating&) = delete;
+  Repeating& operator=(const Repeating&) = delete;
+  ~Repeating() { Stop(); }
+  void Stop() {
+    running_.store(false);
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  std::atomic<bool> running_{true};  // before thread_: the thread reads it from its first step
+  std::thread thread_;
+};
 
 }  // namespace framegraph::testing
