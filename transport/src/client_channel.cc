@@ -176,7 +176,9 @@ std::vector<Guid128> ClientChannel::SyncServers() {
   std::vector<Discovered> wanted;
   {
     std::lock_guard lock(discovered_mutex_);
-    for (const auto& [handle, d] : discovered_) {
+    for (const auto& entry : discovered_) {
+      // Not a structured binding: clang 14 (the fuzz build) cannot capture one in a lambda.
+      const Discovered& d = entry.second;
       if (std::none_of(wanted.begin(), wanted.end(), [&](const Discovered& w) { return w.server == d.server; })) {
         wanted.push_back(d);
       }
