@@ -198,6 +198,17 @@ def test_broadcasters(client, domain):
     assert client.lookup("world", "py_dyn_b", 70.0).stamp == 70.0
 
 
+def _exits_cleanly(script, domain, runs):
+    """Runs `script` (argv: domain, run number) `runs` times; each must print "exiting" and exit 0."""
+    env = dict(os.environ)
+    env.pop("CYCLONEDDS_URI", None)
+    for run in range(runs):
+        out = subprocess.run([sys.executable, "-c", script, str(domain), str(run)], capture_output=True, text=True,
+                             timeout=60, env=env)
+        assert out.returncode == 0, (run, out.returncode, out.stderr[-2000:])
+        assert "exiting" in out.stdout
+
+
 def test_interpreter_exit_with_live_subscriptions(server, domain):
     """A process that exits while samples stream (200 Hz) into live subscriptions exits cleanly."""
     script = textwrap.dedent("""
@@ -213,13 +224,7 @@ def test_interpreter_exit_with_live_subscriptions(server, domain):
         time.sleep(0.3)
         print("exiting", flush=True)
     """)
-    env = dict(os.environ)
-    env.pop("CYCLONEDDS_URI", None)
-    for run in range(3):
-        out = subprocess.run([sys.executable, "-c", script, str(domain), str(run)], capture_output=True, text=True,
-                             timeout=60, env=env)
-        assert out.returncode == 0, out.stderr
-        assert "exiting" in out.stdout
+    _exits_cleanly(script, domain, runs=3)
 
 
 def test_interpreter_exit_with_daemon_threads_inside_calls(server, domain):
@@ -250,10 +255,4 @@ def test_interpreter_exit_with_daemon_threads_inside_calls(server, domain):
         assert calls[0] > 0
         print("exiting", flush=True)
     """)
-    env = dict(os.environ)
-    env.pop("CYCLONEDDS_URI", None)
-    for run in range(8):
-        out = subprocess.run([sys.executable, "-c", script, str(domain), str(run)], capture_output=True, text=True,
-                             timeout=60, env=env)
-        assert out.returncode == 0, (run, out.returncode, out.stderr[-2000:])
-        assert "exiting" in out.stdout
+    _exits_cleanly(script, domain, runs=8)
