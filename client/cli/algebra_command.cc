@@ -27,9 +27,7 @@ core::Result<double> Number(const std::string& text, std::string_view what) {
 }
 
 core::Result<core::RotationRep> Rep(const std::vector<std::string>& values, bool in_degrees, std::string_view flag) {
-  core::Result<core::RotationRep> rep = ParseConvertInput(values, in_degrees);
-  if (!rep) return core::InvalidArgument(core::StrCat(flag, ": ", rep.error().message));
-  return rep;
+  return ParseConvertInput(values, in_degrees, flag);
 }
 
 // X Y Z then a REP.

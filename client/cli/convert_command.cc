@@ -8,6 +8,8 @@
 #include <string_view>
 #include <system_error>
 
+#include "framegraph/core/str_cat.h"
+
 namespace framegraph::cli {
 namespace {
 
@@ -55,9 +57,10 @@ core::Result<double> ParseNumber(const std::string& text, std::string_view what)
   return value;
 }
 
-core::Error WrongCount(std::string_view kind, std::size_t want, std::size_t got, std::string_view names) {
-  return core::InvalidArgument("--from " + std::string(kind) + " takes " + std::to_string(want) + " values (" +
-                               std::string(names) + "), got " + std::to_string(got));
+core::Error WrongCount(std::string_view flag, std::string_view kind, std::size_t want, std::size_t got,
+                       std::string_view names) {
+  return core::InvalidArgument(core::StrCat(flag, " ", kind, " takes ", std::to_string(want), " values (", names,
+                                            "), got ", std::to_string(got)));
 }
 
 // The printed name of an angle unit.
@@ -107,45 +110,51 @@ void Print(const core::RotationRep& rep, bool gimbal_lock, const NumberFormat& n
 
 }  // namespace
 
-core::Result<core::RotationRep> ParseConvertInput(const std::vector<std::string>& from, bool in_degrees) {
-  if (from.empty()) return core::InvalidArgument("--from needs a representation and its values: " + std::string(kUsageKinds));
+core::Result<core::RotationRep> ParseConvertInput(const std::vector<std::string>& from, bool in_degrees,
+                                                  std::string_view flag) {
+  if (from.empty()) {
+    return core::InvalidArgument(core::StrCat(flag, " needs a representation and its values: ", kUsageKinds));
+  }
   const std::string& kind_name = from[0];
   const std::optional<core::RotationKind> kind = core::ParseRotationKind(kind_name);
   if (!kind) {
-    return core::InvalidArgument("unknown representation \"" + kind_name + "\" after --from; expected one of: " +
-                                 std::string(kUsageKinds));
+    return core::InvalidArgument(
+        core::StrCat("unknown representation \"", kind_name, "\" after ", flag, "; expected one of: ", kUsageKinds));
   }
   // The values after the kind (for euler, after the sequence).
   const std::size_t first_value = *kind == core::RotationKind::kEuler ? 2 : 1;
   std::vector<double> v;
   for (std::size_t i = first_value; i < from.size(); ++i) {
-    core::Result<double> number = ParseNumber(from[i], "value " + std::to_string(i - first_value + 1) + " of --from " + kind_name);
+    core::Result<double> number = ParseNumber(from[i], core::StrCat("value ", std::to_string(i - first_value + 1), " of ", flag, " ", kind_name));
     if (!number) return std::move(number).error();
     v.push_back(*number);
   }
   switch (*kind) {
     case core::RotationKind::kQuaternion:
-      if (v.size() != 4) return WrongCount(kind_name, 4, v.size(), "W X Y Z");
+      if (v.size() != 4) return WrongCount(flag, kind_name, 4, v.size(), "W X Y Z");
       return core::RotationRep(core::QuaternionRep{core::QuaternionWxyz{v[0], v[1], v[2], v[3]}});
     case core::RotationKind::kMatrix: {
-      if (v.size() != 9) return WrongCount(kind_name, 9, v.size(), "the 9 entries row by row");
+      if (v.size() != 9) return WrongCount(flag, kind_name, 9, v.size(), "the 9 entries row by row");
       core::MatrixRep m;
       for (std::size_t i = 0; i < 9; ++i) m.rows[i / 3][i % 3] = v[i];
       return core::RotationRep(m);
     }
     case core::RotationKind::kEuler: {
-      if (from.size() < 2) return core::InvalidArgument("--from euler needs a sequence first, e.g. --from euler ZYX 0.3 0.2 0.1");
-      if (v.size() != 3) return WrongCount(kind_name, 3, v.size(), "after the sequence: A1 A2 A3");
+      if (from.size() < 2) {
+        return core::InvalidArgument(
+            core::StrCat(flag, " euler needs a sequence first, e.g. ", flag, " euler ZYX 0.3 0.2 0.1"));
+      }
+      if (v.size() != 3) return WrongCount(flag, kind_name, 3, v.size(), "after the sequence: A1 A2 A3");
       return core::RotationRep(core::EulerRep{from[1], {v[0], v[1], v[2]}, in_degrees});
     }
     case core::RotationKind::kRpy:
-      if (v.size() != 3) return WrongCount(kind_name, 3, v.size(), "ROLL PITCH YAW");
+      if (v.size() != 3) return WrongCount(flag, kind_name, 3, v.size(), "ROLL PITCH YAW");
       return core::RotationRep(core::RpyRep{v[0], v[1], v[2], in_degrees});
     case core::RotationKind::kAxisAngle:
-      if (v.size() != 4) return WrongCount(kind_name, 4, v.size(), "X Y Z ANGLE");
+      if (v.size() != 4) return WrongCount(flag, kind_name, 4, v.size(), "X Y Z ANGLE");
       return core::RotationRep(core::AxisAngleRep{Eigen::Vector3d(v[0], v[1], v[2]), v[3], in_degrees});
     case core::RotationKind::kRotationVector:
-      if (v.size() != 3) return WrongCount(kind_name, 3, v.size(), "X Y Z, radians");
+      if (v.size() != 3) return WrongCount(flag, kind_name, 3, v.size(), "X Y Z, radians");
       return core::RotationRep(core::RotationVectorRep{Eigen::Vector3d(v[0], v[1], v[2])});
   }
   return core::InvalidArgument("unknown representation \"" + kind_name + "\"");

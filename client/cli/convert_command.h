@@ -2,6 +2,7 @@
 
 #include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "command.h"
@@ -21,7 +22,10 @@ struct ConvertOptions {
 };
 
 /// Builds the input representation from `from`; errors are kInvalidArgument and name the problem.
-core::Result<core::RotationRep> ParseConvertInput(const std::vector<std::string>& from, bool in_degrees);
+/// Parses KIND then its values. `flag` names the option the values came from in error texts
+/// ("--from" for convert; rot and pose pass their own, e.g. "-r").
+core::Result<core::RotationRep> ParseConvertInput(const std::vector<std::string>& from, bool in_degrees,
+                                                  std::string_view flag = "--from");
 
 /// Runs the conversion and prints it, labelled, to `out`. Returns the error (for stderr) if any.
 core::Status RunConvert(const ConvertOptions& options, std::ostream& out);

@@ -50,6 +50,6 @@ expect_in "$WORK/out" 'field \"t[1]\" must be in [0, 1], got 1.5'
 cli_case 1 rot mean -r rpy 0 0 0 -r rpy 0 0 1 -w 1 -1
 expect_in "$WORK/out" 'field \"weights[1]\" must not be negative, got -1'
 expect_exit 1 "$FG" rot inverse --local -r rpy 1 2
-expect_in "$WORK/err" "takes 3 values"
+expect_in "$WORK/err" "--rotation #1 rpy takes 3 values (ROLL PITCH YAW), got 2"
 expect_exit 2 "$FG" rot compose --local
 pass "refusals: INVALID_ARGUMENT naming the field (exit 1), usage errors exit 2"

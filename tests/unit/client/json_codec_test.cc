@@ -8,6 +8,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "framegraph/core/str_cat.h"
+
 namespace framegraph::client {
 namespace {
 
@@ -268,6 +270,82 @@ TEST(JsonCodecParseTest, ConvertValueChecksAreLeftToExecute) {
 }
 
 // ------------------------------------------------------------------------------- malformed lines
+
+TEST(JsonCodecParseTest, AlgebraOpsWithEveryField) {
+  {
+    const auto c = ParseOk<core::ComposeRequest>(
+        R"({"op":"compose","rotations":[{"rpy":{"roll":0,"pitch":0,"yaw":90,"degrees":true}},)"
+        R"({"rotation_vector":[0,0,1]}],"to":"euler","sequence":"zxz","degrees":true})");
+    ASSERT_EQ(c.rotations.size(), 2u);
+    EXPECT_EQ(core::KindOf(c.rotations[0]), core::RotationKind::kRpy);
+    EXPECT_EQ(core::KindOf(c.rotations[1]), core::RotationKind::kRotationVector);
+    EXPECT_EQ(c.output.to, core::RotationKind::kEuler);
+    EXPECT_EQ(c.output.sequence, "zxz");
+    EXPECT_TRUE(c.output.degrees);
+  }
+  {
+    const auto c = ParseOk<core::ComposePosesRequest>(
+        R"({"op":"compose","poses":[{"translation":{"x":1,"y":2,"z":3},"rotation":{"quaternion":{"w":1,"x":0,"y":0,"z":0}}}]})");
+    ASSERT_EQ(c.poses.size(), 1u);
+    EXPECT_EQ(c.poses[0].translation, Eigen::Vector3d(1, 2, 3));
+    EXPECT_EQ(c.output.to, core::RotationKind::kQuaternion);  // the default output
+  }
+  {
+    const auto c = ParseOk<core::InverseRequest>(R"({"op":"inverse","rotation":{"rotation_vector":[0,0,1]},"to":"matrix"})");
+    EXPECT_EQ(c.output.to, core::RotationKind::kMatrix);
+    const auto p = ParseOk<core::InversePoseRequest>(
+        R"({"op":"inverse","pose":{"translation":{"x":0,"y":0,"z":-1},"rotation":{"rotation_vector":[0,0,1]}}})");
+    EXPECT_EQ(p.pose.translation.z(), -1);
+  }
+  {
+    const auto c = ParseOk<core::ApplyRequest>(
+        R"({"op":"apply","rotation":{"axis_angle":{"axis":[0,0,1],"angle":90,"degrees":true}},"vectors":[[1,0,0],[0,2,0]]})");
+    ASSERT_EQ(c.vectors.size(), 2u);
+    EXPECT_EQ(c.vectors[1], Eigen::Vector3d(0, 2, 0));
+  }
+  {
+    const auto c = ParseOk<core::SlerpRequest>(
+        R"({"op":"slerp","a":{"rpy":{"roll":0,"pitch":0,"yaw":0}},"b":{"rotation_vector":[0,0,1]},"t":[0,0.5,1]})");
+    EXPECT_EQ(c.t, (std::vector<double>{0, 0.5, 1}));
+  }
+  {
+    const auto c = ParseOk<core::MeanRequest>(
+        R"({"op":"mean","rotations":[{"rotation_vector":[0,0,0.1]},{"rotation_vector":[0,0,0.3]}]})");
+    EXPECT_FALSE(c.weights.has_value());  // absent: all 1
+    const auto w = ParseOk<core::MeanRequest>(
+        R"({"op":"mean","rotations":[{"rotation_vector":[0,0,0.1]}],"weights":[2]})");
+    ASSERT_TRUE(w.weights.has_value());
+    EXPECT_EQ(*w.weights, std::vector<double>{2});
+  }
+  {
+    const auto c = ParseOk<core::InterpolateRequest>(
+        R"({"op":"interpolate","a":{"translation":{"x":0,"y":0,"z":0},"rotation":{"rotation_vector":[0,0,0]}},)"
+        R"("b":{"translation":{"x":2,"y":0,"z":0},"rotation":{"rotation_vector":[0,0,1]}},"t":[0.25]})");
+    EXPECT_EQ(c.b.translation.x(), 2);
+    EXPECT_EQ(c.t, std::vector<double>{0.25});
+  }
+  ParseOk<core::AngleRequest>(R"({"op":"angle","a":{"rotation_vector":[0,0,0]},"b":{"rotation_vector":[0,0,1]}})");
+}
+
+TEST(JsonCodecParseTest, AlgebraGrammarErrorsNameTheField) {
+  EXPECT_THAT(ParseFails(R"({"op":"compose"})", ErrorCode::kParse),
+              HasSubstr(R"(compose needs exactly one of "rotations" (rotations) or "poses" (poses))"));
+  EXPECT_THAT(ParseFails(R"({"op":"compose","rotations":[],"poses":[]})", ErrorCode::kParse),
+              HasSubstr("needs exactly one of"));
+  EXPECT_THAT(ParseFails(R"({"op":"inverse"})", ErrorCode::kParse), HasSubstr("inverse needs exactly one of"));
+  EXPECT_THAT(ParseFails(R"({"op":"slerp","a":{"rotation_vector":[0,0,0]},"b":{"rotation_vector":[0,0,0]},"t":0.5})",
+                         ErrorCode::kParse),
+              HasSubstr("\"t\""));
+  EXPECT_THAT(ParseFails(R"({"op":"apply","rotation":{"rotation_vector":[0,0,0]},"vectors":[[1,2]]})", ErrorCode::kParse),
+              HasSubstr("vectors[0]"));
+  EXPECT_THAT(ParseFails(R"({"op":"angle","a":{"rotation_vector":[0,0,0]},"b":{"rotation_vector":[0,0,0]},"to":"matrix"})",
+                         ErrorCode::kParse),
+              HasSubstr("\"to\""));  // angle has no output representation
+  EXPECT_THAT(ParseFails(R"({"op":"mean","rotations":[{"rotation_vector":[0,0,0]},{"spin":1}]})", ErrorCode::kParse),
+              HasSubstr("rotations[1]"));
+  EXPECT_THAT(ParseFails(R"({"op":"interpolate","a":{"translation":{"x":0,"y":0,"z":0}},"b":{},"t":[0]})", ErrorCode::kParse),
+              HasSubstr("rotation"));
+}
 
 TEST(JsonCodecParseTest, BlankLinesAreParseErrors) {
   EXPECT_THAT(ParseFails("", ErrorCode::kParse), HasSubstr("empty line"));
@@ -536,6 +614,32 @@ TEST(JsonCodecFormatTest, ConvertEveryRepresentation) {
             R"({"ok":true,"result":{"axis_angle":{"axis":[0.0,0.0,1.0],"angle":1.5,"degrees":false}}})");
   EXPECT_EQ(fmt(core::RotationVectorRep{Eigen::Vector3d(0, 0, 1.5)}),
             R"({"ok":true,"result":{"rotation_vector":[0.0,0.0,1.5]}})");
+}
+
+TEST(JsonCodecFormatTest, AlgebraReplies) {
+  const core::QuaternionRep identity{{1, 0, 0, 0}};
+  EXPECT_EQ(FormatReply(core::AngleReply{0.75}), R"({"ok":true,"angle":0.75})");
+  EXPECT_EQ(FormatReply(core::VectorsReply{{Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(0, -0.5, 0)}}),
+            R"({"ok":true,"vectors":[[1.0,2.0,3.0],[0.0,-0.5,0.0]]})");
+  // A list carries one gimbal-lock flag per item, and only when any is set.
+  EXPECT_EQ(FormatReply(core::RotationListReply{{core::ConvertReply{identity, false}}}),
+            R"({"ok":true,"results":[{"quaternion":{"w":1.0,"x":0.0,"y":0.0,"z":0.0}}]})");
+  EXPECT_EQ(FormatReply(core::RotationListReply{{core::ConvertReply{core::RotationVectorRep{{0, 0, 1}}, false},
+                                                 core::ConvertReply{core::RpyRep{0, 90, 0, true}, true}}}),
+            R"({"ok":true,"results":[{"rotation_vector":[0.0,0.0,1.0]},)"
+            R"({"rpy":{"roll":0.0,"pitch":90.0,"yaw":0.0,"degrees":true}}],"gimbal_lock":[false,true]})");
+  // A reply's POSE has the shape a request's POSE takes, so it can be fed back in.
+  const std::string kPose =
+      R"({"translation":{"x":1.0,"y":-2.0,"z":3.0},"rotation":{"quaternion":{"w":1.0,"x":0.0,"y":0.0,"z":0.0}}})";
+  EXPECT_EQ(FormatReply(core::PoseReply{core::PoseResult{{1, -2, 3}, core::ConvertReply{identity, false}}}),
+            core::StrCat(R"({"ok":true,"pose":)", kPose, "}"));
+  const auto again = ParseOk<core::InversePoseRequest>(core::StrCat(R"({"op":"inverse","pose":)", kPose, "}"));
+  EXPECT_EQ(again.pose.translation, Eigen::Vector3d(1, -2, 3));
+  EXPECT_EQ(FormatReply(core::PoseListReply{{core::PoseResult{{0, 0, 0}, core::ConvertReply{identity, false}},
+                                             core::PoseResult{{0, 0, 0}, core::ConvertReply{core::RpyRep{0, 90, 0, true}, true}}}}),
+            R"({"ok":true,"poses":[{"translation":{"x":0.0,"y":0.0,"z":0.0},"rotation":{"quaternion":{"w":1.0,"x":0.0,"y":0.0,"z":0.0}}},)"
+            R"({"translation":{"x":0.0,"y":0.0,"z":0.0},"rotation":{"rpy":{"roll":0.0,"pitch":90.0,"yaw":0.0,"degrees":true}}}],)"
+            R"("gimbal_lock":[false,true]})");
 }
 
 TEST(JsonCodecFormatTest, Errors) {

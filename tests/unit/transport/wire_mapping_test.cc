@@ -71,6 +71,20 @@ std::string Str(const core::RotationRep& rep) {
   };
   return std::visit(V{}, rep);
 }
+std::string Str(const core::RepOutput& o) {
+  return " -> " + std::string(core::ToString(o.to)) + " " + o.sequence + (o.degrees ? " deg" : "");
+}
+std::string Str(const core::PoseRep& x) { return "X[" + Str(x.translation) + " " + Str(x.rotation) + "]"; }
+std::string Str(double v) { return Num(v); }
+std::string Str(const core::ConvertReply& c) { return Str(c.result) + (c.gimbal_lock ? " gimbal" : ""); }
+std::string Str(const core::PoseResult& x) { return "X[" + Str(x.translation) + " " + Str(x.rotation) + "]"; }
+// After every Str it uses: a template finds these overloads only if declared before it.
+template <typename T>
+std::string List(const std::vector<T>& items) {
+  std::string s = "{";
+  for (const T& item : items) s += Str(item) + ";";
+  return s + "}";
+}
 std::string Str(const core::Error& e) {
   return std::string("error ") + std::string(core::ToString(e.code)) + " [" +
          std::string(core::ToString(e.extrapolation)) + "] " + e.message;
@@ -93,6 +107,24 @@ std::string Str(const core::ServiceOp& op) {
     std::string operator()(const core::ConvertRequest& r) const {
       return "convert " + Str(r.from) + " to " + std::string(core::ToString(r.to)) + " " + r.sequence +
              (r.degrees ? " deg" : "");
+    }
+    // The algebra's ops. Each needs its own overload: without one, the op would convert to
+    // core::Request and recurse into the Request overload.
+    std::string operator()(const core::ComposeRequest& r) const { return "compose " + List(r.rotations) + Str(r.output); }
+    std::string operator()(const core::InverseRequest& r) const { return "inverse " + Str(r.rotation) + Str(r.output); }
+    std::string operator()(const core::ApplyRequest& r) const { return "apply " + Str(r.rotation) + List(r.vectors); }
+    std::string operator()(const core::SlerpRequest& r) const {
+      return "slerp " + Str(r.a) + " " + Str(r.b) + List(r.t) + Str(r.output);
+    }
+    std::string operator()(const core::AngleRequest& r) const { return "angle " + Str(r.a) + " " + Str(r.b); }
+    std::string operator()(const core::MeanRequest& r) const {
+      return "mean " + List(r.rotations) + (r.weights ? " w" + List(*r.weights) : std::string(" unweighted")) +
+             Str(r.output);
+    }
+    std::string operator()(const core::ComposePosesRequest& r) const { return "compose poses " + List(r.poses) + Str(r.output); }
+    std::string operator()(const core::InversePoseRequest& r) const { return "inverse pose " + Str(r.pose) + Str(r.output); }
+    std::string operator()(const core::InterpolateRequest& r) const {
+      return "interpolate " + Str(r.a) + " " + Str(r.b) + List(r.t) + Str(r.output);
     }
     std::string operator()(const core::WaitOp& w) const {
       return "wait " + Str(w.query) + " " + std::to_string(w.timeout.count());
@@ -144,6 +176,11 @@ std::string Str(const core::ServiceResult& result) {
     std::string operator()(const core::ConvertReply& c) const {
       return "convert " + Str(c.result) + (c.gimbal_lock ? " gimbal" : "");
     }
+    std::string operator()(const core::RotationListReply& r) const { return "rotations " + List(r.results); }
+    std::string operator()(const core::VectorsReply& r) const { return "vectors " + List(r.vectors); }
+    std::string operator()(const core::AngleReply& r) const { return "angle " + Num(r.angle_rad); }
+    std::string operator()(const core::PoseReply& r) const { return "pose " + Str(r.pose); }
+    std::string operator()(const core::PoseListReply& r) const { return "poses " + List(r.poses); }
     std::string operator()(const core::GraphResult& g) const { return "graph " + g.dot; }
     std::string operator()(const core::StatsResult& s) const { return "stats " + Str(s.stats); }
     std::string operator()(const core::StreamResult&) const { return "stream ok"; }
@@ -195,6 +232,21 @@ std::vector<core::ServiceOp> EveryOp() {
     ops.emplace_back(core::Request(core::ConvertRequest{reps[i], static_cast<core::RotationKind>(i),
                                                         i == 2 ? "xyz" : "", i % 2 == 0}));
   }
+  // The algebra's ops, each with several kinds of rotation and every output form.
+  const core::RepOutput to_euler{core::RotationKind::kEuler, "zxz", true};
+  const core::RepOutput to_matrix{core::RotationKind::kMatrix, "", false};
+  const core::PoseRep X1{{1, 2, 3}, reps[3]};
+  const core::PoseRep X2{{-4, 0.5, 1e-9}, reps[1]};
+  ops.emplace_back(core::Request(core::ComposeRequest{{reps[0], reps[2], reps[5]}, to_euler}));
+  ops.emplace_back(core::Request(core::InverseRequest{reps[4], to_matrix}));
+  ops.emplace_back(core::Request(core::ApplyRequest{reps[1], {{1, 0, 0}, {0, -2, 0.25}}}));
+  ops.emplace_back(core::Request(core::SlerpRequest{reps[0], reps[3], {0, 0.25, 1}, to_euler}));
+  ops.emplace_back(core::Request(core::AngleRequest{reps[2], reps[4]}));
+  ops.emplace_back(core::Request(core::MeanRequest{{reps[3], reps[5]}, std::nullopt, to_matrix}));
+  ops.emplace_back(core::Request(core::MeanRequest{{reps[3], reps[5]}, std::vector<double>{0.5, 2}, to_euler}));
+  ops.emplace_back(core::Request(core::ComposePosesRequest{{X1, X2}, to_euler}));
+  ops.emplace_back(core::Request(core::InversePoseRequest{X2, to_matrix}));
+  ops.emplace_back(core::Request(core::InterpolateRequest{X1, X2, {0.5, 0.75}, to_euler}));
   return ops;
 }
 
@@ -245,6 +297,14 @@ std::vector<core::ServiceResult> EveryResult() {
       core::StatsResult{stats},
       core::StreamResult{},
       core::PongResult{},
+      // The algebra's results.
+      core::Reply(core::RotationListReply{{core::ConvertReply{m, false},
+                                           core::ConvertReply{core::RpyRep{0.1, 1.5707963267948966, 0, false}, true}}}),
+      core::Reply(core::VectorsReply{{Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(-1e-300, 0, 1e300)}}),
+      core::Reply(core::AngleReply{3.141592653589793}),
+      core::Reply(core::PoseReply{core::PoseResult{{1, -2, 3}, core::ConvertReply{core::QuaternionRep{{1, 0, 0, 0}}, false}}}),
+      core::Reply(core::PoseListReply{{core::PoseResult{{0, 0, 0}, core::ConvertReply{m, false}},
+                                       core::PoseResult{{5, 6, 7}, core::ConvertReply{core::EulerRep{"XYX", {1, 2, 3}, true}, true}}}}),
   };
 }
 
