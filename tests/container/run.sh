@@ -112,8 +112,13 @@ log "1. tools present"
 log "2. base image localhost/bookworm-base present"
 
 # 3. The image (its build stage compiles framegraph and runs ctest -L unit).
+# The build stage's DDS unit tests claim their domain ids from the host's lock directory
+# (tests/testing/test_domain.sh), mounted in, so they never share a domain with a suite running
+# on the host beside them (the build's RUN steps use the host's network).
 t=$SECONDS
-podman build --layers --jobs 2 -f deploy/Containerfile -t "$tag" --build-arg JOBS=2 . >"$work/build.log" 2>&1 || {
+mkdir -p /tmp/framegraph-test-domains
+podman build --layers --jobs 2 -v /tmp/framegraph-test-domains:/tmp/framegraph-test-domains \
+  -f deploy/Containerfile -t "$tag" --build-arg JOBS=2 . >"$work/build.log" 2>&1 || {
   tail -60 "$work/build.log"
   fail "podman build failed"
 }
