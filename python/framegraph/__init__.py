@@ -169,6 +169,20 @@ class Client(_Client):
 
     async def lookup_async(self, target, source, time=None, *, timeout=None):
         """Awaitable lookup: no thread waits; the reply completes the future on the event loop."""
+        return await self._awaited(lambda done: self._lookup_async(target, source, time, timeout, done))
+
+    async def batch_async(self, requests, timeout=None):
+        """Awaitable batch: the requests in order, in one round trip; one reply dict each, as batch()."""
+        lines = [_line(r) for r in requests]
+        return _replies(await self._awaited(lambda done: self._execute_lines_async(lines, timeout, done)))
+
+    async def execute_async(self, request, timeout=None):
+        """Awaitable execute: one request dict through the server, as execute()."""
+        return (await self.batch_async([request], timeout))[0]
+
+    async def _awaited(self, start):
+        """Runs `start(done)`, whose `done(result, error)` comes once on a DDS thread holding the
+        GIL, and awaits it on the running loop."""
         loop = _asyncio.get_running_loop()
         future = loop.create_future()
 
@@ -183,5 +197,5 @@ class Client(_Client):
         def done(result, error):  # on a DDS thread, holding the GIL
             loop.call_soon_threadsafe(settle, result, error)
 
-        self._lookup_async(target, source, time, timeout, done)
+        start(done)
         return await future

@@ -380,6 +380,53 @@ class PyClient {
     });
   }
 
+  // The batch contract, awaitable: the lines go out in one call, as ExecuteLines sends them, and
+  // `done(reply_lines, None)` is called once, on a Cyclone thread (or the client's executor),
+  // holding the GIL. The replies are formatted before the GIL is taken.
+  void ExecuteLinesAsync(const std::vector<std::string>& lines, const py::object& timeout, py::function done) {
+    const core::Duration d = TimeoutArgument(timeout, timeout_);
+    auto parsed = std::make_shared<std::vector<client::ParsedLine>>();
+    parsed->reserve(lines.size());
+    std::vector<core::ServiceOp> ops;
+    for (const std::string& line : lines) {
+      parsed->push_back(client::ParseLine(line));
+      if (parsed->back().request) ops.emplace_back(*parsed->back().request);
+    }
+    PyObject* callback = done.inc_ref().ptr();  // released under the GIL, as in LookupAsync
+    auto finish = [callback, parsed](std::vector<core::ServiceResult> results) {
+      if (g_finishing.load()) return;
+      std::vector<std::string> out;
+      out.reserve(parsed->size());
+      std::size_t next = 0;
+      for (const client::ParsedLine& p : *parsed) {
+        if (!p.request) {
+          out.push_back(client::FormatReply(core::Reply(p.request.error()), p.id));
+        } else {
+          // One result per op (Client::Batch's rule); a missing one reads as Batch writes it.
+          out.push_back(client::FormatReply(next < results.size() ? core::AsReply(results[next])
+                                                                  : core::Reply(core::Error{core::ErrorCode::kParse,
+                                                                                            "missing reply",
+                                                                                            core::ExtrapolationKind::kNone}),
+                                            p.id));
+          ++next;
+        }
+      }
+      py::gil_scoped_acquire gil;
+      const py::object call = py::reinterpret_steal<py::object>(callback);
+      try {
+        call(out, py::none());
+      } catch (py::error_already_set& e) {
+        e.discard_as_unraisable("framegraph batch_async completion");
+      }
+    };
+    if (ops.empty()) {
+      finish({});  // nothing to send: every line was refused by the parser
+      return;
+    }
+    ReleaseGil release;
+    client_->CallAsync(std::move(ops), d, std::move(finish));
+  }
+
   std::string Id() const { return client_->id().ToString(); }
 
  private:
@@ -437,6 +484,8 @@ void BindClient(py::module_& m) {
           py::arg("authority") = "broadcaster", py::arg("static") = false, py::keep_alive<0, 1>())
       .def("_lookup_async", &PyClient::LookupAsync, py::arg("target"), py::arg("source"), py::arg("time"),
            py::arg("timeout"), py::arg("done"))
+      .def("_execute_lines_async", &PyClient::ExecuteLinesAsync, py::arg("lines"), py::arg("timeout"),
+           py::arg("done"))
       .def_property_readonly("id", &PyClient::Id);
 
   py::module_::import("atexit").attr("register")(py::cpp_function(&CloseAllAtExit));

@@ -184,6 +184,31 @@ def test_lookup_async(client):
     assert [float(r.translation[1]) for r in results] == [5.0] * 20
 
 
+def test_batch_and_execute_async(client):
+    client.set("world", "py_async_b", [1, 2, 3], [1, 0, 0, 0], static=True)
+    requests = [{"op": "lookup", "target": "world", "source": "py_async_b"},
+                {"op": "can_transform", "target": "world", "source": "py_async_missing"},
+                {"op": "lookup", "target": "world"},  # refused by the parser: its error in its place
+                '{"op":"angle","a":{"rotation_vector":[0,0,0]},"b":{"rotation_vector":[0,0,0.5]}}']
+
+    async def main():
+        gathered = await asyncio.gather(*[client.batch_async(requests) for _ in range(8)])
+        one = await client.execute_async({"op": "lookup", "target": "world", "source": "py_async_b", "id": 7})
+        empty = await client.batch_async([])
+        return gathered, one, empty
+
+    gathered, one, empty = asyncio.run(main())
+    expected = client.batch(requests)
+    assert expected[0]["ok"] and expected[0]["translation"] == {"x": 1.0, "y": 2.0, "z": 3.0}
+    assert expected[1]["ok"] and expected[1]["possible"] is False
+    assert not expected[2]["ok"] and expected[2]["error"]["code"] == "PARSE"
+    assert expected[3]["angle"] == 0.5
+    assert all(replies == expected for replies in gathered)
+    assert one == client.execute({"op": "lookup", "target": "world", "source": "py_async_b", "id": 7})
+    assert one["id"] == 7
+    assert empty == []
+
+
 def test_broadcasters(client, domain):
     b = client.broadcaster("py_test")
     s = client.static_broadcaster("py_test_static")
