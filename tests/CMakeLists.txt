@@ -192,4 +192,4 @@ endif()
 # the namespaces only.
 add_test(NAME fault.netns_partitions
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault/netns_test.sh $<TARGET_FILE:framegraphd> $<TARGET_FILE:framegraph>)
-set_tests_properties(fault.netns_partitions PROPERTIES LABELS fault TIMEOUT 60 SKIP_RETURN_CODE 77)
+set_tests_properties(fault.netns_partitions PROPERTIES LABELS fault TIMEOUT 90 SKIP_RETURN_CODE 77)

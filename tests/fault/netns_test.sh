@@ -8,8 +8,8 @@
 #      B's are cut (ip link set ... down) for 4 s each and restored: no failed lookup;
 #   2. during B's cut, statics are set through the service (they land at A); after the link is
 #      back, A and B list the same frames (converged: the partition healed);
-#   3. with netem loss and delay on every host link (if the qdisc can be added), the client's
-#      lookups keep succeeding (printed figures).
+#   3. with netem loss and delay on every host link (or, without netem, 10% random UDP loss from
+#      iptables), the client's lookups keep succeeding and a set is acknowledged and replicated.
 # Usage: netns_test.sh FRAMEGRAPHD FRAMEGRAPH_CLI. Exit 77 (skip) without CAP_NET_ADMIN; bounded
 # (each wait has its own timeout, ctest TIMEOUT 60); everything it made goes in the EXIT trap.
 set -uo pipefail
@@ -154,15 +154,45 @@ echo "frames at B: $fb"
 echo "PASS: failover across link cuts, no failed lookup; replicas converged after the partition"
 
 # ---- loss and delay ---------------------------------------------------------------------------
-if ! ip netns exec "${tag}-br" tc qdisc add dev pa root netem delay 20ms 5ms loss 5% 2>"$WORK/tc.err"; then
-  echo "SKIP (netem part only): cannot add a netem qdisc: $(cat "$WORK/tc.err")"
-  exit 0
+# netem (delay and loss) when the kernel has it; otherwise loss alone, from iptables' statistic
+# match dropping a random share of the UDP each host receives (this machine's kernel has no
+# sch_netem, but has xt_statistic). Either way: lookups keep succeeding (RELIABLE resends what was
+# lost), and a set made under loss is acknowledged and reaches both replicas.
+impair=""
+if ip netns exec "${tag}-br" tc qdisc add dev pa root netem delay 20ms 5ms loss 5% 2>"$WORK/tc.err"; then
+  for h in b c; do ip netns exec "${tag}-br" tc qdisc add dev "p$h" root netem delay 20ms 5ms loss 5%; done
+  impair="netem (20 ms +- 5 ms delay, 5% loss on each host link)"
+else
+  echo "netem unavailable ($(head -c 200 "$WORK/tc.err" | tr '\n' ' ')); using iptables random drop for loss, no delay"
+  impair="iptables (10% of UDP dropped at each host's input, no delay)"
+  for h in a b c; do
+    if ! ns "$h" iptables -A INPUT -i fg0 -p udp -m statistic --mode random --probability 0.10 -j DROP 2>"$WORK/ipt.err"; then
+      echo "SKIP (loss part only): neither netem nor iptables' statistic match: $(cat "$WORK/ipt.err")"
+      exit 0
+    fi
+  done
 fi
-for h in b c; do ip netns exec "${tag}-br" tc qdisc add dev "p$h" root netem delay 20ms 5ms loss 5%; done
-fgc lookup world cut3 --watch --rate 20 --duration 5 --timeout 2 >"$WORK/netem.out" 2>&1
-lookups=$(grep -c "^pose of" "$WORK/netem.out" || true)
-failed=$(grep -c "lookup failed" "$WORK/netem.out" || true)
-echo "netem (20 ms +- 5 ms delay, 5% loss on each host link): $lookups lookups printed, $failed failed"
-[[ $lookups -gt 20 ]] || fail "too few lookups under loss: $(tail -3 "$WORK/netem.out")"
-[[ $failed == 0 ]] || fail "lookups failed under 5% loss: $(grep -m3 "lookup failed" "$WORK/netem.out")"
-echo "PASS: lookups under netem loss and delay"
+fgc lookup world cut3 --watch --rate 20 --duration 5 --timeout 2 >"$WORK/loss.out" 2>&1
+lookups=$(grep -c "^pose of" "$WORK/loss.out" || true)
+failed=$(grep -c "lookup failed" "$WORK/loss.out" || true)
+echo "$impair: $lookups lookups printed, $failed failed"
+[[ $lookups -gt 20 ]] || fail "too few lookups under loss: $(tail -3 "$WORK/loss.out")"
+[[ $failed == 0 ]] || fail "lookups failed under loss: $(grep -m3 "lookup failed" "$WORK/loss.out")"
+# A set under loss: acknowledged, then at both replicas.
+echo '{"op":"set","parent":"mount","child":"lossy","stamp":0,"static":true,"translation":{"x":7,"y":0,"z":0},"rotation":{"w":1,"x":0,"y":0,"z":0}}' |
+  fgc batch --timeout 10 >"$WORK/set2.out" 2>&1
+grep -q '"ok":true' "$WORK/set2.out" || fail "a set under loss was not acknowledged: $(cat "$WORK/set2.out")"
+for h in a b; do
+  ok=0
+  for _ in $(seq 50); do
+    fgself "$h" lookup world lossy --timeout 2 >/dev/null 2>&1 && { ok=1; break; }
+    sleep 0.2
+  done
+  [[ $ok == 1 ]] || fail "replica $h lacks the set made under loss"
+done
+if [[ $impair == iptables* ]]; then
+  dropped=$(for h in a b c; do ns "$h" iptables -L INPUT -v -n -x | awk '/statistic/ {print $1}'; done | awk '{n += $1} END {print n + 0}')
+  echo "packets dropped by the three hosts: $dropped"
+  [[ $dropped -gt 0 ]] || fail "iptables dropped nothing: the loss was not applied"
+fi
+echo "PASS: lookups and an acknowledged, replicated set under loss"
