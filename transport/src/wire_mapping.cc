@@ -14,9 +14,10 @@ namespace {
 // The contract's numbers, tied to the C++ types they stand for. A new alternative in any of these
 // variants (or a new enumerator) stops the build here until the wire has a number for it.
 
-/// For the exhaustive if-constexpr chains below: a branch that no type reaches.
+/// For the exhaustive if-constexpr chains below: a branch that no type reaches. ([[maybe_unused]]:
+/// clang 14 counts a use inside a discarded branch as none, -Wunused-const-variable.)
 template <typename>
-inline constexpr bool kAlwaysFalse = false;
+[[maybe_unused]] inline constexpr bool kAlwaysFalse = false;
 
 static_assert(std::variant_size_v<core::Request> == 15, "core::Request changed: map it to OpKind below");
 static_assert(std::variant_size_v<core::ServiceOp> == 7, "core::ServiceOp changed: map it to OpKind below");
