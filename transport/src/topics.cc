@@ -28,7 +28,7 @@ Qos RequestWriterQos() { return std::move(Qos().Reliable(0).Volatile().KeepLast(
 Qos RequestReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
 // Per-client instances; KEEP_LAST deep enough for any client's outstanding async calls, so a
 // slow client can never block the writer (and with it the server's listener).
-Qos ReplyWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(1024)); }
+Qos ReplyWriterQos() { return std::move(Qos().Reliable().Volatile().KeepLast(kReplyHistory)); }
 Qos ReplyReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
 int32_t PoseWriterStrength(const std::string& server_id) {
   // FNV-1a, not std::hash: the same number in every build and every language.

@@ -30,6 +30,12 @@ inline constexpr std::uint32_t kMaxTransformsPerSample = 65536;
 
 /// Depth of a client's request writer history (see RequestWriterQos in topics.cc).
 inline constexpr std::int32_t kRequestHistory = 64;
+/// Depth of the server's reply history per client (replies are keyed by client id): one reply per
+/// request in flight, and a client has at most kRequestHistory of those per replica. Kept at that,
+/// not more, because Cyclone keeps per-instance history bookkeeping sized by this depth for every
+/// client a bucket writer ever answered: at 1024, about 5-7 kB stayed in the server for each
+/// client process that came and went; at 64, about 0.4 kB (tests/bench/abuse.sh, docs/service.md).
+inline constexpr std::int32_t kReplyHistory = kRequestHistory;
 
 /// QoS of each endpoint kind, in one place so that both sides always agree.
 Qos TfWriterQos();          // RELIABLE, VOLATILE, KEEP_LAST 100
@@ -42,7 +48,7 @@ Qos RosTfStaticWriterQos();  // KEEP_LAST 1, RELIABLE, TRANSIENT_LOCAL, XCDR1
 Qos RosTfStaticReaderQos();  // KEEP_LAST 100, RELIABLE, TRANSIENT_LOCAL, XCDR1
 Qos RequestWriterQos();  // RELIABLE (max_blocking 0), VOLATILE, KEEP_LAST kRequestHistory
 Qos RequestReaderQos();
-Qos ReplyWriterQos();
+Qos ReplyWriterQos();  // RELIABLE, VOLATILE, KEEP_LAST kReplyHistory (per client instance)
 Qos ReplyReaderQos();
 /// Pose streams continue from a surviving replica (docs/reliability.md): every replica publishes
 /// every stream, OWNERSHIP EXCLUSIVE with its own `strength`, so a reader takes the strongest live
