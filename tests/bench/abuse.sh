@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Figures for issue 11 §2 and §6: framegraphd's RSS and its client state (reply writers) before
-# and after 20,000 made-up client ids, after 1,000 client processes have come and gone (both must
-# stay flat), and during and after one client's 8 s burst of pipelined 4096-op batches (bounded by
+# and after 20,000 made-up client ids, after 1,000 client processes have come and gone in two
+# halves (both must stay flat; the second half's growth per process is printed), and during and after one client's 8 s burst of pipelined 4096-op batches (bounded by
 # the queue caps, and given back). Loopback, on a claimed domain; stops by itself.
 #
 #   bash tests/bench/abuse.sh [BUILD_DIR] [MADEUP=20000] [PROCESSES=1000]
@@ -34,14 +34,23 @@ report "start"
 "$bin/framegraph-abuse-client" madeup --domain "$D" --count "$madeup"
 sleep 4  # past the 3 s verification window
 report "after $madeup made-up ids"
-start=$SECONDS
-for ((i = 0; i < processes; i += 4)); do
-  for j in 0 1 2 3; do "$bin/framegraph-abuse-client" once --domain "$D" & done
-  wait $(jobs -p | grep -v "^$server$") 2>/dev/null || true
+# The client processes in two halves: the first also makes the reply buckets' writers (up to 256,
+# kept for the server's life), so the second half's growth per process is what a client that
+# came and went leaves behind.
+half=$((processes / 2))
+for part in first second; do
+  start=$SECONDS
+  before=$(rss_kb)
+  for ((i = 0; i < half; i += 4)); do
+    for j in 0 1 2 3; do "$bin/framegraph-abuse-client" once --domain "$D" & done
+    wait $(jobs -p | grep -v "^$server$") 2>/dev/null || true
+  done
+  sleep 12  # the last clients' leases (10 s) expire, their reply state goes
+  echo "($half client processes in $((SECONDS - start)) s, $part half)"
+  report "after the $part $half client processes"
+  [[ $part == second ]] && awk -v a="$before" -v b="$(rss_kb)" -v n="$half" \
+    'BEGIN {printf "second half: %+.2f kB of RSS per client process that came and went\n", (b - a) / n}'
 done
-echo "($processes client processes in $((SECONDS - start)) s)"
-sleep 12  # the last clients' leases (10 s) expire, their reply state goes
-report "after $processes client processes"
 
 # One client, 8 in flight, 4096-op batches of lookups that succeed (world -> base, published
 # static) for 8 s; the server's peak RSS is sampled meanwhile.
