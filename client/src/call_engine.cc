@@ -110,6 +110,12 @@ struct CallEngine::Pending {
   bool has_target = false;
   std::atomic<std::int64_t> sent_at_ns{0};  // steady clock, for the round trip and failover
   int attempts = 0;
+  /// Guarded by mutex_: the places this call holds in replicas' windows (kMaxCallsInFlightPerReplica),
+  /// for its request and for a hedged copy. Probe and health pings hold none.
+  bool holds_slot = false;
+  transport::Guid128 slot{};
+  bool holds_hedge_slot = false;
+  transport::Guid128 hedge_slot{};
   /// Every op is safe to repeat (lookups, can_transform, transform_point/pose, convert, frames,
   /// graph, stats, ping, and set: the same set twice is the set once). Stream create/delete are
   /// at-most-once. Slow calls are repeated only when their replica is known to be gone.
@@ -164,6 +170,7 @@ void CallEngine::Close() {
     left.swap(pending_);
     unsent_.clear();
     throttled_.clear();
+    window_waiting_.clear();
   }
   for (auto& [seq, p] : left) {
     Complete(*p, Fail(TimeoutError("client destroyed before the reply arrived"), p->ops.size()));
@@ -252,17 +259,27 @@ bool CallEngine::Register(const std::shared_ptr<Pending>& p, bool direct, bool* 
   return direct;
 }
 
-CallEngine::SendOutcome CallEngine::TrySend(Pending& p, core::Error* error) {
+CallEngine::SendOutcome CallEngine::TrySend(Pending& p, core::Error* error, bool from_drain) {
+  const auto not_sent = [this, &p] {
+    std::lock_guard lock(mutex_);
+    ReleaseSlotsLocked(p);
+  };
   try {
-    // p.target changes only under mutex_ once the call has been sent (SuspectServer, Resend), so
-    // the first send, on the thread that registered the call, reads it without the lock.
-    transport::Guid128 target = p.target;
-    if (!p.has_target) {
+    transport::Guid128 target;
+    {
+      // The target and a place in its window together, under the lock: one uncontended lock per
+      // call, the price of keeping every unanswered request in the writer's history.
       std::lock_guard lock(mutex_);
-      p.has_target = PickTargetLocked(nullptr, &p.target);
       if (!p.has_target) {
-        *error = TimeoutError("no framegraph server replica is known to this client");
-        return SendOutcome::kFailed;
+        p.has_target = PickTargetLocked(nullptr, &p.target);
+        if (!p.has_target) {
+          *error = TimeoutError("no framegraph server replica is known to this client");
+          return SendOutcome::kFailed;
+        }
+      }
+      if (!p.probe && !AcquireSlotLocked(p, p.target)) {
+        QueueForWindowLocked(p, from_drain);
+        return SendOutcome::kWindowFull;
       }
       target = p.target;
     }
@@ -275,6 +292,11 @@ CallEngine::SendOutcome CallEngine::TrySend(Pending& p, core::Error* error) {
       {
         std::lock_guard lock(mutex_);
         p.has_target = PickTargetLocked(&target, &p.target);
+        if (p.has_target && !p.probe && !AcquireSlotLocked(p, p.target)) {
+          ReleaseSlotsLocked(p);
+          QueueForWindowLocked(p, from_drain);
+          return SendOutcome::kWindowFull;
+        }
         target = p.target;
       }
       if (p.has_target) outcome = channel_->TrySend(target, wire.get());
@@ -284,6 +306,7 @@ CallEngine::SendOutcome CallEngine::TrySend(Pending& p, core::Error* error) {
       if (options_.hedge) Hedge(p);
       return SendOutcome::kSent;
     }
+    not_sent();
     if (outcome == Outcome::kNoSuchServer) {
       *error = TimeoutError("no framegraph server replica is known to this client");
       return SendOutcome::kFailed;
@@ -291,8 +314,84 @@ CallEngine::SendOutcome CallEngine::TrySend(Pending& p, core::Error* error) {
     throttled_sends_.fetch_add(1, std::memory_order_relaxed);
     return SendOutcome::kThrottled;
   } catch (const std::exception& e) {
+    not_sent();
     *error = TimeoutError(std::string("could not send the request: ") + e.what());
     return SendOutcome::kFailed;
+  }
+}
+
+// ---- the per-replica window ------------------------------------------------------------------
+bool CallEngine::TakePlaceLocked(const transport::Guid128& server) {
+  int& n = in_flight_[server];
+  if (n >= kMaxCallsInFlightPerReplica) return false;
+  ++n;
+  if (n > max_in_flight_.load(std::memory_order_relaxed)) max_in_flight_.store(n, std::memory_order_relaxed);
+  return true;
+}
+
+bool CallEngine::AcquireSlotLocked(Pending& p, const transport::Guid128& server) {
+  if (p.holds_slot && p.slot == server) return true;
+  if (!TakePlaceLocked(server)) return false;
+  if (p.holds_slot) ReleaseOneLocked(p.slot);
+  p.holds_slot = true;
+  p.slot = server;
+  return true;
+}
+
+void CallEngine::ReleaseOneLocked(const transport::Guid128& server) {
+  if (const auto it = in_flight_.find(server); it != in_flight_.end() && --it->second <= 0) in_flight_.erase(it);
+  if (!window_waiting_.empty() && !drain_scheduled_) {
+    // Posted, not sent here: this may be Cyclone's receive thread delivering a reply.
+    drain_scheduled_ = executor_.Post([this] { DrainWindow(); });
+  }
+}
+
+void CallEngine::ReleaseSlotsLocked(Pending& p) {
+  if (p.holds_slot) {
+    p.holds_slot = false;
+    ReleaseOneLocked(p.slot);
+  }
+  if (p.holds_hedge_slot) {
+    p.holds_hedge_slot = false;
+    ReleaseOneLocked(p.hedge_slot);
+  }
+}
+
+void CallEngine::QueueForWindowLocked(Pending& p, bool front) {
+  p.has_target = false;  // chosen again when it goes out: the preferred replica may have changed
+  if (front) {
+    // Back from a drain that found the window full again: first in line still, and the drain has
+    // stopped, so the next place given back starts another.
+    window_waiting_.push_front(p.seq);
+    drain_scheduled_ = false;
+  } else {
+    window_waiting_.push_back(p.seq);
+    window_waits_.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+void CallEngine::DrainWindow() {
+  for (;;) {
+    std::shared_ptr<Pending> p;
+    transport::Guid128 to;
+    bool resend = false;
+    {
+      std::lock_guard lock(mutex_);
+      while (!window_waiting_.empty() && !pending_.contains(window_waiting_.front())) window_waiting_.pop_front();
+      if (closing_ || window_waiting_.empty()) {
+        drain_scheduled_ = false;
+        return;
+      }
+      p = pending_.at(window_waiting_.front());
+      window_waiting_.pop_front();
+      // A call moved by a failover whose new replica's window was full goes out as a re-send (a
+      // wait with what is left of its timeout); one never sent, as a first send.
+      if (Clock::now() >= p->deadline) continue;  // its deadline timer (or caller) ends it
+      resend = p->sent.load(std::memory_order_relaxed);
+      if (resend && !PickTargetLocked(nullptr, &to)) continue;  // no replica at all: its deadline ends it
+    }
+    const bool full = resend ? !Resend(p, to, true) : SendOrRetry(p, true) == SendOutcome::kWindowFull;
+    if (full) return;  // back at the front of the line; the next place given back drains again
   }
 }
 
@@ -306,6 +405,10 @@ void CallEngine::Hedge(Pending& p) {
     std::lock_guard lock(mutex_);
     for (const transport::Guid128& s : servers_) {
       if (s != p.target && channel_->Connected(s)) {
+        // A full window there: no second copy (the call still has its first).
+        if (p.holds_hedge_slot || !TakePlaceLocked(s)) return;
+        p.holds_hedge_slot = true;
+        p.hedge_slot = s;
         second = s;
         found = true;
         break;
@@ -313,38 +416,48 @@ void CallEngine::Hedge(Pending& p) {
     }
   }
   if (!found) return;
+  bool sent = false;
   try {
     transport::WireRequest wire(channel_->id(), p.seq, p.ops);
-    if (channel_->TrySend(second, wire.get()) == transport::ClientChannel::SendOutcome::kSent) {
-      hedged_.fetch_add(1, std::memory_order_relaxed);
-    }
+    sent = channel_->TrySend(second, wire.get()) == transport::ClientChannel::SendOutcome::kSent;
+    if (sent) hedged_.fetch_add(1, std::memory_order_relaxed);
     // Throttled or gone: the call still has its first copy (and its failover check).
   } catch (const std::exception& e) {
     transport::Logger()->warn("hedging request {}: {}", p.seq, e.what());
   }
+  if (!sent) {
+    std::lock_guard lock(mutex_);
+    if (p.holds_hedge_slot) {
+      p.holds_hedge_slot = false;
+      ReleaseOneLocked(p.hedge_slot);
+    }
+  }
 }
 
-void CallEngine::SendOrRetry(const std::shared_ptr<Pending>& p) {
+CallEngine::SendOutcome CallEngine::SendOrRetry(const std::shared_ptr<Pending>& p, bool from_drain) {
   {
     // Behind calls already waiting for the writer: in order, and without a write that would be
     // refused too.
     std::lock_guard lock(mutex_);
     if (!throttled_.empty()) {
       throttled_.push_back(p->seq);
-      return;
+      return SendOutcome::kThrottled;
     }
   }
   core::Error error;
-  switch (TrySend(*p, &error)) {
+  const SendOutcome outcome = TrySend(*p, &error, from_drain);
+  switch (outcome) {
     case SendOutcome::kSent:
-      return;
+    case SendOutcome::kWindowFull:  // queued for the window
+      break;
     case SendOutcome::kThrottled:
       QueueThrottled(p->seq);
-      return;
+      break;
     case SendOutcome::kFailed:
       FailUnsendable(p->seq, error);
-      return;
+      break;
   }
+  return outcome;
 }
 
 void CallEngine::QueueThrottled(std::uint64_t seq) {
@@ -406,6 +519,7 @@ std::shared_ptr<CallEngine::Pending> CallEngine::Take(std::uint64_t seq) {
   if (it == pending_.end()) return nullptr;
   std::shared_ptr<Pending> p = std::move(it->second);
   pending_.erase(it);
+  ReleaseSlotsLocked(*p);  // answered or ended: its places in the windows go to waiting calls
   return p;
 }
 
@@ -563,12 +677,20 @@ void CallEngine::SuspectServer(const transport::Guid128& server) {
   for (const auto& q : moved) Resend(q, to);
 }
 
-void CallEngine::Resend(const std::shared_ptr<Pending>& p, const transport::Guid128& to) {
+bool CallEngine::Resend(const std::shared_ptr<Pending>& p, const transport::Guid128& to, bool from_drain) {
   std::vector<ServiceOp> ops;
   {
     std::lock_guard lock(mutex_);
-    if (!pending_.contains(p->seq)) return;
+    if (!pending_.contains(p->seq)) return true;
+    if (!AcquireSlotLocked(*p, to)) {
+      // The new replica's window is full: the call waits for a place there, and gives back the
+      // one it held at the replica it leaves.
+      ReleaseSlotsLocked(*p);
+      QueueForWindowLocked(*p, from_drain);
+      return false;
+    }
     p->target = to;
+    p->has_target = true;
     ++p->attempts;
     ops = p->ops;  // a copy: several threads may re-send one call
   }
@@ -590,6 +712,7 @@ void CallEngine::Resend(const std::shared_ptr<Pending>& p, const transport::Guid
   } catch (const std::exception& e) {
     transport::Logger()->warn("re-sending request {}: {}", p->seq, e.what());
   }
+  return true;
 }
 
 void CallEngine::OnTimer(std::uint64_t seq) {
@@ -696,7 +819,8 @@ CallEngine::Results CallEngine::Call(std::vector<ServiceOp> ops, Clock::duration
       std::this_thread::sleep_for(kThrottleRetry);
       outcome = TrySend(*p, &error);
     }
-    if (outcome != SendOutcome::kSent) {
+    // kWindowFull: it waits for the window (DrainWindow sends it); the caller waits as for a reply.
+    if (outcome != SendOutcome::kSent && outcome != SendOutcome::kWindowFull) {
       if (outcome == SendOutcome::kThrottled) {
         error = TimeoutError("the request writer stayed throttled (server not acknowledging) until the deadline");
       }

@@ -22,8 +22,17 @@
 #include "framegraph/core/result.h"
 #include "framegraph/core/service.h"
 #include "framegraph/transport/client_channel.h"
+#include "framegraph/transport/topics.h"
 
 namespace framegraph::client::internal {
+
+/// How many calls may be in flight to one replica at once (the window, issue 11): the request
+/// writer's history depth, less the places kept for the engine's own pings (at most one probe ping
+/// and one health ping per replica at a time, which do not wait for the window: they are what finds
+/// out whether the replica answers). So every request a replica has not answered is still in its
+/// writer's history, and Cyclone can retransmit it after a lost packet.
+inline constexpr int kPingsPerReplica = 2;
+inline constexpr int kMaxCallsInFlightPerReplica = transport::kRequestHistory - kPingsPerReplica;
 
 /// Sends calls (a vector of ops each) to framegraphd and hands back one result per op.
 ///
@@ -34,6 +43,12 @@ namespace framegraph::client::internal {
 ///    timer on the executor. The reply is delivered on Cyclone's receive thread: it wakes the
 ///    synchronous caller, or runs the async completion right there, and that completion may start
 ///    the next call. No thread hand-off on this path.
+///  - **Waiting for the window.** At most kMaxCallsInFlightPerReplica calls are in flight (sent and
+///    unanswered) to one replica at once: the request writer keeps only the last kRequestHistory
+///    requests (KEEP_LAST, transport/topics.h), so a request beyond that many could drop out of the
+///    history before it is acknowledged, and a lost packet would then lose it for good. A call that
+///    finds its replica's window full waits, in call order, and goes out (to whichever replica is
+///    preferred then) as replies free the window; its deadline applies while it waits.
 ///  - **Waiting for a server** (fresh client, or after a timeout). The call is registered as
 ///    unsent. The executor probes with side-effect-free pings (10 ms each) once the request
 ///    writer has matched a server (the channel's matched callback kicks it, no polling); the first
@@ -91,6 +106,10 @@ class CallEngine {
   std::uint64_t failovers() const { return failovers_.load(std::memory_order_relaxed); }
   /// Requests also sent to a second replica (Options::hedge).
   std::uint64_t hedged() const { return hedged_.load(std::memory_order_relaxed); }
+  /// Calls that found their replica's window full and waited for a place (issue 11).
+  std::uint64_t window_waits() const { return window_waits_.load(std::memory_order_relaxed); }
+  /// The most calls in flight to one replica at once so far (at most kMaxCallsInFlightPerReplica).
+  int max_in_flight() const { return max_in_flight_.load(std::memory_order_relaxed); }
   /// The replica calls go to now ({0,0}: none chosen yet).
   transport::Guid128 preferred_server() const;
   /// The replicas known (discovered) now whose request reader has matched this client's writer.
@@ -98,7 +117,8 @@ class CallEngine {
 
  private:
   struct Pending;
-  enum class SendOutcome { kSent, kThrottled, kFailed };
+  /// kWindowFull: not sent, and queued for the window (DrainWindow sends it).
+  enum class SendOutcome { kSent, kThrottled, kFailed, kWindowFull };
   /// Options::hedge: `p`, just sent to its target, goes to one other connected replica too.
   void Hedge(Pending& p);
 
@@ -110,11 +130,26 @@ class CallEngine {
   /// engine is closing.
   bool Register(const std::shared_ptr<Pending>& p, bool direct, bool* closing);
   /// One non-blocking write of p's request to p.target (another replica if that one has gone).
-  /// kFailed fills *error.
-  SendOutcome TrySend(Pending& p, core::Error* error);
+  /// kFailed fills *error. kWindowFull when the target's window is full: then p waits in
+  /// window_waiting_ (at its front when `from_drain`, keeping the call order), and goes out later.
+  SendOutcome TrySend(Pending& p, core::Error* error, bool from_drain = false);
+  // ---- the per-replica window (under mutex_) ----
+  /// Takes a place for `p` in `server`'s window (moving it from another replica's); false, changing
+  /// nothing, when that window is full.
+  bool AcquireSlotLocked(Pending& p, const transport::Guid128& server);
+  /// One more call in flight to `server`, if its window has room.
+  bool TakePlaceLocked(const transport::Guid128& server);
+  /// Gives back p's places (its target's and its hedge copy's); wakes the drain if calls wait.
+  void ReleaseSlotsLocked(Pending& p);
+  void ReleaseOneLocked(const transport::Guid128& server);
+  /// Queues `p` for the window; its replica is chosen again when it goes out.
+  void QueueForWindowLocked(Pending& p, bool front);
+  /// Executor: sends the calls waiting for the window, in order, while windows have room.
+  void DrainWindow();
   /// TrySend for a call that no caller's thread waits to send (async, or sent by the executor):
   /// while throttled it joins the throttled queue, retried by the executor.
-  void SendOrRetry(const std::shared_ptr<Pending>& p);
+  /// Returns what became of it (kThrottled: it waits in the throttled queue).
+  SendOutcome SendOrRetry(const std::shared_ptr<Pending>& p, bool from_drain = false);
   void QueueThrottled(std::uint64_t seq);
   void RetryThrottled();
   /// Completes `seq` (if still pending) with `error`, never inside the call that started it.
@@ -144,8 +179,9 @@ class CallEngine {
   /// `server` did not answer in time: calls stop going there, and every call in flight to it
   /// that is safe to repeat is re-sent to `to` (waits with their remaining timeout).
   void SuspectServer(const transport::Guid128& server);
-  /// Re-sends `p` (same sequence number) to `to`. Any thread but a listener's.
-  void Resend(const std::shared_ptr<Pending>& p, const transport::Guid128& to);
+  /// Re-sends `p` (same sequence number) to `to`. Any thread but a listener's. False when `to`'s
+  /// window is full: p then waits for the window (at its front when `from_drain`).
+  bool Resend(const std::shared_ptr<Pending>& p, const transport::Guid128& to, bool from_drain = false);
   /// Async calls' timer: the deadline, or (before it) the next failover check.
   void OnTimer(std::uint64_t seq);
   void HealthPing(const transport::Guid128& server);
@@ -169,12 +205,18 @@ class CallEngine {
   std::atomic<std::uint64_t> mismatched_{0};
   std::atomic<std::uint64_t> failovers_{0};
   std::atomic<std::uint64_t> hedged_{0};
+  std::atomic<std::uint64_t> window_waits_{0};
+  std::atomic<int> max_in_flight_{0};
   std::atomic<std::int64_t> reply_rtt_ewma_ns_{0};  // recent round trips of any call, for FailoverDelay
 
   mutable std::mutex mutex_;  // everything below, down to the executor
   std::unordered_map<std::uint64_t, std::shared_ptr<Pending>> pending_;
   std::deque<std::uint64_t> unsent_;     // waiting for the probe, in call order
   std::deque<std::uint64_t> throttled_;  // refused by the throttled writer, retried in call order
+  /// Calls in flight (holding a place in the window) per replica; entries at 0 are erased.
+  std::unordered_map<transport::Guid128, int, transport::Guid128Hash> in_flight_;
+  std::deque<std::uint64_t> window_waiting_;  // waiting for a place in a window, in call order
+  bool drain_scheduled_ = false;              // DrainWindow is posted
   bool retry_scheduled_ = false;         // RetryThrottled is scheduled
   bool probing_ = false;              // a ProbeStep is posted or the probe is waiting for a match
   int pings_in_flight_ = 0;           // probe pings out (one per connected replica)

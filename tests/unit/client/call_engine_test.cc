@@ -2,7 +2,9 @@
 // loopback, this test process's own domain): replies are checked against their ops, the wire's
 // limits are enforced per op before sending, a server that cannot be reached is named with the
 // likely causes, and a synchronous call from a completion is refused instead of stalling.
+#include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <chrono>
 #include <functional>
 #include <future>
@@ -10,6 +12,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -256,6 +259,140 @@ TEST(CallEngineTest, ASynchronousCallFromACompletionIsRefused) {
   EXPECT_NE(message.find("INVALID_ARGUMENT: a synchronous call from a completion callback"), std::string::npos)
       << message;
   EXPECT_LT(took, 1s);  // refused, not timed out
+}
+
+/// A server that holds every request (pings are answered at once) and, while `answering`, replies
+/// to what it holds every 2 ms, each lookup of source "n<i>" with stamp i s. It counts how many
+/// requests it holds unanswered at once: never more than the client has in flight.
+class HoldingServer {
+ public:
+  explicit HoldingServer(bool answering) : participant_(static_cast<dds_domainid_t>(Domain())), answering_(answering) {
+    channel_ = std::make_unique<transport::ServerChannel>(
+        participant_.get(), transport::ServerChannel::Options{},
+        [this](transport::IncomingRequest&& request) {
+          std::vector<ServiceOp> ops;
+          for (auto& op : request.ops) {
+            if (op) ops.push_back(std::move(*op));
+          }
+          if (ops.size() == 1 && std::holds_alternative<core::PingOp>(ops.front())) {
+            channel_->Reply(request.client, request.seq, {ServiceResult(core::PongResult{})});
+            return;
+          }
+          std::lock_guard lock(mutex_);
+          held_.push_back(Held{request.client, request.seq, std::move(ops)});
+          ++received_;
+          max_held_ = std::max(max_held_, held_.size());
+        },
+        [](const transport::Guid128&) {});
+    replier_ = std::thread([this] {
+      while (!stop_.load()) {
+        std::this_thread::sleep_for(2ms);
+        if (!answering_) continue;
+        std::vector<Held> now;
+        {
+          std::lock_guard lock(mutex_);
+          now.swap(held_);
+        }
+        for (const Held& h : now) {
+          const auto& q = std::get<core::LookupRequest>(std::get<core::Request>(h.ops.front())).query;
+          core::LookupReply reply;
+          reply.transform.stamp = core::FromSeconds(std::stod(q.source.substr(1)));
+          channel_->Reply(h.client, h.seq, {ServiceResult(core::Reply(reply))});
+        }
+      }
+    });
+  }
+  ~HoldingServer() {
+    stop_.store(true);
+    replier_.join();
+    channel_.reset();
+  }
+  std::size_t max_held() {
+    std::lock_guard lock(mutex_);
+    return max_held_;
+  }
+  std::size_t received() {
+    std::lock_guard lock(mutex_);
+    return received_;
+  }
+
+ private:
+  struct Held {
+    transport::Guid128 client;
+    std::uint64_t seq;
+    std::vector<ServiceOp> ops;
+  };
+  transport::Participant participant_;
+  const bool answering_;
+  std::mutex mutex_;
+  std::vector<Held> held_;
+  std::size_t max_held_ = 0;
+  std::size_t received_ = 0;
+  std::atomic<bool> stop_{false};
+  std::unique_ptr<transport::ServerChannel> channel_;
+  std::thread replier_;
+};
+
+// Issue 11: a replica never has more of one client's calls unanswered than the request writer's
+// history holds (kRequestHistory), however many the client starts at once: the rest wait in the
+// client and go out as replies come back, and every call gets its own answer.
+TEST(CallEngineTest, CallsBeyondTheWindowWaitAndEveryOneIsAnswered) {
+  HoldingServer server(/*answering=*/true);
+  Client client(Options());
+  ASSERT_TRUE(client.WaitForServer(10s));
+  constexpr int kCalls = 500;
+  std::mutex mutex;
+  std::vector<std::optional<core::TimePoint>> stamps(kCalls);
+  std::vector<std::string> errors;
+  std::atomic<int> done{0};
+  for (int i = 0; i < kCalls; ++i) {
+    client.LookupAsync("world", "n" + std::to_string(i), core::kTimeZero, 10s, [&, i](Client::StampedResult r) {
+      std::lock_guard lock(mutex);
+      if (r.ok()) {
+        stamps[static_cast<std::size_t>(i)] = r->stamp;
+      } else {
+        errors.push_back(r.error().message);
+      }
+      done.fetch_add(1);
+    });
+  }
+  const auto deadline = std::chrono::steady_clock::now() + 15s;
+  while (done.load() < kCalls && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
+  ASSERT_EQ(done.load(), kCalls);
+  std::lock_guard lock(mutex);
+  EXPECT_TRUE(errors.empty()) << errors.size() << " errors, the first: " << errors.front();
+  int correct = 0;
+  for (int i = 0; i < kCalls; ++i) correct += stamps[static_cast<std::size_t>(i)] == core::FromSeconds(i) ? 1 : 0;
+  EXPECT_EQ(correct, kCalls);
+  EXPECT_EQ(server.received(), static_cast<std::size_t>(kCalls));
+  // The server held at most a window's worth at once, and did hold that many: the window, not
+  // the server's pace, is what kept the rest back.
+  std::printf("500 calls at once: the server held at most %zu unanswered\n", server.max_held());
+  EXPECT_LE(server.max_held(), static_cast<std::size_t>(transport::kRequestHistory));
+  EXPECT_GE(server.max_held(), static_cast<std::size_t>(transport::kRequestHistory / 2));
+}
+
+// Calls waiting for the window (the server answers nothing here) still end at their own deadline,
+// with a timeout.
+TEST(CallEngineTest, CallsWaitingForTheWindowEndAtTheirDeadline) {
+  HoldingServer server(/*answering=*/false);
+  Client client(Options());
+  ASSERT_TRUE(client.WaitForServer(10s));
+  constexpr int kCalls = 200;
+  std::atomic<int> timeouts{0}, other{0};
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < kCalls; ++i) {
+    client.LookupAsync("world", "n" + std::to_string(i), core::kTimeZero, 300ms, [&](Client::StampedResult r) {
+      (!r.ok() && r.error().code == ErrorCode::kTimeout ? timeouts : other).fetch_add(1);
+    });
+  }
+  while (timeouts.load() + other.load() < kCalls && std::chrono::steady_clock::now() < start + 5s) {
+    std::this_thread::sleep_for(5ms);
+  }
+  const auto took = std::chrono::steady_clock::now() - start;
+  EXPECT_EQ(timeouts.load(), kCalls);
+  EXPECT_EQ(other.load(), 0);
+  EXPECT_LT(took, 2s);  // each at its own 300 ms deadline, not one window after another
 }
 
 }  // namespace
