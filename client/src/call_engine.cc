@@ -552,15 +552,20 @@ void CallEngine::Complete(Pending& p, Results results) {
 // ---- replicas and failover -------------------------------------------------------------------
 // The policy (docs/service.md, "Replicas"): a call goes to the preferred replica, which is the
 // first to answer a probe ping and then sticks. A sent call not answered within FailoverDelay()
-// makes its replica a suspect (avoided for kSuspectFor): every call in flight to it that is safe
+// makes its replica a suspect (avoided until it is seen alive again or kSuspectFor has passed): every call in flight to it that is safe
 // to repeat is re-sent, with the same sequence number, to another connected replica, which becomes
 // the preferred one. The first reply wins; the other, if it ever comes, is counted as late. A call
 // with a wait in it is not re-sent on a timer (a wait legitimately takes long): its replica gets a
 // health ping instead, and only a ping that goes unanswered moves the wait, with its remaining
 // timeout. With a single replica nothing is ever re-sent: a slow server is not sent more work.
 namespace {
-/// How long a replica that missed a failover deadline is avoided when another is available.
-constexpr auto kSuspectFor = std::chrono::seconds(2);
+/// How long a replica that missed a failover deadline is avoided when another is available, unless
+/// a reply from it shows it alive first (OnReply): a participant's lease (Cyclone's default, 10 s),
+/// after which a replica that died has left discovery and servers_ anyway. Shorter (it was 2 s), a
+/// replica killed -9 but still matched became a choice again before its lease ended, and a second
+/// kill could send calls into it: two failover hops instead of one. A restarted replica is a new
+/// participant, never a suspect.
+constexpr auto kSuspectFor = std::chrono::seconds(10);
 /// Failover waits at least this many recent round trips (a loaded replica is slow, not dead).
 constexpr int kFailoverRoundTrips = 8;
 }  // namespace
@@ -664,6 +669,7 @@ void CallEngine::SuspectServer(const transport::Guid128& server) {
       }
     }
     if (!listed) suspects_.emplace_back(server, until);
+    have_suspects_.store(true, std::memory_order_release);
     if (!have_preferred_ || preferred_ == server) {
       preferred_ = to;
       have_preferred_ = true;
@@ -948,6 +954,12 @@ CallEngine::Results CallEngine::Checked(const Pending& p, const framegraph_wire_
 
 void CallEngine::OnReply(const framegraph_wire_Reply& reply, const transport::Guid128& server) {
   confirmed_.store(true, std::memory_order_release);
+  if (have_suspects_.load(std::memory_order_acquire) && server != transport::Guid128{}) {
+    // A reply, even a late one, shows its replica alive: it is no longer avoided.
+    std::lock_guard lock(mutex_);
+    std::erase_if(suspects_, [&](const auto& entry) { return entry.first == server; });
+    have_suspects_.store(!suspects_.empty(), std::memory_order_release);
+  }
   std::shared_ptr<Pending> p = Take(reply.seq);
   if (p == nullptr) {
     // A probe ping's pong after its 10 ms is expected; anything else answered a call that had

@@ -225,8 +225,10 @@ class CallEngine {
   /// Where calls go: the first replica to answer a probe ping, then whichever a failover moved to.
   transport::Guid128 preferred_{};
   bool have_preferred_ = false;
-  /// Replicas that missed a failover deadline, until when they are avoided.
+  /// Replicas that missed a failover deadline, until when they are avoided (or a reply from them).
   std::vector<std::pair<transport::Guid128, Clock::time_point>> suspects_;
+  /// suspects_ is not empty (read without the lock on the reply path; exact under it).
+  std::atomic<bool> have_suspects_{false};
   std::vector<transport::Guid128> health_pings_;  // replicas with a health ping out
   bool closing_ = false;
   /// closing_, readable without the lock: calls check it before they touch the channel, which
