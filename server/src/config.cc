@@ -52,6 +52,12 @@ config::ServerConfig ParseConfig(const std::string& json) {
   if (cfg.has_stats_period_ms()) CheckRange<std::uint32_t>(cfg.stats_period_ms(), 100, 3600000, "stats_period_ms");
   if (cfg.has_worker_threads()) CheckRange<std::uint32_t>(cfg.worker_threads(), 1, 64, "worker_threads");
   if (cfg.has_worker_nice()) CheckRange<std::int32_t>(cfg.worker_nice(), 0, 19, "worker_nice");
+  if (cfg.has_replica_discovery_ms()) {
+    CheckRange<std::uint32_t>(cfg.replica_discovery_ms(), 0, 60000, "replica_discovery_ms");
+  }
+  if (cfg.has_replica_catch_up_ms()) {
+    CheckRange<std::uint32_t>(cfg.replica_catch_up_ms(), 0, 600000, "replica_catch_up_ms");
+  }
   const config::Limits& l = cfg.limits();
   if (l.has_max_frames()) CheckRange<std::uint32_t>(l.max_frames(), 1, 10000000, "limits.max_frames");
   if (l.has_max_frame_name_bytes()) {

@@ -16,6 +16,8 @@ ServerLimits LimitsFrom(const config::ServerConfig& config) {
   if (config.has_stats_period_ms()) l.stats_period = std::chrono::milliseconds(config.stats_period_ms());
   if (config.has_worker_threads()) l.work.threads = config.worker_threads();
   if (config.has_worker_nice()) l.work.nice = config.worker_nice();
+  if (config.has_replica_discovery_ms()) l.catch_up.discovery = std::chrono::milliseconds(config.replica_discovery_ms());
+  if (config.has_replica_catch_up_ms()) l.catch_up.max_wait = std::chrono::milliseconds(config.replica_catch_up_ms());
 
   const config::Limits& c = config.limits();
   if (c.has_max_frames()) l.max_frames = c.max_frames();

@@ -1,8 +1,10 @@
 #include "framegraph/server/replication.h"
 
+#include <algorithm>
 #include <vector>
 
 #include "framegraph.h"
+#include "framegraph/transport/domain.h"
 #include "framegraph/transport/topics.h"
 #include "framegraph/transport/wire_mapping.h"
 
@@ -93,6 +95,17 @@ void Replication::Adopt(const core::SetRequest& set, std::string_view from_autho
   }
   if (!KeepStaticLocked(set, false)) return;
   if (core::Status s = WriteStaticsLocked(); !s) log_->warn("republishing service statics: {}", s.error().message);
+}
+
+std::vector<std::string> Replication::ReachedParticipants() const {
+  const std::vector<transport::Guid128> dynamic = transport::MatchedParticipants(tf_writer_.get(), /*is_writer=*/true);
+  std::vector<std::string> out;
+  for (const transport::Guid128& g : transport::MatchedParticipants(tf_static_writer_.get(), /*is_writer=*/true)) {
+    if (std::find(dynamic.begin(), dynamic.end(), g) != dynamic.end()) {
+      out.push_back(transport::ToString(transport::ParticipantOf(g)));
+    }
+  }
+  return out;
 }
 
 std::uint64_t Replication::ack_timeouts() const {

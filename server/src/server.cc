@@ -31,6 +31,7 @@
 #include "framegraph/server/scheduler.h"
 #include "framegraph/server/snapshot.h"
 #include "framegraph/server/stats.h"
+#include "framegraph/server/catch_up.h"
 #include "framegraph/server/stream_replication.h"
 #include "framegraph/server/status_page.h"
 #include "framegraph/server/work_queue.h"
@@ -49,6 +50,8 @@ using Clock = std::chrono::steady_clock;
 /// before the client is answered (Replication). Below the client's default timeout (2 s) with room
 /// for a failover.
 constexpr std::chrono::milliseconds kReplicationAckTimeout{500};
+/// How often a starting replica checks whether it has caught up (CatchUp).
+constexpr std::chrono::milliseconds kCatchUpPoll{5};
 
 transport::Guid128 ToGuid(const ClientId& c) { return transport::Guid128{c.hi, c.lo}; }
 ClientId ToClient(const transport::Guid128& g) { return ClientId{g.hi, g.lo}; }
@@ -139,6 +142,10 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   /// Keeps this replica the owner of its pose streams while it runs (transport::kPoseLivelinessLease).
   void AssertPoseLiveliness();
   void ExpireFrames();
+  /// Blocks until this replica may serve (catch_up.h): it has what the serving replicas have and
+  /// reaches every replica, or no serving replica was found within the discovery window, or the
+  /// catch-up window (limits_.catch_up) has passed.
+  void CatchUp();
   /// The snapshot's transforms and pose streams back into the graph (before anything can ask).
   void Restore();
   /// The numbers of every part, as /metrics, the stats op and the status page report them.
@@ -255,12 +262,8 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers, Identity id
 
   if (authorization_.enforced()) CheckOwnSubject(identity.subject);
   log_->info("{}", authorization_.Describe());
-  transport::ServerChannel::Options channel_options = limits_.channel;
-  channel_options.subjects = authorization_.subjects();
-  channel_ = std::make_unique<transport::ServerChannel>(
-      participant_.get(), channel_options, [this](transport::IncomingRequest&& r) { OnRequest(std::move(r)); },
-      [this](const transport::Guid128& client) { OnClientGone(client); });
-
+  // Ingest first, then the catch-up, then the request channel: until its request reader exists no
+  // client can discover this replica (catch_up.h), so it answers nothing before it has caught up.
   Ingest::Options ingest_options;
   ingest_options.ros2 = !cfg_.has_ros2_interop() || cfg_.ros2_interop();
   ingest_options.future_stamp_tolerance = limits_.dispatch.future_stamp_tolerance;
@@ -268,6 +271,13 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers, Identity id
   ingest_ = std::make_unique<Ingest>(
       participant_.get(), graph_, ingest_options, [this] { streams_.GraphChanged(); }, log_,
       [this](const core::SetRequest& set) { OnReplicatedSet(set); });
+  CatchUp();
+
+  transport::ServerChannel::Options channel_options = limits_.channel;
+  channel_options.subjects = authorization_.subjects();
+  channel_ = std::make_unique<transport::ServerChannel>(
+      participant_.get(), channel_options, [this](transport::IncomingRequest&& r) { OnRequest(std::move(r)); },
+      [this](const transport::Guid128& client) { OnClientGone(client); });
 
   scheduler_.At(Clock::now() + limits_.stats_period, [this] { PublishStats(); });
   AssertPoseLiveliness();
@@ -279,6 +289,38 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers, Identity id
              server_id_, cfg_.domain_id(), cfg_.static_transforms_size(), cfg_.pose_streams_size(),
              ingest_options.ros2 ? "on" : "off",
              http_address_ ? ", HTTP on http://" + http_address_->ToString() + "/" : std::string());
+}
+
+void Server::Impl::CatchUp() {
+  const auto start = Clock::now();
+  PeerWatch watch(participant_.get());
+  std::vector<PeerState> peers;
+  CatchUpVerdict verdict = CatchUpVerdict::kWait;
+  for (;;) {
+    peers = watch.Peers();
+    const std::vector<std::string> reached = replication_.ReachedParticipants();
+    for (PeerState& p : peers) {
+      p.reached = std::find(reached.begin(), reached.end(), p.server_id) != reached.end();
+      if (p.frames) {
+        p.missing = static_cast<std::size_t>(std::count_if(p.frames->begin(), p.frames->end(), [this](const std::string& f) {
+          return !graph_.FindFrame(f).has_value();
+        }));
+      }
+    }
+    verdict = DecideCatchUp(Clock::now() - start, peers, limits_.catch_up);
+    if (verdict != CatchUpVerdict::kWait) break;
+    std::this_thread::sleep_for(kCatchUpPoll);
+  }
+  const std::size_t frames = graph_.Frames().size();
+  const auto serving = std::count_if(peers.begin(), peers.end(), [](const PeerState& p) { return p.serving; });
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  if (verdict == CatchUpVerdict::kGaveUp && !peers.empty()) {
+    log_->warn("serving after {:.0f} ms without having caught up ({} frames here; {} other replicas, {} serving, "
+               "not all reached or ahead)", ms, frames, peers.size(), serving);
+  } else {
+    log_->info("ready after {:.0f} ms: {} ({} frames; {} other replicas, {} serving)", ms, ToString(verdict), frames,
+               peers.size(), serving);
+  }
 }
 
 void Server::Impl::Stop() {
@@ -647,7 +689,8 @@ HttpResponse Server::Impl::Healthz() const {
 HttpResponse Server::Impl::Readyz() const {
   if (!ready_.load(std::memory_order_acquire)) {
     return Text(503, stopped_.load() ? "not ready: stopping\n"
-                                     : "not ready: starting (config statics, DDS reply channel, ingest)\n");
+                                     : "not ready: starting (config statics, ingest, catching up with the other replicas, "
+                                       "DDS request channel)\n");
   }
   const HealthReport health = JudgeHealth({{"scheduler", scheduler_beat_.last()},
                                            {"reply channel", channel_->owner_heartbeat()}},

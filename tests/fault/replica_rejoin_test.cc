@@ -115,18 +115,18 @@ TEST(ReplicaRejoinTest, KillEachReplicaInTurnWithARestartInBetweenGivesNoErrors)
   // discovered it.
   const auto kill_a = Clock::now();
   a->process->Kill();
-  // Restarted once the client has moved to B: a replica that has just started may not have had
-  // its publishers' next dynamic sample yet (it answers "unknown frame" until then), and a client
-  // failing over at that moment could pick it (docs/reliability.md, "Rejoin").
+  // Restarted at once, while the client still prefers the dead A: a replica serves (and clients
+  // can discover it) only once it has caught up (server/catch_up.h), so a client failing over now
+  // cannot pick it before its publishers' next dynamic sample (docs/reliability.md, "Readiness").
+  a = std::make_unique<Replica>();
   ASSERT_TRUE(Eventually([&] { return c.server() == id_b; }, 5000ms)) << "the client did not move to B";
   const auto moved = Clock::now();
-  a = std::make_unique<Replica>();
   ASSERT_TRUE(Eventually([&] { return a->HasFrames(all_frames); }, 10000ms)) << "restarted A did not catch up";
   const auto caught_up = Clock::now();
   // The dead A stays matched until its lease ends: wait until the new one is among the client's
   // replicas (three listed, or two once the old lease has run out).
-  const std::string id_a2 = a->Id();
-  ASSERT_FALSE(id_a2.empty());
+  std::string id_a2;
+  ASSERT_TRUE(Eventually([&] { return !(id_a2 = a->Id()).empty(); }, 10000ms)) << "restarted A never got ready";
   ASSERT_TRUE(Eventually(
       [&] {
         const std::vector<std::string> known = c.replicas();
@@ -136,9 +136,9 @@ TEST(ReplicaRejoinTest, KillEachReplicaInTurnWithARestartInBetweenGivesNoErrors)
       << "the client did not discover the restarted A";
   EXPECT_EQ(c.server(), id_b) << "the client left B";
   const auto discovered = Clock::now();
-  std::printf("A killed; the client on B after %.0f ms; A restarted then, caught up after %.0f ms more (every frame, "
-              "from B and the publisher), discovered by the client after %.0f ms\n",
-              Ms(moved - kill_a), Ms(caught_up - moved), Ms(discovered - moved));
+  std::printf("A killed and restarted at once; the client on B after %.0f ms; the restarted A had every frame %.0f ms "
+              "after the kill (from B and the publisher), and was discovered by the client %.0f ms after it\n",
+              Ms(moved - kill_a), Ms(caught_up - kill_a), Ms(discovered - kill_a));
 
   // Phase 2: B answers; the restarted A idles.
   cpu_a = testing::CpuSeconds(a->process->pid());
@@ -173,6 +173,96 @@ TEST(ReplicaRejoinTest, KillEachReplicaInTurnWithARestartInBetweenGivesNoErrors)
   EXPECT_GE(c.failovers(), 2u);  // one per kill: the mechanism did the work
   EXPECT_EQ(c.server(), id_a2) << "the restarted A does not take the load after B's kill";
   EXPECT_GT(calls_phase3, 0);
+}
+
+// Readiness (issue 13): A is killed and restarted at once, and B is killed as soon as the client
+// has discovered the restarted A, as a rolling restart that waits for the new replica to show up
+// would. The dynamic frame's publisher is silent for the first kSilence of the restarted A's life
+// (a slow publisher: the restarted A cannot have that frame before then). A replica that served
+// from its first moment was discovered within milliseconds, took the load at B's kill and answered
+// "unknown frame" until the publisher's next sample; one that serves once caught up is discovered
+// only when it has every frame B has, so the client sees no error.
+TEST(ReplicaRejoinTest, AReplicaRestartedAtOnceIsChosenOnlyOnceItHasCaughtUp) {
+  constexpr auto kSilence = 600ms;
+  auto a = std::make_unique<Replica>();
+  Replica b;
+  Client setter(testing::Options());
+  ASSERT_TRUE(setter.WaitForServer(10s));
+  ASSERT_TRUE(setter.Set("world", "mount", core::kTimeZero, testing::Tr(0.75), true, 5s));
+  ASSERT_TRUE(setter.Set("mount", "camera", core::kTimeZero, testing::Tr(0.125), true, 5s));
+  client::Broadcaster tf(setter, "rejoin_test");
+  std::atomic<Clock::rep> silent_until{0};
+  testing::Repeating publisher(20ms, [&] {
+    if (Clock::now().time_since_epoch().count() < silent_until.load()) return;
+    tf.SendTransform("world", "base", std::chrono::time_point_cast<core::Duration>(std::chrono::system_clock::now()),
+                     testing::Tr(1.5));
+  });
+  const std::vector<std::string> all_frames = {"world", "mount", "camera", "base"};
+  ASSERT_TRUE(Eventually([&] { return a->HasFrames(all_frames) && b.HasFrames(all_frames); }, 10000ms));
+
+  Client c(testing::Options());
+  ASSERT_TRUE(c.WaitForServer(10s));
+  const std::string id_a = testing::PinTo({&c}, *b.process);  // the client talks to A
+  ASSERT_FALSE(id_a.empty());
+  ASSERT_TRUE(Eventually([&] { return c.replicas().size() == 2; }, 5000ms));
+
+  std::atomic<bool> running{true};
+  std::atomic<long> calls{0}, errors{0}, unknown_frame{0}, wrong{0};
+  std::string first_error;
+  std::thread load([&] {
+    while (running.load()) {
+      auto got = c.Lookup("base", "camera", core::kTimeZero, 2s);
+      calls.fetch_add(1);
+      if (!got.ok()) {
+        if (got.error().code == core::ErrorCode::kLookup) unknown_frame.fetch_add(1);
+        if (errors.fetch_add(1) == 0) first_error = got.error().message;
+        continue;
+      }
+      if (std::abs(got->X_target_source.translation().x() - (0.875 - 1.5)) > 1e-9) wrong.fetch_add(1);
+    }
+  });
+  struct StopLoad {
+    std::atomic<bool>& flag;
+    std::thread& t;
+    ~StopLoad() {
+      flag.store(false);
+      if (t.joinable()) t.join();
+    }
+  } stop_load{running, load};
+  std::this_thread::sleep_for(300ms);
+
+  const auto kill_a = Clock::now();
+  silent_until.store((kill_a + kSilence).time_since_epoch().count());
+  a->process->Kill();
+  a = std::make_unique<Replica>();  // at once: the client still prefers the dead A
+  // Kill B the moment the client knows the restarted A (the dead A stays listed until its lease).
+  const std::string id_b = b.Id();
+  ASSERT_FALSE(id_b.empty());
+  const auto known = [&] {
+    const std::vector<std::string> ids = c.replicas();
+    return std::any_of(ids.begin(), ids.end(), [&](const std::string& id) { return id != id_a && id != id_b; });
+  };
+  ASSERT_TRUE(Eventually(known, 10000ms)) << "the client did not discover the restarted A";
+  const auto discovered = Clock::now();
+  b.process->Kill();
+  const long calls_at_kill_b = calls.load();
+  std::this_thread::sleep_for(1500ms);
+  running.store(false);
+  load.join();
+  std::string id_a2;
+  ASSERT_TRUE(Eventually([&] { return !(id_a2 = a->Id()).empty(); }, 5000ms));
+
+  std::printf("A killed and restarted at once, base silent for %.0f ms: the client discovered the restarted A %.0f ms "
+              "after the kill; B killed then. %ld calls, %ld errors (%ld unknown frame), %ld wrong, %llu failovers\n",
+              Ms(kSilence), Ms(discovered - kill_a), calls.load(), errors.load(), unknown_frame.load(), wrong.load(),
+              static_cast<unsigned long long>(c.failovers()));
+  EXPECT_EQ(errors.load(), 0) << first_error;
+  EXPECT_EQ(unknown_frame.load(), 0);
+  EXPECT_EQ(wrong.load(), 0);
+  EXPECT_GE(discovered - kill_a, kSilence) << "the restarted A was discoverable before it could have every frame";
+  EXPECT_EQ(c.server(), id_a2) << "the restarted A does not take the load after B's kill";
+  EXPECT_GT(calls.load(), calls_at_kill_b);
+  EXPECT_NE(id_b, id_a2);
 }
 
 }  // namespace

@@ -110,14 +110,9 @@ TEST(ReplicaTest, AnAcknowledgedSetSurvivesKill9OfItsReplicaThroughReplication) 
   Client c(Options());
   ASSERT_TRUE(c.WaitForServer(10s));
   ASSERT_FALSE(PinTo({&c}, s0).empty());  // c talks to s1
-  // A replica replicates to the replicas it has discovered: a set acknowledged by s1 before s1
-  // matched s0 (both just started) reached s0 only by luck (failed 1 run in 4 under load). So
-  // first a warm-up set through s1 that s0 must show, as a deployment waits for its replicas.
-  Client probe(Options());
-  ASSERT_TRUE(probe.WaitForServer(10s));
-  ASSERT_FALSE(PinTo({&probe}, s1).empty());  // probe talks to s0
-  ASSERT_TRUE(c.Set("world", "warmup", core::kTimeZero, Tr(1), true, 5s));
-  ASSERT_TRUE(LookupSoon(probe, "world", "warmup", core::kTimeZero, 10000ms).ok()) << "s1 never reached s0";
+  // No warm-up: a replica serves only once its replication writers have matched every replica it
+  // has discovered (server/catch_up.h), so a set it acknowledges reaches s0 (before readiness, a
+  // set acknowledged by s1 before s1 had matched s0 reached s0 by luck: failed 1 run in 4).
   ASSERT_TRUE(c.Set("world", "mount", core::kTimeZero, Tr(0.25), true, 5s));
   ASSERT_TRUE(c.Set("world", "base", core::FromSeconds(100), Tr(3), false, 5s));
   s1.Kill();  // right after the acks: only what reached s0 counts

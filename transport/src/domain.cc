@@ -1,5 +1,6 @@
 #include "framegraph/transport/domain.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -79,6 +80,29 @@ std::string ToString(const Guid128& guid) {
   std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(guid.hi),
                 static_cast<unsigned long long>(guid.lo));
   return buf;
+}
+
+std::vector<Guid128> MatchedParticipants(dds_entity_t endpoint, bool is_writer) {
+  std::vector<dds_instance_handle_t> handles(16);
+  for (;;) {
+    const dds_return_t n =
+        is_writer ? dds_get_matched_subscriptions(endpoint, handles.data(), handles.size())
+                  : dds_get_matched_publications(endpoint, handles.data(), handles.size());
+    CheckDds(n, "dds_get_matched_endpoints");
+    const bool complete = static_cast<std::size_t>(n) <= handles.size();
+    handles.resize(static_cast<std::size_t>(n));
+    if (complete) break;  // else more matched than room: again, with room for all
+  }
+  std::vector<Guid128> out;
+  for (const dds_instance_handle_t h : handles) {
+    dds_builtintopic_endpoint_t* ep = is_writer ? dds_get_matched_subscription_data(endpoint, h)
+                                                : dds_get_matched_publication_data(endpoint, h);
+    if (ep == nullptr) continue;  // unmatched meanwhile
+    const Guid128 participant = ToGuid128(ep->participant_key);
+    dds_builtintopic_free_endpoint(ep);
+    if (std::find(out.begin(), out.end(), participant) == out.end()) out.push_back(participant);
+  }
+  return out;
 }
 
 }  // namespace framegraph::transport

@@ -22,8 +22,9 @@ Qos RosTfStaticReaderQos() { return std::move(Qos().Reliable().TransientLocal(10
 // nothing, until its lease expires (10 s). With KEEP_ALL that locked a client out of the *new*
 // server for up to that long (issue 11, defect 4); a KEEP_LAST writer's history holds at most
 // kRequestHistory samples, so single requests (~100 bytes) can never reach the mark. The cost: a
-// request that drops out of the history unacknowledged cannot be retransmitted, which needs more
-// than kRequestHistory requests of one client in flight and a lost packet at once.
+// request that drops out of the history unacknowledged cannot be retransmitted, so the client's
+// call engine keeps fewer than kRequestHistory calls in flight per replica (its window,
+// client/src/call_engine.h): a request still unanswered is always in the history.
 Qos RequestWriterQos() { return std::move(Qos().Reliable(0).Volatile().KeepLast(kRequestHistory)); }
 Qos RequestReaderQos() { return std::move(Qos().Reliable().Volatile().KeepAll()); }
 // Per-client instances; KEEP_LAST deep enough for any client's outstanding async calls, so a

@@ -5,6 +5,7 @@
 
 #include "framegraph/config.pb.h"
 #include "framegraph/core/time.h"
+#include "framegraph/server/catch_up.h"
 #include "framegraph/server/dispatcher.h"
 #include "framegraph/server/work_queue.h"
 #include "framegraph/transport/server_channel.h"
@@ -24,6 +25,7 @@ struct ServerLimits {
   DispatchLimits dispatch;
   WorkQueue::Options work;
   transport::ServerChannel::Options channel;
+  CatchUpOptions catch_up;
 };
 
 ServerLimits LimitsFrom(const config::ServerConfig& config);

@@ -6,6 +6,7 @@
 #include <mutex>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <dds/dds.h>
 #include <spdlog/logger.h>
@@ -67,6 +68,9 @@ class Replication {
   static constexpr std::chrono::seconds kConflictWindow{1};
 
   std::uint64_t ack_timeouts() const;
+  /// The participants whose readers both replication writers have matched, named as PeerState's
+  /// server_id: the replicas a set accepted now would reach (catch_up.h). Not for hot paths.
+  std::vector<std::string> ReachedParticipants() const;
 
  private:
   struct Kept {

@@ -2,6 +2,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <dds/dds.h>
 
@@ -52,6 +53,10 @@ Guid128 ToGuid128(const dds_guid_t& guid);
 /// dds_get_guid of an entity. Throws DdsError.
 Guid128 EntityGuid(dds_entity_t entity);
 std::string ToString(const Guid128& guid);
+/// The participants (GUIDs) of the endpoints matched with `endpoint` now: a writer's matched
+/// readers when `is_writer`, else a reader's matched writers; each once. One look-up per match:
+/// not for hot paths. Throws DdsError.
+std::vector<Guid128> MatchedParticipants(dds_entity_t endpoint, bool is_writer);
 
 struct Guid128Hash {
   std::size_t operator()(const Guid128& g) const noexcept {

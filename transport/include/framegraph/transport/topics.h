@@ -28,7 +28,8 @@ inline constexpr std::uint32_t kMaxBatchOps = 4096;
 /// Largest number of transforms in one TransformBatch sample; more is a counted drop.
 inline constexpr std::uint32_t kMaxTransformsPerSample = 65536;
 
-/// Depth of a client's request writer history (see RequestWriterQos in topics.cc).
+/// Depth of a client's request writer history (see RequestWriterQos in topics.cc). A client keeps
+/// fewer calls than this in flight per replica (kMaxCallsInFlightPerReplica, client/src/call_engine.h).
 inline constexpr std::int32_t kRequestHistory = 64;
 /// Depth of the server's reply history per client (replies are keyed by client id): one reply per
 /// request in flight, and a client has at most kRequestHistory of those per replica. Kept at that,
