@@ -50,6 +50,20 @@ std::string Message(const ServiceResult& r) {
   return e == nullptr ? "(no error)" : std::string(core::ToString(e->code)) + ": " + e->message;
 }
 
+/// The decoded ops of `request` (an op that could not be decoded is left out); nullopt for a ping,
+/// which this answers with a pong at once (the client's probe needs it).
+std::optional<std::vector<ServiceOp>> OpsOrPong(transport::ServerChannel& channel, transport::IncomingRequest& request) {
+  std::vector<ServiceOp> ops;
+  for (auto& op : request.ops) {
+    if (op) ops.push_back(std::move(*op));
+  }
+  if (ops.size() == 1 && std::holds_alternative<core::PingOp>(ops.front())) {
+    channel.Reply(request.client, request.seq, {ServiceResult(core::PongResult{})});
+    return std::nullopt;
+  }
+  return ops;
+}
+
 /// A server that answers pings with a pong and every other request as `answer` says, given the
 /// request's decoded ops. It does not know the ops' meaning: it is whatever a buggy or confused
 /// server could be.
@@ -61,20 +75,14 @@ class ScriptedServer {
     channel_ = std::make_unique<transport::ServerChannel>(
         participant_.get(), transport::ServerChannel::Options{},
         [this](transport::IncomingRequest&& request) {
-          std::vector<ServiceOp> ops;
-          for (auto& op : request.ops) {
-            if (op) ops.push_back(std::move(*op));
-          }
-          if (ops.size() == 1 && std::holds_alternative<core::PingOp>(ops.front())) {
-            channel_->Reply(request.client, request.seq, {ServiceResult(core::PongResult{})});
-            return;
-          }
+          std::optional<std::vector<ServiceOp>> ops = OpsOrPong(*channel_, request);
+          if (!ops) return;
           requests_.fetch_add(1);
           {
             std::lock_guard lock(mutex_);
-            last_ops_ = ops;
+            last_ops_ = *ops;
           }
-          channel_->Reply(request.client, request.seq, answer_(ops));
+          channel_->Reply(request.client, request.seq, answer_(*ops));
         },
         [](const transport::Guid128&) {});
   }
@@ -270,16 +278,10 @@ class HoldingServer {
     channel_ = std::make_unique<transport::ServerChannel>(
         participant_.get(), transport::ServerChannel::Options{},
         [this](transport::IncomingRequest&& request) {
-          std::vector<ServiceOp> ops;
-          for (auto& op : request.ops) {
-            if (op) ops.push_back(std::move(*op));
-          }
-          if (ops.size() == 1 && std::holds_alternative<core::PingOp>(ops.front())) {
-            channel_->Reply(request.client, request.seq, {ServiceResult(core::PongResult{})});
-            return;
-          }
+          std::optional<std::vector<ServiceOp>> ops = OpsOrPong(*channel_, request);
+          if (!ops) return;
           std::lock_guard lock(mutex_);
-          held_.push_back(Held{request.client, request.seq, std::move(ops)});
+          held_.push_back(Held{request.client, request.seq, std::move(*ops)});
           ++received_;
           max_held_ = std::max(max_held_, held_.size());
         },
