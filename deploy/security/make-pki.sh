@@ -342,6 +342,11 @@ role_rules() {
       ps_rule subscribe "framegraph/request" "framegraph.server.*"
       ps_rule publish "framegraph/pose framegraph/stats framegraph/tf framegraph/tf_static framegraph/pose_streams"
       ps_rule publish "framegraph/reply" "framegraph.reply.*"
+      # A starting replica asks the serving ones for their frames before it serves, as a client
+      # would, and finds the starting ones by their stats writers (server/catch_up.h).
+      ps_rule publish "framegraph/request" "framegraph.server.*"
+      ps_rule subscribe "framegraph/reply" "framegraph.reply.*"
+      ps_rule subscribe "framegraph/stats"
       ;;
     client)
       ps_rule publish "framegraph/request" "framegraph.server.*"

@@ -7,6 +7,7 @@
 
 #include <malloc.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -14,6 +15,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <thread>
 
 #include "framegraph.h"
 #include "framegraph/core/frame_graph.h"
@@ -293,11 +295,26 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers, Identity id
 
 void Server::Impl::CatchUp() {
   const auto start = Clock::now();
-  PeerWatch watch(participant_.get());
+  std::optional<PeerWatch> watch;
+  try {
+    watch.emplace(participant_.get());
+  } catch (const std::exception& e) {
+    // E.g. DDS Security permissions made before readiness existed (the server role may not read
+    // framegraph/reply and framegraph/stats): serve after the discovery window, as a lone replica.
+    log_->warn("catching up with the other replicas is not possible ({}): serving after {} ms without it", e.what(),
+               limits_.catch_up.discovery.count());
+    std::this_thread::sleep_for(std::min(limits_.catch_up.discovery, limits_.catch_up.max_wait));
+    return;
+  }
   std::vector<PeerState> peers;
   CatchUpVerdict verdict = CatchUpVerdict::kWait;
   for (;;) {
-    peers = watch.Peers();
+    try {
+      peers = watch->Peers();
+    } catch (const std::exception& e) {
+      log_->warn("catching up with the other replicas: {}; serving without it", e.what());
+      return;
+    }
     const std::vector<std::string> reached = replication_.ReachedParticipants();
     for (PeerState& p : peers) {
       p.reached = std::find(reached.begin(), reached.end(), p.server_id) != reached.end();
