@@ -21,10 +21,12 @@
 #include <random>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "framegraph/client/client.h"
 #include "framegraph/transport/client_channel.h"
 #include "framegraph/transport/domain.h"
+#include "framegraph/transport/wire_mapping.h"
 
 namespace {
 
@@ -77,24 +79,32 @@ int MadeUp(int domain, int count) {
 }
 
 int Waits(int domain, int count) {
-  framegraph::client::ClientOptions options;
-  options.domain_id = domain;
-  framegraph::client::Client client(options);
-  if (!client.WaitForServer(10s)) return 1;
+  // Raw requests, not framegraph::client: its window (at most 62 calls in flight per replica,
+  // client/src/call_engine.h) would hold all but 62 of these back, and the server's cap per client
+  // (1024 waits) is for clients that do not hold back.
+  framegraph::transport::Participant participant(static_cast<dds_domainid_t>(domain));
   std::atomic<int> refused{0};
+  framegraph::transport::ClientChannel channel(participant.get(), [&refused](const framegraph_wire_Reply& reply) {
+    if (reply.results._length == 1 && framegraph::core::IsError(framegraph::transport::FromWire(reply.results._buffer[0]))) {
+      refused.fetch_add(1);
+    }
+  });
+  if (!channel.WaitConnected(10s)) return 1;
+  std::vector<framegraph::core::ServiceOp> ops;
+  ops.emplace_back(framegraph::core::WaitOp{
+      framegraph::core::TransformQuery{"never", "appears", kTimeZero, std::nullopt}, std::chrono::hours(1)});
   for (int i = 0; i < count; ++i) {
-    std::vector<framegraph::core::ServiceOp> ops;
-    ops.emplace_back(framegraph::core::WaitOp{
-        framegraph::core::TransformQuery{"never", "appears", kTimeZero, std::nullopt}, std::chrono::hours(1)});
-    client.CallAsync(std::move(ops), std::chrono::hours(2), [&refused](std::vector<framegraph::core::ServiceResult> r) {
-      if (r.size() == 1 && framegraph::core::IsError(r[0])) refused.fetch_add(1);
-    });
+    framegraph::transport::WireRequest request(channel.id(), static_cast<std::uint64_t>(i) + 1, ops);
+    while (!channel.TrySend(request.get())) std::this_thread::sleep_for(100us);
+    // Paced, as MadeUp: none of these is answered soon, so a lost sample could be retransmitted only
+    // while it is among the writer's last kRequestHistory.
+    if (i % 16 == 15) std::this_thread::sleep_for(1ms);
   }
   // Long enough for the server to have registered them all (the refused ones come back at once).
   std::this_thread::sleep_for(1500ms);
   std::printf("refused %d of %d\n", refused.load(), count);
   std::fflush(stdout);
-  _exit(0);  // without waiting for the futures: the server must drop the rest by itself
+  _exit(0);  // without a goodbye: the server must drop the rest by itself
 }
 
 int Batches(int domain, int ms, int depth, int size) {
