@@ -193,3 +193,15 @@ endif()
 add_test(NAME fault.netns_partitions
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault/netns_test.sh $<TARGET_FILE:framegraphd> $<TARGET_FILE:framegraph>)
 set_tests_properties(fault.netns_partitions PROPERTIES LABELS fault TIMEOUT 90 SKIP_RETURN_CODE 77)
+
+# The frame-graph segment (core/segment.h) over plain memory, and over POSIX shared memory
+# (transport/shm.h): tests/unit/segment/*_test.cc. They read core's private slot layout.
+file(GLOB segment_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/segment/*_test.cc)
+if(segment_test_sources)
+  add_executable(framegraph_segment_test ${segment_test_sources})
+  target_link_libraries(framegraph_segment_test PRIVATE framegraph::json framegraph::core GTest::gtest GTest::gtest_main)
+  target_include_directories(framegraph_segment_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+  target_compile_definitions(framegraph_segment_test PRIVATE FRAMEGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  framegraph_set_warnings(framegraph_segment_test)
+  gtest_discover_tests(framegraph_segment_test PROPERTIES ENVIRONMENT "${framegraph_gtest_env}" LABELS unit DISCOVERY_TIMEOUT 60)
+endif()

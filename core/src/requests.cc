@@ -11,6 +11,7 @@
 #include "framegraph/core/checks.h"
 #include "framegraph/core/format.h"
 #include "framegraph/core/str_cat.h"
+#include "segment_layout.h"
 
 namespace framegraph::core {
 namespace {
@@ -104,7 +105,8 @@ Status CheckQuery(const TransformQuery& query) {
 }
 
 // The edges' 0 ("latest") becomes QueryTime::Latest() here, the one place Execute reads it.
-Result<StampedTransform> LookupQuery(const FrameGraph& graph, const TransformQuery& query) {
+template <typename Graph>
+Result<StampedTransform> LookupQuery(const Graph& graph, const TransformQuery& query) {
   if (Status s = CheckQuery(query); !s) return std::move(s).error();
   if (query.time_travel) {
     return graph.Lookup(query.target, QueryTime::FromEdge(query.time), query.source,
@@ -141,14 +143,16 @@ Reply Run(FrameGraph& graph, const SetRequest& request) {
   return SetReply{};
 }
 
-Reply Run(const FrameGraph& graph, const LookupRequest& request) {
+template <typename Graph>
+Reply Run(const Graph& graph, const LookupRequest& request) {
   Result<StampedTransform> X_TS = LookupQuery(graph, request.query);
   if (!X_TS) return std::move(X_TS).error();
   if (!AllFinite(X_TS->X_target_source.translation())) return Overflow("the composed translation");
   return LookupReply{*X_TS};
 }
 
-Reply Run(const FrameGraph& graph, const CanTransformRequest& request) {
+template <typename Graph>
+Reply Run(const Graph& graph, const CanTransformRequest& request) {
   const TransformQuery& query = request.query;
   if (Status s = CheckQuery(query); !s) return CanTransformReply{std::move(s).error()};
   Status status = query.time_travel
@@ -159,7 +163,8 @@ Reply Run(const FrameGraph& graph, const CanTransformRequest& request) {
   return CanTransformReply{};
 }
 
-Reply Run(const FrameGraph& graph, const TransformPointRequest& request) {
+template <typename Graph>
+Reply Run(const Graph& graph, const TransformPointRequest& request) {
   // Validate the input before the lookup, so a malformed pose is reported as such even when the
   // frames are unknown.
   std::optional<Rotation> R_SQ;
@@ -197,7 +202,10 @@ Reply Run(const FrameGraph& graph, const TransformPointRequest& request) {
   return reply;
 }
 
-Reply Run(const FrameGraph& graph, const FramesRequest&) { return FramesReply{graph.Frames()}; }
+template <typename Graph>
+Reply Run(const Graph& graph, const FramesRequest&) {
+  return FramesReply{graph.Frames()};
+}
 
 // The output half of convert, shared by every op that answers with rotations: `sequence` is
 // required for and only for euler.
@@ -547,14 +555,20 @@ std::string_view OpName(const Request& request) {
   return std::visit(Namer{}, request);
 }
 
-Reply Execute(FrameGraph& graph, const Request& request) {
+namespace {
+
+/// Answers every request but a set against `graph`: the one dispatch both Execute and
+/// internal::ExecuteRead use. A set goes to `set`.
+template <typename Graph, typename SetFn>
+Reply Dispatch(const Graph& graph, const Request& request, SetFn&& set) {
   struct Executor {
-    FrameGraph& graph;
-    Reply operator()(const SetRequest& r) const { return Run(graph, r); }
-    Reply operator()(const LookupRequest& r) const { return Run(std::as_const(graph), r); }
-    Reply operator()(const CanTransformRequest& r) const { return Run(std::as_const(graph), r); }
-    Reply operator()(const TransformPointRequest& r) const { return Run(std::as_const(graph), r); }
-    Reply operator()(const FramesRequest& r) const { return Run(std::as_const(graph), r); }
+    const Graph& graph;
+    SetFn& set;
+    Reply operator()(const SetRequest& r) const { return set(r); }
+    Reply operator()(const LookupRequest& r) const { return Run(graph, r); }
+    Reply operator()(const CanTransformRequest& r) const { return Run(graph, r); }
+    Reply operator()(const TransformPointRequest& r) const { return Run(graph, r); }
+    Reply operator()(const FramesRequest& r) const { return Run(graph, r); }
     // The algebra needs no graph: each op is answered from its own values.
     Reply operator()(const ConvertRequest& r) const { return Run(r); }
     Reply operator()(const ComposeRequest& r) const { return Run(r); }
@@ -567,7 +581,29 @@ Reply Execute(FrameGraph& graph, const Request& request) {
     Reply operator()(const InversePoseRequest& r) const { return Run(r); }
     Reply operator()(const InterpolateRequest& r) const { return Run(r); }
   };
-  return std::visit(Executor{graph}, request);
+  return std::visit(Executor{graph, set}, request);
 }
+
+}  // namespace
+
+Reply Execute(FrameGraph& graph, const Request& request) {
+  return Dispatch(std::as_const(graph), request, [&graph](const SetRequest& r) { return Run(graph, r); });
+}
+
+bool IsReadOnly(const Request& request) { return !std::holds_alternative<SetRequest>(request); }
+
+namespace internal {
+
+template <typename Graph>
+Reply ExecuteRead(const Graph& graph, const Request& request) {
+  return Dispatch(graph, request, [](const SetRequest&) -> Reply {
+    return InvalidArgument("a set needs the service: it cannot be answered from a read-only graph");
+  });
+}
+
+template Reply ExecuteRead<SegmentGraph>(const SegmentGraph& graph, const Request& request);
+template Reply ExecuteRead<FrameGraph>(const FrameGraph& graph, const Request& request);
+
+}  // namespace internal
 
 }  // namespace framegraph::core

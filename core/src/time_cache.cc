@@ -1,5 +1,7 @@
 #include "time_cache.h"
 
+#include "ring_read.h"
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #endif
@@ -14,143 +16,22 @@ inline void CpuRelax() {
 #endif
 }
 
-inline std::int64_t StampAt(const SampleBuffer& b, std::uint32_t head, std::uint32_t i) {
-  return b.at(head, i).stamp_ns.load(std::memory_order_relaxed);
-}
-
-/// Largest i in [0, count-2] with stamp(i) <= t, given oldest < t < newest. First guesses from
-/// the (usually near-uniform) spacing, then a short local walk, then binary search. Terminates and
-/// stays in bounds even on torn data.
-std::uint32_t FindBracket(const SampleBuffer& b, std::uint32_t head, std::uint32_t count, std::int64_t t,
-                          std::int64_t oldest, std::int64_t newest) {
-  const std::uint32_t last = count - 2;
-  const double g = static_cast<double>(t - oldest) / static_cast<double>(newest - oldest) *
-                   static_cast<double>(count - 1);
-  std::uint32_t i = 0;
-  if (g >= static_cast<double>(last)) {
-    i = last;
-  } else if (g > 0) {
-    i = static_cast<std::uint32_t>(g);
-  }
-  for (int k = 0; k < 4; ++k) {
-    if (StampAt(b, head, i) > t) {
-      if (i == 0) break;
-      --i;
-      continue;
-    }
-    if (StampAt(b, head, i + 1) <= t) {
-      if (i >= last) break;
-      ++i;
-      continue;
-    }
-    return i;
-  }
-  std::uint32_t lo = 0;
-  std::uint32_t hi = count - 1;
-  while (hi - lo > 1) {
-    const std::uint32_t mid = lo + (hi - lo) / 2;
-    if (StampAt(b, head, mid) <= t) {
-      lo = mid;
-    } else {
-      hi = mid;
-    }
-  }
-  // The caller reads slots lo and lo + 1: both must be inside the ring's count, torn data or not.
-  FRAMEGRAPH_ASSERT(lo <= last);
-  return lo;
-}
-
-void CopyPose(const Sample& s, Pose* out) {
-  for (int i = 0; i < 3; ++i) out->p[i] = s.v[i];
-  for (int i = 0; i < 4; ++i) out->q[i] = s.v[3 + i];
-}
-
 }  // namespace
 
 template <bool kWithPose>
 LinkRead Frame::ReadAt(std::int64_t t_ns) const {
-  using Status = LinkRead::Status;
-  LinkRead r;
-  Sample a;
-  Sample b;
-  int n = 0;
+  LinkAttempt at;
   for (;;) {
     const std::uint64_t s1 = seq_.load(std::memory_order_acquire);
     if (s1 & 1U) {
       CpuRelax();
       continue;
     }
-    n = 0;
-    const SampleSlot* one = nullptr;
-    r.status = Status::kOk;
-    const CacheKind kind = kind_.load(std::memory_order_relaxed);
-    const SampleBuffer* buf = buffer_.load(std::memory_order_acquire);
-    if (kind == CacheKind::kNone || buf == nullptr) {
-      r.status = kind == CacheKind::kNone ? Status::kNoCache : Status::kEmpty;
-    } else {
-      std::uint32_t count = buf->count.load(std::memory_order_relaxed);
-      if (count > buf->capacity()) count = buf->capacity();  // torn: the seq check rejects it
-      const std::uint32_t head = buf->head.load(std::memory_order_relaxed);
-      if (count == 0) {
-        r.status = Status::kEmpty;
-      } else if (kind == CacheKind::kStatic) {
-        one = &buf->at(head, 0);
-      } else if (count == 1) {
-        const std::int64_t only = StampAt(*buf, head, 0);
-        if (only == t_ns) {
-          one = &buf->at(head, 0);
-        } else {
-          r.status = Status::kSingleMismatch;
-          r.oldest_ns = r.newest_ns = only;
-        }
-      } else {
-        const std::int64_t oldest = StampAt(*buf, head, 0);
-        const std::int64_t newest = StampAt(*buf, head, count - 1);
-        r.oldest_ns = oldest;
-        r.newest_ns = newest;
-        if (t_ns == newest) {
-          one = &buf->at(head, count - 1);
-        } else if (t_ns == oldest) {
-          one = &buf->at(head, 0);
-        } else if (t_ns > newest) {
-          r.status = Status::kFuture;
-        } else if (t_ns < oldest) {
-          r.status = Status::kPast;
-        } else {
-          const std::uint32_t i = FindBracket(*buf, head, count, t_ns, oldest, newest);
-          if (StampAt(*buf, head, i) == t_ns) {
-            one = &buf->at(head, i);
-          } else if constexpr (kWithPose) {
-            buf->at(head, i).Load(a);
-            buf->at(head, i + 1).Load(b);
-            n = 2;
-          } else {
-            // The parent at t is the older sample's (tf2: no interpolation across a re-parenting).
-            r.parent = buf->at(head, i).parent.load(std::memory_order_relaxed);
-          }
-        }
-      }
-    }
-    if (one != nullptr) {
-      r.parent = one->parent.load(std::memory_order_relaxed);
-      if constexpr (kWithPose) one->LoadPose(&r.X_PC);
-      n = 1;
-    }
+    AttemptReadAt<kWithPose>(kind_.load(std::memory_order_relaxed), buffer_.load(std::memory_order_acquire), t_ns, at);
     AcquireFence();
     if (seq_.load(std::memory_order_relaxed) == s1) break;
   }
-  if (n == 0) return r;
-  if (n == 1) return r;
-  r.parent = a.parent;
-  if (a.parent != b.parent) {
-    // One sample, or a change of parent between the two: the older sample, not interpolated.
-    CopyPose(a, &r.X_PC);
-    return r;
-  }
-  const double f = static_cast<double>(t_ns - a.stamp_ns) / static_cast<double>(b.stamp_ns - a.stamp_ns);
-  for (int i = 0; i < 3; ++i) r.X_PC.p[i] = a.v[i] + f * (b.v[i] - a.v[i]);
-  SlerpWith(a.segment(), a.q(), b.q(), f, r.X_PC.q);
-  return r;
+  return FinishLinkRead(at, t_ns);
 }
 
 template LinkRead Frame::ReadAt<true>(std::int64_t t_ns) const;
@@ -164,19 +45,7 @@ LatestMeta Frame::ReadLatest() const {
       CpuRelax();
       continue;
     }
-    m = LatestMeta{};
-    const CacheKind kind = kind_.load(std::memory_order_relaxed);
-    const SampleBuffer* buf = buffer_.load(std::memory_order_acquire);
-    if (kind != CacheKind::kNone && buf != nullptr) {
-      std::uint32_t count = buf->count.load(std::memory_order_relaxed);
-      if (count > buf->capacity()) count = buf->capacity();
-      const std::uint32_t head = buf->head.load(std::memory_order_relaxed);
-      if (count > 0) {
-        const SampleSlot& s = buf->at(head, count - 1);
-        m.parent = s.parent.load(std::memory_order_relaxed);
-        m.stamp_ns = kind == CacheKind::kStatic ? 0 : s.stamp_ns.load(std::memory_order_relaxed);
-      }
-    }
+    AttemptReadLatest(kind_.load(std::memory_order_relaxed), buffer_.load(std::memory_order_acquire), m);
     AcquireFence();
     if (seq_.load(std::memory_order_relaxed) == s1) break;
   }
@@ -190,21 +59,7 @@ void Frame::ReadNewest(NewestRead* out) const {
       CpuRelax();
       continue;
     }
-    out->parent = kNoFrame;
-    const CacheKind kind = kind_.load(std::memory_order_relaxed);
-    const SampleBuffer* buf = buffer_.load(std::memory_order_acquire);
-    if (kind != CacheKind::kNone && buf != nullptr) {
-      std::uint32_t count = buf->count.load(std::memory_order_relaxed);
-      if (count > buf->capacity()) count = buf->capacity();
-      const std::uint32_t head = buf->head.load(std::memory_order_relaxed);
-      if (count > 0) {
-        const SampleSlot& slot = buf->at(head, count - 1);
-        out->parent = slot.parent.load(std::memory_order_relaxed);
-        out->stamp_ns = slot.stamp_ns.load(std::memory_order_relaxed);
-        out->is_static = kind == CacheKind::kStatic;
-        slot.LoadPose(&out->X_PC);
-      }
-    }
+    AttemptReadNewest(kind_.load(std::memory_order_relaxed), buffer_.load(std::memory_order_acquire), out);
     AcquireFence();
     if (seq_.load(std::memory_order_relaxed) == s1) return;
   }

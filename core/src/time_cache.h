@@ -128,6 +128,9 @@ class Frame {
 
   // ---- Readers (caller holds an EpochGuard) ----
 
+  /// False for a frame only ever named as a parent (tf2's "no cache").
+  bool has_cache() const { return kind_.load(std::memory_order_relaxed) != CacheKind::kNone; }
+
   /// tf2's TimeCache::getData (ROS 2) at exactly t_ns (a static frame ignores the time), with
   /// interpolation done outside the seqlock. Without kWithPose only the status, the parent and
   /// the stamps are filled in (canTransform needs no pose, so it skips the slerp).

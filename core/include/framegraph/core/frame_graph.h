@@ -23,6 +23,8 @@ struct StampedTransform {
   RigidTransform X_target_source;
 };
 
+class SegmentWriter;
+
 struct FrameGraphOptions {
   /// How much dynamic history each frame keeps, as tf2's cache_time. Static edges never expire.
   Duration cache_time = std::chrono::seconds(10);
@@ -35,6 +37,10 @@ struct FrameGraphOptions {
   /// The clock that stamps each sample's arrival (RemoveStaleFrames measures silence with it).
   /// Empty: std::chrono::steady_clock::now. Tests inject a fake one to be deterministic.
   std::function<SteadyTime()> arrival_clock = {};
+  /// If set, every accepted change is mirrored into this shared-memory segment (segment.h), under
+  /// the writer lock, so that readers in other processes see what the graph holds. Not owned: it
+  /// must outlive the graph.
+  SegmentWriter* segment = nullptr;
 };
 
 /// One frame as listed by FrameGraph::Frames().
