@@ -2,7 +2,7 @@
 # Its public headers speak core types only, so transport (and Cyclone) stay PRIVATE; src/ holds the
 # internal headers (call engine, executor, ClientAccess), which are not installed.
 add_library(framegraph_client STATIC src/client.cc src/call_engine.cc src/executor.cc src/pose_subscription.cc
-                                     src/broadcaster.cc src/transform_subscription.cc)
+                                     src/broadcaster.cc src/transform_subscription.cc src/shm_reader.cc)
 add_library(framegraph::client ALIAS framegraph_client)
 target_include_directories(framegraph_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(framegraph_client PUBLIC framegraph::core PRIVATE framegraph::transport)

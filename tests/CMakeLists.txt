@@ -87,7 +87,7 @@ file(GLOB integration_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 if(integration_test_sources)
   add_executable(framegraph_integration_test ${integration_test_sources})
   # civetweb: http_test.cc reads framegraphd's HTTP endpoint with civetweb's client (testing/http_get.h).
-  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client framegraph::transport
+  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client framegraph::json framegraph::transport
                                                             framegraph::recording framegraph::testing Civetweb::civetweb
                                                             GTest::gtest GTest::gtest_main)
   # framegraph-abuse-client: the flooding, lying and vanishing peers of abuse_test.cc and

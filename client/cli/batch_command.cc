@@ -38,6 +38,7 @@ CLI::App* BatchCommand::Register(CLI::App& parent) {
   app->add_option("--mcap", mcap_,
                   "With --local: start from the frame graph of this MCAP recording (framegraph record), offline");
   flags_.Add(app, "Without --local: seconds to wait for the service, and for each reply");
+  flags_.AddVia(app);
   app->footer(
       "Example:\n"
       "  echo '{\"op\":\"convert\",\"from\":{\"rpy\":{\"roll\":0,\"pitch\":0,\"yaw\":90,\"degrees\":true}},"

@@ -86,6 +86,7 @@ CLI::App* LookupCommand::Register(CLI::App& parent) {
   app->add_option("--fixed", fixed_, "Time travel: the frame assumed not to move between the two times");
   app->add_option("--mcap", mcap_, "Answer offline from this MCAP recording instead of the service (no --watch)");
   flags_.Add(app, "Seconds to wait for the service and for the frames to become connected");
+  flags_.AddVia(app);
   app->footer(
       "Examples:\n"
       "  framegraph lookup map camera                # once: camera's pose in map\n"

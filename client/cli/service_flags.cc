@@ -30,6 +30,15 @@ void ServiceFlags::Add(CLI::App* app, std::string_view timeout_help) {
       ->check(CLI::Range(0.0, 1e6));
 }
 
+void ServiceFlags::AddVia(CLI::App* app) {
+  app->add_option("--via", via,
+                  "where reads go: auto (the server's shared memory when on this host, else DDS), shm (only "
+                  "shared memory; a read it cannot answer is an error), dds (docs/shared-memory.md)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "shm", "dds"}));
+  app->add_option("--shm-instance", shm_instance, "the server's shared_memory.instance")->capture_default_str();
+}
+
 std::chrono::nanoseconds ServiceFlags::timeout() const {
   return std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(timeout_s * 1e9)));
 }
@@ -39,6 +48,8 @@ client::ClientOptions ServiceFlags::ClientOptionsFor() const {
   options.domain_id = domain;
   options.cyclone_config = cyclone_config;
   options.default_timeout = std::chrono::duration_cast<std::chrono::milliseconds>(timeout());
+  options.via = client::ParseVia(via).value_or(client::Via::kAuto);
+  options.shm_instance = shm_instance;
   return options;
 }
 

@@ -21,9 +21,15 @@ struct ServiceFlags {
   int domain = 0;
   std::string cyclone_config;
   double timeout_s = 2.0;
+  /// Where read-only calls go: "auto" (shared memory when a live segment is on this host, else
+  /// DDS), "shm" or "dds" (ClientOptions::via). Every subcommand uses auto; AddVia lets one choose.
+  std::string via = "auto";
+  std::string shm_instance = "default";
 
   /// Adds --domain, --cyclone-config and --timeout (help text `timeout_help`, default `timeout_s`).
   void Add(CLI::App* app, std::string_view timeout_help);
+  /// Adds --via auto|shm|dds and --shm-instance.
+  void AddVia(CLI::App* app);
   std::chrono::nanoseconds timeout() const;
   client::ClientOptions ClientOptionsFor() const;
 };

@@ -8,6 +8,8 @@
 #include "framegraph/client/broadcaster.h"
 #include "client_access.h"
 #include "framegraph/transport/domain.h"
+#include "framegraph/transport/wire_mapping.h"
+#include "shm_reader.h"
 
 namespace framegraph::client {
 namespace {
@@ -88,11 +90,51 @@ class Client::Impl {
   explicit Impl(const ClientOptions& options)
       : participant(static_cast<dds_domainid_t>(options.domain_id), options.cyclone_config),
         engine(participant.get(), internal::CallEngine::Options{options.domain_id, options.spin, options.failover_delay,
-                                                                     options.hedge}) {}
+                                                                     options.hedge}),
+        via(options.via),
+        shm(options.via == Via::kDds ? nullptr
+                                     : std::make_unique<internal::ShmReader>(options.domain_id, options.shm_instance,
+                                                                             options.shm_stale_after)) {}
+
+  /// The results from shared memory, when this call may and can be answered there; with
+  /// Via::kShm, every read-only call is (an error in each op's place if not).
+  std::optional<std::vector<ServiceResult>> FromMemory(const std::vector<ServiceOp>& ops) {
+    if (!shm) return std::nullopt;
+    std::optional<std::vector<ServiceResult>> results = shm->Call(ops);
+    if (results || via != Via::kShm) return results;
+    if (!transport::CheckWireLimits(ops).ok()) return std::nullopt;  // the engine refuses it unsent
+    for (const ServiceOp& op : ops) {
+      const auto* request = std::get_if<core::Request>(&op);
+      if (request == nullptr || !core::IsReadOnly(*request)) return std::nullopt;  // not a read: DDS
+    }
+    return std::vector<ServiceResult>(ops.size(), ServiceResult(core::Reply(core::InvalidArgument(
+                                                      "--via shm: " + shm->why_not()))));
+  }
 
   transport::Participant participant;
   internal::CallEngine engine;
+  const Via via;
+  std::unique_ptr<internal::ShmReader> shm;
 };
+
+std::string_view ToString(Via via) {
+  switch (via) {
+    case Via::kAuto:
+      return "auto";
+    case Via::kShm:
+      return "shm";
+    case Via::kDds:
+      return "dds";
+  }
+  return "auto";
+}
+
+std::optional<Via> ParseVia(std::string_view text) {
+  if (text == "auto") return Via::kAuto;
+  if (text == "shm") return Via::kShm;
+  if (text == "dds") return Via::kDds;
+  return std::nullopt;
+}
 
 dds_entity_t internal::ClientAccess::Participant(const Client& client) { return client.impl_->participant.get(); }
 
@@ -102,17 +144,24 @@ Client::Client(ClientOptions options) : options_(std::move(options)), impl_(std:
 Client::~Client() { impl_->engine.Close(); }
 
 std::vector<ServiceResult> Client::Call(std::vector<ServiceOp> ops, Duration timeout) {
+  if (std::optional<std::vector<ServiceResult>> results = impl_->FromMemory(ops)) return std::move(*results);
   return impl_->engine.Call(std::move(ops), timeout);
 }
 std::future<std::vector<ServiceResult>> Client::CallAsync(std::vector<ServiceOp> ops, Duration timeout) {
   // std::function needs a copyable callable, hence the shared promise.
   auto promise = std::make_shared<std::promise<std::vector<ServiceResult>>>();
   auto future = promise->get_future();
+  if (std::optional<std::vector<ServiceResult>> results = impl_->FromMemory(ops)) {
+    promise->set_value(std::move(*results));
+    return future;
+  }
   impl_->engine.CallAsync(std::move(ops), timeout,
                           [promise](std::vector<ServiceResult> results) { promise->set_value(std::move(results)); });
   return future;
 }
 void Client::CallAsync(std::vector<ServiceOp> ops, Duration timeout, ResultsCallback done) {
+  // Always over DDS: a completion must not run inside the call that started it, and handing a
+  // memory answer to another thread would cost what the memory read saves.
   impl_->engine.CallAsync(std::move(ops), timeout, std::move(done));
 }
 
@@ -263,6 +312,9 @@ std::uint64_t Client::mismatched_replies() const { return impl_->engine.mismatch
 std::uint64_t Client::throttled_sends() const { return impl_->engine.throttled_sends(); }
 std::uint64_t Client::failovers() const { return impl_->engine.failovers(); }
 std::uint64_t Client::hedged() const { return impl_->engine.hedged(); }
+std::uint64_t Client::shm_answered() const { return impl_->shm ? impl_->shm->answered() : 0; }
+std::uint64_t Client::shm_mappings() const { return impl_->shm ? impl_->shm->mappings() : 0; }
+std::string Client::shm_why_not() const { return impl_->shm ? impl_->shm->why_not() : "ClientOptions::via is dds"; }
 std::string Client::server() const {
   const transport::Guid128 g = impl_->engine.preferred_server();
   return g == transport::Guid128{} ? std::string() : transport::ToString(g).substr(0, 24);

@@ -9,8 +9,10 @@
 #include <google/protobuf/util/json_util.h>
 
 #include "framegraph/core/frame_graph.h"
+#include "framegraph/core/segment.h"
 #include "framegraph/server/http_server.h"
 #include "framegraph/transport/authenticated_subject.h"
+#include "framegraph/transport/shm.h"
 
 namespace framegraph::server {
 namespace {
@@ -89,6 +91,18 @@ config::ServerConfig ParseConfig(const std::string& json) {
   if (!cfg.request_dispatch().empty() && cfg.request_dispatch() != "listener") {
     throw std::invalid_argument("config: request_dispatch must be \"listener\" (\"waitset\" was removed), got \"" +
                                 cfg.request_dispatch() + "\"");
+  }
+  if (const auto& shm = cfg.shared_memory(); shm.enabled()) {
+    if (auto name = transport::SegmentName(static_cast<int>(cfg.domain_id()), shm.instance().empty() ? "default" : shm.instance());
+        !name) {
+      throw std::invalid_argument("config: shared_memory.instance: " + name.error().message);
+    }
+    core::SegmentCapacity capacity;
+    if (shm.has_max_frames()) capacity.max_frames = shm.max_frames();
+    if (shm.has_history()) capacity.history = shm.history();
+    if (auto bytes = core::SegmentBytes(capacity); !bytes) {
+      throw std::invalid_argument("config: shared_memory: " + bytes.error().message);
+    }
   }
   if (!cfg.http().listen().empty()) (void)ParseListenAddress(cfg.http().listen(), "config: http.listen");
   if (cfg.http().has_max_drawn_frames()) {

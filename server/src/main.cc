@@ -359,6 +359,8 @@ int main(int argc, char** argv) {
   std::string snapshot;
   bool discard_snapshot = false;
   std::string http;
+  bool shm = false;
+  std::string shm_instance;
   app.add_option("--config", config_path, "JSON configuration (proto/framegraph/config.proto)");
   app.add_option("--domain", domain, "DDS domain id (overrides the config)")->check(CLI::Range(0, 232));
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off (overrides the config)");
@@ -372,6 +374,12 @@ int main(int argc, char** argv) {
   app.add_option("--http", http,
                  "serve /metrics, /healthz, /readyz and the status page on PORT (loopback) or IPV4:PORT "
                  "(overrides config http.listen; docs/operations.md)");
+  app.add_flag("--shm", shm,
+               "keep the frame graph in read-only shared memory for clients on this host (config "
+               "shared_memory.enabled; docs/shared-memory.md)");
+  app.add_option("--shm-instance", shm_instance,
+                 "the segment's instance name, /dev/shm/framegraph.<domain>.<instance> (overrides "
+                 "shared_memory.instance; default \"default\")");
   CLI11_PARSE(app, argc, argv);
 
   // Block the stop signals before any thread exists, so every thread (Cyclone's too) inherits the
@@ -394,6 +402,8 @@ int main(int argc, char** argv) {
     if (!dispatch.empty()) cfg.set_request_dispatch(dispatch);
     if (!snapshot.empty()) cfg.set_snapshot_path(snapshot);
     if (discard_snapshot) cfg.set_discard_snapshot(true);
+    if (shm) cfg.mutable_shared_memory()->set_enabled(true);
+    if (!shm_instance.empty()) cfg.mutable_shared_memory()->set_instance(shm_instance);
     if (app.count("--http") > 0) {
       (void)framegraph::server::ParseListenAddress(http, "--http");  // "" would turn HTTP off silently
       cfg.mutable_http()->set_listen(http);

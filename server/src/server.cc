@@ -29,6 +29,7 @@
 #include "framegraph/server/pose_streams.h"
 #include "framegraph/server/replication.h"
 #include "framegraph/server/scheduler.h"
+#include "framegraph/server/shared_memory.h"
 #include "framegraph/server/snapshot.h"
 #include "framegraph/server/stats.h"
 #include "framegraph/server/stream_replication.h"
@@ -53,8 +54,9 @@ constexpr std::chrono::milliseconds kReplicationAckTimeout{500};
 transport::Guid128 ToGuid(const ClientId& c) { return transport::Guid128{c.hi, c.lo}; }
 ClientId ToClient(const transport::Guid128& g) { return ClientId{g.hi, g.lo}; }
 
-core::FrameGraphOptions GraphOptions(const ServerLimits& limits) {
+core::FrameGraphOptions GraphOptions(const ServerLimits& limits, SharedMemoryGraph* shm) {
   core::FrameGraphOptions o;
+  o.segment = shm == nullptr ? nullptr : shm->writer();
   o.cache_time = limits.cache_time;
   o.max_frames = limits.max_frames;
   o.max_frame_name_bytes = limits.max_frame_name_bytes;
@@ -139,6 +141,7 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   /// Keeps this replica the owner of its pose streams while it runs (transport::kPoseLivelinessLease).
   void AssertPoseLiveliness();
   void ExpireFrames();
+  void BeatSharedMemory();
   /// The snapshot's transforms and pose streams back into the graph (before anything can ask).
   void Restore();
   /// The numbers of every part, as /metrics, the stats op and the status page report them.
@@ -158,6 +161,8 @@ class Server::Impl final : public Responder, public StatsSource, public PoseSink
   const ServerLimits limits_;
   const std::optional<ListenAddress> http_address_;  // a bad one stops start-up before DDS starts
   std::shared_ptr<spdlog::logger> log_;
+  // Before the graph, which mirrors into it.
+  std::unique_ptr<SharedMemoryGraph> shm_;
   core::FrameGraph graph_;
   StatsCollector stats_;
   RequestMetrics metrics_;
@@ -198,7 +203,8 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers, Identity id
       limits_(LimitsFrom(cfg)),
       http_address_(HttpAddress(cfg)),
       log_(loggers.server ? loggers.server : std::make_shared<spdlog::logger>("framegraph.server")),
-      graph_(GraphOptions(limits_)),
+      shm_(SharedMemoryGraph::Create(cfg, limits_, *log_)),
+      graph_(GraphOptions(limits_, shm_.get())),
       svg_(DotOptionsFrom(cfg)),
       participant_(static_cast<dds_domainid_t>(cfg.domain_id()), cfg.cyclone_config_file()),
       server_id_(transport::ToString(transport::EntityGuid(participant_.get()))),
@@ -270,6 +276,7 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers, Identity id
       [this](const core::SetRequest& set) { OnReplicatedSet(set); });
 
   scheduler_.At(Clock::now() + limits_.stats_period, [this] { PublishStats(); });
+  if (shm_) scheduler_.At(Clock::now() + SharedMemoryGraph::kBeatPeriod, [this] { BeatSharedMemory(); });
   AssertPoseLiveliness();
   if (limits_.frame_expiry > core::Duration::zero()) {
     scheduler_.At(Clock::now() + std::chrono::seconds(1), [this] { ExpireFrames(); });
@@ -284,6 +291,8 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers, Identity id
 void Server::Impl::Stop() {
   if (stopped_.exchange(true)) return;
   ready_.store(false);
+  // Clients on this host go to DDS from their next call (and find the next server's segment).
+  if (shm_) shm_->Close();
   // HTTP first: once it has stopped no handler runs, so the parts it reads may go.
   http_.reset();
   // Inputs first (dds_delete waits for running listeners): no more sets, then no more queued
@@ -608,6 +617,11 @@ void Server::Impl::AssertPoseLiveliness() {
   const dds_return_t rc = dds_assert_liveliness(pose_writer_.get());
   if (rc < 0) log_->warn("pose streams: dds_assert_liveliness: {}", dds_strretcode(rc));
   scheduler_.At(Clock::now() + std::chrono::nanoseconds(transport::kPoseLivelinessAssert), [this] { AssertPoseLiveliness(); });
+}
+
+void Server::Impl::BeatSharedMemory() {
+  shm_->Beat(*log_);
+  scheduler_.At(Clock::now() + SharedMemoryGraph::kBeatPeriod, [this] { BeatSharedMemory(); });
 }
 
 void Server::Impl::ExpireFrames() {

@@ -14,6 +14,7 @@ ClientOptions MakeClientOptions(const Options& o) {
   c.cyclone_config = o.cyclone_config;
   c.default_timeout = std::chrono::milliseconds(o.timeout_ms);
   if (o.spin_us >= 0) c.spin = std::chrono::microseconds(o.spin_us);
+  c.via = client::ParseVia(o.via).value_or(client::Via::kDds);
   return c;
 }
 

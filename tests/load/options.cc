@@ -90,6 +90,11 @@ void AddOptions(CLI::App& app, Options& o) {
   app.add_option("--timeout-ms", o.timeout_ms, "per-request timeout")->check(CLI::Range(1, 60000));
   app.add_option("--spin-us", o.spin_us, "client spin before sleeping (-1: the client's default)")
       ->check(CLI::Range(-1, 1000000));
+  app.add_option("--via", o.via,
+                 "where the clients' reads go: dds, shm (the server's shared-memory segment; with "
+                 "--server spawn the server is started with --shm) or auto (docs/shared-memory.md)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "shm", "dds"}));
   AddEnum(app, "--api", o.api, ApiNames(),
           "sync: blocking calls, the caller waits for each reply; callback: callback-style async calls, "
           "each completion sends the next request (like ddsperf's listener-mode ping)");
@@ -148,6 +153,9 @@ std::string Validate(const Options& o) {
   if (!o.server_cpus.empty() && o.server != ServerMode::kSpawn) {
     return "--server-cpus places the server it spawns; with --server connect, start it under taskset";
   }
+  if (o.via != "dds" && o.api == Api::kCallback) {
+    return "--via " + o.via + " needs --api sync (callback-style calls always go over DDS)";
+  }
   if (o.api == Api::kSync && o.pipeline != 1) {
     return "--pipeline " + std::to_string(o.pipeline) +
            " needs --api callback (a blocking caller has one request in flight)";
@@ -172,6 +180,7 @@ std::vector<std::string> WorkerArgs(const std::string& self, const Options& o, i
                                    "--rate", std::to_string(o.rate_hz),
                                    "--timeout-ms", std::to_string(o.timeout_ms),
                                    "--spin-us", std::to_string(o.spin_us),
+                                   "--via", o.via,
                                    "--api", std::string(ToString(o.api)),
                                    "--pipeline", std::to_string(o.pipeline),
                                    "--seed", std::to_string(o.seed),

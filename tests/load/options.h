@@ -68,6 +68,9 @@ struct Options {
   std::uint64_t seed = 1;
   std::int64_t t0_ns = 0;
   FlooderOptions flooder;
+  /// --via: where the clients' reads go (ClientOptions::via): "dds" (the default), "shm" or
+  /// "auto". A spawned server keeps its graph in shared memory unless it is "dds".
+  std::string via = "dds";
   // Worker (child process) only: the clients it runs are worker_first .. worker_first+count-1.
   int worker_first = -1;
   int worker_count = 0;

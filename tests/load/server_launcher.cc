@@ -24,6 +24,7 @@ std::string SelfDir() {
 std::unique_ptr<testing::ServerProcess> SpawnServer(const Options& o) {
   std::vector<std::string> extra;
   if (!o.cyclone_config.empty()) extra = {"--cyclone-config", o.cyclone_config};
+  if (o.via != "dds") extra.push_back("--shm");  // its own domain: the default instance is free
   // A spawned process inherits the affinity of the thread that spawns it: set it for the spawn
   // only, then restore this thread's own.
   cpu_set_t original, server;

@@ -32,7 +32,9 @@
 #include <functional>
 #include <future>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "framegraph/client/pose_subscription.h"
@@ -47,6 +49,20 @@ namespace framegraph::client {
 namespace internal {
 struct ClientAccess;  // client/src/client_access.h: the participant, for the library's own objects
 }
+
+/// Where a client's read-only calls go (docs/shared-memory.md).
+enum class Via {
+  /// The server's shared-memory segment when one is live on this host, else DDS.
+  kAuto,
+  /// Only the segment: a read it cannot answer is an error (kInvalidArgument saying why), never
+  /// sent over DDS. Sets, waits and the service's own ops still go over DDS.
+  kShm,
+  /// Only DDS.
+  kDds,
+};
+/// "auto", "shm", "dds".
+std::string_view ToString(Via via);
+std::optional<Via> ParseVia(std::string_view text);
 
 struct ClientOptions {
   /// DDS domain of the server.
@@ -72,6 +88,14 @@ struct ClientOptions {
   /// costs no failover_delay, at the price of every request's server CPU twice. Off by default;
   /// with one replica it changes nothing.
   bool hedge = false;
+  /// Read-only calls (lookup, can_transform, transform_point/pose, frames, the algebra, and
+  /// batches of only those) through the server's shared-memory segment when on the same host:
+  /// see Via. Answered from memory, they give the replies the service gives.
+  Via via = Via::kAuto;
+  /// The server's shared_memory.instance.
+  std::string shm_instance = "default";
+  /// A segment whose heartbeat is older than this is stale: its server is gone or hung.
+  std::chrono::milliseconds shm_stale_after{1000};
 };
 
 /// A client's id on the wire: the GUID of its reply reader, as two big-endian halves (the
@@ -186,6 +210,12 @@ class Client {
   std::uint64_t failovers() const;
   /// Requests also sent to a second replica (ClientOptions::hedge).
   std::uint64_t hedged() const;
+  /// Calls answered from the shared-memory segment, and segments mapped (one per generation).
+  std::uint64_t shm_answered() const;
+  std::uint64_t shm_mappings() const;
+  /// Why the latest read-only call that went over DDS (or failed, with Via::kShm) was not
+  /// answered from shared memory.
+  std::string shm_why_not() const;
   /// The replica this client's calls go to now: its participant's GUID prefix, 24 hex digits (as
   /// in its request partition "framegraph.server.<24>", and the first 24 of its stats server_id);
   /// "" before one is chosen.

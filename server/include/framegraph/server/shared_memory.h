@@ -1,0 +1,45 @@
+#pragma once
+
+// framegraphd's shared-memory segment (docs/shared-memory.md): the POSIX object, the
+// SegmentWriter the graph mirrors into, and its heartbeat. One per server, when
+// config shared_memory.enabled (or --shm).
+
+#include <cstdint>
+#include <memory>
+
+#include <spdlog/logger.h>
+
+#include "framegraph/config.pb.h"
+#include "framegraph/core/segment.h"
+#include "framegraph/server/limits.h"
+#include "framegraph/transport/shm.h"
+
+namespace framegraph::server {
+
+class SharedMemoryGraph {
+ public:
+  /// The segment for `cfg`, or nullptr when shared memory is off, or could not be created (then
+  /// the reason is logged as a warning and the server serves over DDS only). Beats once.
+  static std::unique_ptr<SharedMemoryGraph> Create(const config::ServerConfig& cfg, const ServerLimits& limits,
+                                                   spdlog::logger& log);
+  SharedMemoryGraph(const SharedMemoryGraph&) = delete;
+  SharedMemoryGraph& operator=(const SharedMemoryGraph&) = delete;
+
+  core::SegmentWriter* writer() { return writer_.get(); }
+  /// Readers call the segment stale after this long without a beat; Beat at least 5 times as often.
+  static constexpr std::chrono::milliseconds kBeatPeriod{100};
+  /// The heartbeat, and a warning for frames refused or samples truncated since the last one
+  /// (the writer's counters are read without the graph's lock: a late count only delays the log).
+  void Beat(spdlog::logger& log);
+  /// Readers leave the segment (state closed); the object is unlinked on destruction.
+  void Close();
+
+ private:
+  SharedMemoryGraph() = default;
+  std::unique_ptr<transport::ShmSegmentOwner> owner_;
+  std::unique_ptr<core::SegmentWriter> writer_;
+  std::uint64_t logged_refused_ = 0;
+  std::uint64_t logged_truncations_ = 0;
+};
+
+}  // namespace framegraph::server
