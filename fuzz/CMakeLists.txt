@@ -29,6 +29,8 @@ framegraph_add_fuzzer(json_lines framegraph::json framegraph::core)
 framegraph_add_fuzzer(request framegraph::server_lib framegraph::transport)
 framegraph_add_fuzzer(transform_batch framegraph::server_lib framegraph::transport)
 framegraph_add_fuzzer(config framegraph::server_lib)
+# The shared-memory segment's reader over a mutated copy of a live segment (issue 15).
+framegraph_add_fuzzer(segment framegraph::json framegraph::core)
 
 # Writes the seed corpus of mcap_reader (small valid recordings): run it to regenerate
 # corpus/mcap_reader/ after a format change.

@@ -1,5 +1,6 @@
 #include "shm_reader.h"
 
+#include <thread>
 #include <utility>
 
 #include "framegraph/core/str_cat.h"
@@ -89,6 +90,11 @@ std::optional<std::vector<core::ServiceResult>> ShmReader::Call(const std::vecto
   results.reserve(ops.size());
   for (const core::ServiceOp& op : ops) {
     std::optional<core::Reply> reply = m->view.Execute(std::get<core::Request>(op));
+    // A ring stays torn when its writer was preempted mid-write: give it the CPU, a few times.
+    for (int retry = 0; !reply && retry < kTornCallRetries; ++retry) {
+      std::this_thread::yield();
+      reply = m->view.Execute(std::get<core::Request>(op));
+    }
     if (!reply) {
       SetWhyNot(core::StrCat("shared memory ", name_,
                              ": a read it cannot answer exactly (torn, truncated history, or the segment changed)"));

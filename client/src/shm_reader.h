@@ -41,6 +41,8 @@ class ShmReader {
   std::uint64_t mappings() const { return mappings_.load(std::memory_order_relaxed); }
 
   static constexpr std::chrono::milliseconds kRemapInterval{20};
+  /// Times a refused op is read again (after a yield) before the call goes to the service.
+  static constexpr int kTornCallRetries = 3;
 
  private:
   struct Mapped {

@@ -448,7 +448,7 @@ bool SegmentTable::Frame::Consistent(Attempt&& attempt) const {
   return false;
 }
 
-void SegmentTable::Frame::CheckPose(const Pose& X) const {
+void SegmentTable::Frame::CheckPose(Pose& X) const {
   double n2 = 0;
   bool finite = true;
   for (int i = 0; i < 4; ++i) {
@@ -456,7 +456,10 @@ void SegmentTable::Frame::CheckPose(const Pose& X) const {
     finite = finite && std::isfinite(X.q[i]);
   }
   for (int i = 0; i < 3; ++i) finite = finite && std::isfinite(X.p[i]);
-  if (!finite || std::abs(n2 - 1) > 1e-9) table_->ctx_->unreliable = true;
+  if (!finite || std::abs(n2 - 1) > 1e-9) {
+    table_->ctx_->unreliable = true;
+    X = Pose{};  // the walk goes on composing unit quaternions, as its invariants expect
+  }
 }
 
 template <bool kWithPose>
@@ -471,11 +474,13 @@ LinkRead SegmentTable::Frame::ReadAt(std::int64_t t_ns) const {
   }
   if constexpr (kWithPose) {
     if (at.n == 2) {
-      CheckPose(Pose{{at.a.v[3], at.a.v[4], at.a.v[5], at.a.v[6]}, {at.a.v[0], at.a.v[1], at.a.v[2]}});
-      CheckPose(Pose{{at.b.v[3], at.b.v[4], at.b.v[5], at.b.v[6]}, {at.b.v[0], at.b.v[1], at.b.v[2]}});
+      Pose a{{at.a.v[3], at.a.v[4], at.a.v[5], at.a.v[6]}, {at.a.v[0], at.a.v[1], at.a.v[2]}};
+      Pose b{{at.b.v[3], at.b.v[4], at.b.v[5], at.b.v[6]}, {at.b.v[0], at.b.v[1], at.b.v[2]}};
+      CheckPose(a);
+      CheckPose(b);
     }
   }
-  const LinkRead r = FinishLinkRead(at, t_ns);
+  LinkRead r = FinishLinkRead(at, t_ns);
   if constexpr (kWithPose) {
     if (r.status == LinkRead::Status::kOk) CheckPose(r.X_PC);
   }

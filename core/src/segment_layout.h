@@ -126,8 +126,9 @@ class SegmentTable {
     /// times. False (and the call marked unreliable) if the ring stayed torn.
     template <typename Attempt>
     bool Consistent(Attempt&& attempt) const;
-    /// A sample's pose must be finite and its quaternion unit: anything else is corrupt.
-    void CheckPose(const Pose& X) const;
+    /// A sample's pose must be finite and its quaternion unit: anything else is corrupt (the call
+    /// is marked unreliable and X replaced by the identity).
+    void CheckPose(Pose& X) const;
 
     const SegmentTable* table_ = nullptr;
     const SlotHead* slot_ = nullptr;

@@ -9,6 +9,9 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <memory>
+#include <optional>
+#include <unistd.h>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -18,7 +21,10 @@
 #include <benchmark/benchmark.h>
 
 #include "framegraph/core/frame_graph.h"
+#include "framegraph/core/requests.h"
+#include "framegraph/core/segment.h"
 #include "framegraph/core/str_cat.h"
+#include "framegraph/transport/shm.h"
 
 #ifdef FRAMEGRAPH_BENCH_WITH_TF2
 #include "tf2_baseline.h"
@@ -108,6 +114,58 @@ struct FramegraphBackend {
     if (!r.ok()) std::abort();
     return r->X_target_source.translation().x();
   }
+};
+
+/// The graph mirrored into a POSIX shared-memory segment (what framegraphd --shm keeps), read
+/// through a second, read-only mapping of it with SegmentView::Execute: the reads a client on the
+/// same host makes, in this process rather than another (the memory they touch is the same).
+struct SharedMemoryBackend {
+  SharedMemoryBackend()
+      : owner(Create()),
+        writer(owner->data(), owner->size(), kCapacity, 1, std::chrono::seconds(10)),
+        graph(Options(&writer)),
+        mapping(framegraph::transport::ShmMapping::Open(owner->name()).value()),
+        view(*framegraph::core::SegmentView::Open(mapping.data(), mapping.size())) {}
+
+  static constexpr framegraph::core::SegmentCapacity kCapacity{64, 2048, 64};
+  static std::unique_ptr<framegraph::transport::ShmSegmentOwner> Create() {
+    framegraph::transport::ShmSegmentOwner::Options o;
+    o.name = framegraph::core::StrCat("/framegraph-bench.", std::to_string(getpid()));
+    o.bytes = *framegraph::core::SegmentBytes(kCapacity);
+    o.beat_wait = std::chrono::milliseconds(0);
+    auto owner = framegraph::transport::ShmSegmentOwner::Create(o);
+    if (!owner) std::abort();
+    return std::move(*owner);
+  }
+  static framegraph::core::FrameGraphOptions Options(framegraph::core::SegmentWriter* w) {
+    framegraph::core::FrameGraphOptions o;
+    o.segment = w;
+    return o;
+  }
+  void Insert(const Edge& e) {
+    const auto R = Rotation::FromQuaternion(e.q[0], e.q[1], e.q[2], e.q[3]).value();
+    const auto X = RigidTransform(R, Eigen::Vector3d(e.p[0], e.p[1], e.p[2]));
+    if (!graph.Set(e.parent, e.child, FromSeconds(e.t), X, false, "bench").ok()) std::abort();
+  }
+  double At(framegraph::core::TimePoint t) const {
+    framegraph::core::LookupRequest r;
+    r.query.target = "world";
+    r.query.source = "f10";
+    r.query.time = t;
+    const std::optional<framegraph::core::Reply> reply = view.Execute(framegraph::core::Request(std::move(r)));
+    if (!reply) std::abort();
+    const auto* l = std::get_if<framegraph::core::LookupReply>(&*reply);
+    if (l == nullptr) std::abort();
+    return l->transform.X_target_source.translation().x();
+  }
+  double Lookup(double t) const { return At(FromSeconds(t)); }
+  double LookupLatest() const { return At(framegraph::core::kTimeZero); }
+
+  std::unique_ptr<framegraph::transport::ShmSegmentOwner> owner;
+  framegraph::core::SegmentWriter writer;
+  FrameGraph graph;
+  framegraph::transport::ShmMapping mapping;
+  framegraph::core::SegmentView view;
 };
 
 #ifdef FRAMEGRAPH_BENCH_WITH_TF2
@@ -248,6 +306,12 @@ void BM_Insert(benchmark::State& state) { Insert<FramegraphBackend>(state); }
 void BM_Lookup_Chain10_1Reader(benchmark::State& state) { LookupUnderWriter<FramegraphBackend>(state, 1); }
 void BM_Lookup_Chain10_2Readers(benchmark::State& state) { LookupUnderWriter<FramegraphBackend>(state, 2); }
 BENCHMARK(BM_Lookup_Chain10_Interpolated);
+void BM_Shm_Lookup_Chain10_Interpolated(benchmark::State& state) { LookupInterpolated<SharedMemoryBackend>(state); }
+void BM_Shm_Lookup_Chain10_Latest(benchmark::State& state) { LookupLatest<SharedMemoryBackend>(state); }
+void BM_Shm_Lookup_Chain10_2Readers(benchmark::State& state) { LookupUnderWriter<SharedMemoryBackend>(state, 2); }
+BENCHMARK(BM_Shm_Lookup_Chain10_Interpolated);
+BENCHMARK(BM_Shm_Lookup_Chain10_Latest);
+BENCHMARK(BM_Shm_Lookup_Chain10_2Readers)->UseRealTime();
 BENCHMARK(BM_Lookup_Chain10_Latest);
 BENCHMARK(BM_Insert);
 BENCHMARK(BM_Lookup_Chain10_1Reader)->UseRealTime();
