@@ -174,8 +174,7 @@ SegmentWriter::SegmentWriter(void* memory, std::size_t bytes, const SegmentCapac
                                 " needed");
   }
   const SegmentGeometry g = internal::GeometryFor(capacity);
-  // The memory is zero-filled: every atomic's bytes already hold 0, its value. Constructing the
-  // objects in place only begins their lifetimes.
+  // The memory is zero-filled: every atomic's bytes already hold 0, its value.
   auto* h = new (base_) SegmentHeader{};
   h->layout_version = kSegmentLayoutVersion;
   h->header_bytes = sizeof(SegmentHeader);
@@ -191,11 +190,10 @@ SegmentWriter::SegmentWriter(void* memory, std::size_t bytes, const SegmentCapac
   h->cache_ns = cache_ns_;
   h->complete.store(1, std::memory_order_relaxed);
   new (base_ + g.names_offset) std::atomic<std::uint32_t>[g.names_capacity]();
-  const WriterAccess w{base_, g};
-  for (FrameId id = 1; id <= g.max_frames; ++id) {
-    new (&w.slot(id)) SlotHead{};
-    new (reinterpret_cast<std::byte*>(&w.slot(id)) + g.samples_offset_in_slot) SampleSlot[g.history];
-  }
+  // The slots are not constructed here: their zero bytes already are their initial values (the
+  // atomics are lock-free and hold their values in their bytes), and writing them would touch
+  // every page of a segment that is mostly spare capacity. A slot's pages are touched when a
+  // frame first takes it.
   h->state.store(static_cast<std::uint32_t>(SegmentState::kLive), std::memory_order_relaxed);
   h->magic.store(kSegmentMagic, std::memory_order_release);
 }
@@ -554,13 +552,14 @@ SegmentTable::Ptr SegmentTable::Get(FrameId id) const {
 SegmentTable::Ptr SegmentTable::Find(std::string_view name) const {
   const auto* entries = reinterpret_cast<const std::atomic<std::uint32_t>*>(base_ + g_.names_offset);
   const std::uint32_t mask = g_.names_capacity - 1;
-  const FrameId end = end_id();
+  FrameId end = end_id();
   std::uint64_t i = HashName(name) & mask;
   for (std::uint32_t probes = 0; probes < g_.names_capacity; ++probes, i = (i + 1) & mask) {
     const std::uint32_t id = entries[i].load(std::memory_order_acquire);
     if (id == 0) return nullptr;
+    if (id >= end) end = end_id();  // a frame created since this call loaded the count
     if (id >= end) {
-      // No writer publishes an entry before its slot: corrupt, or a slot this call cannot see.
+      // The writer publishes a slot before its entry: corrupt.
       ctx_->unreliable = true;
       return nullptr;
     }

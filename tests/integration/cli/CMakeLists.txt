@@ -3,7 +3,7 @@
 if(NOT TARGET framegraphd OR NOT TARGET framegraph)
   return()
 endif()
-set(cli_integration_tests health lookup publish frames monitor stats demo batch example record algebra)
+set(cli_integration_tests health lookup publish frames monitor stats demo batch example record algebra shm)
 foreach(name IN LISTS cli_integration_tests)
   add_test(NAME cli_${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${name}_test.sh)
   set_tests_properties(cli_${name} PROPERTIES
