@@ -17,13 +17,17 @@ for scenario in "$DATA/tf2_semantics.in.jsonl" "$WORK/generated.jsonl"; do
     kill "$SERVER_PID"; wait "$SERVER_PID" 2>/dev/null || true
   done
   lines=$(wc -l <"$scenario")
-  for via in shm dds; do
-    if ! diff "$WORK/$name.local" "$WORK/$name.$via" >"$WORK/diff"; then
+  # --via shm against --via dds always; against --local on the generated scenario only (the tf2
+  # file has a set whose stamp the DDS wire refuses before sending, with a text of its own).
+  against=("$WORK/$name.dds")
+  [[ $name == generated ]] && against+=("$WORK/$name.local")
+  for other in "${against[@]}"; do
+    if ! diff "$other" "$WORK/$name.shm" >"$WORK/diff"; then
       head -20 "$WORK/diff" >&2
-      fail "$name: batch --via $via differs from --local ($(grep -c '^<' "$WORK/diff") lines)"
+      fail "$name: batch --via shm differs from $(basename "$other") ($(grep -c '^<' "$WORK/diff") lines)"
     fi
   done
-  pass "$name: $lines requests, --via shm == --via dds == --local, line for line"
+  pass "$name: $lines requests, --via shm == ${against[*]##*.}, line for line"
 done
 
 start_server --shm
