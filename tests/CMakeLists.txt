@@ -87,7 +87,7 @@ file(GLOB integration_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 if(integration_test_sources)
   add_executable(framegraph_integration_test ${integration_test_sources})
   # civetweb: http_test.cc reads framegraphd's HTTP endpoint with civetweb's client (testing/http_get.h).
-  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client framegraph::transport
+  target_link_libraries(framegraph_integration_test PRIVATE framegraph::client framegraph::json framegraph::transport
                                                             framegraph::recording framegraph::testing Civetweb::civetweb
                                                             GTest::gtest GTest::gtest_main)
   # framegraph-abuse-client: the flooding, lying and vanishing peers of abuse_test.cc and
@@ -193,3 +193,15 @@ endif()
 add_test(NAME fault.netns_partitions
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault/netns_test.sh $<TARGET_FILE:framegraphd> $<TARGET_FILE:framegraph>)
 set_tests_properties(fault.netns_partitions PROPERTIES LABELS fault TIMEOUT 90 SKIP_RETURN_CODE 77)
+
+# The frame-graph segment (core/segment.h) over plain memory, and over POSIX shared memory
+# (transport/shm.h): tests/unit/segment/*_test.cc. They read core's private slot layout.
+file(GLOB segment_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/segment/*_test.cc)
+if(segment_test_sources)
+  add_executable(framegraph_segment_test ${segment_test_sources})
+  target_link_libraries(framegraph_segment_test PRIVATE framegraph::json framegraph::core GTest::gtest GTest::gtest_main)
+  target_include_directories(framegraph_segment_test PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
+  target_compile_definitions(framegraph_segment_test PRIVATE FRAMEGRAPH_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  framegraph_set_warnings(framegraph_segment_test)
+  gtest_discover_tests(framegraph_segment_test PROPERTIES ENVIRONMENT "${framegraph_gtest_env}" LABELS unit DISCOVERY_TIMEOUT 60)
+endif()
