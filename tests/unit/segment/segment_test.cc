@@ -219,8 +219,13 @@ TEST(SegmentTest, ReadersNeverSeeATornSampleWhileTheWriterRuns) {
     const auto* lookup = std::get_if<core::LookupReply>(&*r);
     if (lookup == nullptr) continue;  // pruned meanwhile: an honest extrapolation error
     const Eigen::Vector3d p = lookup->transform.X_target_source.translation();
-    const double want = static_cast<double>(std::llround(t * 1e9)) / 1e9;
-    if (std::abs(p.x() - want) > 1e-9 || std::abs(p.y() - want) > 1e-9 || std::abs(p.z() - want) > 1e-9) ++wrong;
+    // The time the lookup asked, as LookupAt made it (truncated to whole ns), which the reply's
+    // stamp echoes: at tens of seconds, rounding t instead would differ by 1 ns.
+    const double want = static_cast<double>(lookup->transform.stamp.time_since_epoch().count()) / 1e9;
+    const bool stamp_echoed = lookup->transform.stamp.time_since_epoch().count() == static_cast<std::int64_t>(t * 1e9);
+    if (!stamp_echoed || std::abs(p.x() - want) > 1e-9 || std::abs(p.y() - want) > 1e-9 || std::abs(p.z() - want) > 1e-9) {
+      ++wrong;
+    }
     ++answered;
   }
   stop.store(true);
