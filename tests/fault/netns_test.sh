@@ -101,15 +101,20 @@ done
 echo '{"op":"set","parent":"world","child":"mount","stamp":0,"static":true,"translation":{"x":0.5,"y":0,"z":0},"rotation":{"w":1,"x":0,"y":0,"z":0}}' |
   fgc batch --timeout 5 >"$WORK/set0.out" 2>&1
 grep -q error "$WORK/set0.out" && fail "the first set failed: $(cat "$WORK/set0.out")"
-# Both replicas have it before the cuts begin.
-for h in a b; do
-  ok=0
-  for _ in $(seq 50); do
-    fgself "$h" lookup world mount --timeout 1 >/dev/null 2>&1 && { ok=1; break; }
-    sleep 0.2
+# at_both_replicas FRAME WHAT: world -> FRAME answers at A and at B, each within 10 s.
+at_both_replicas() {
+  local h ok
+  for h in a b; do
+    ok=0
+    for _ in $(seq 50); do
+      fgself "$h" lookup world "$1" --timeout 2 >/dev/null 2>&1 && { ok=1; break; }
+      sleep 0.2
+    done
+    [[ $ok == 1 ]] || fail "replica $h lacks $2"
   done
-  [[ $ok == 1 ]] || fail "replica $h lacks world -> mount"
-done
+}
+# Both replicas have it before the cuts begin.
+at_both_replicas mount "world -> mount"
 
 fgc lookup world mount --watch --rate 20 --duration 16 --timeout 2 >"$WORK/watch.out" 2>&1 &
 watch_pid=$!
@@ -182,14 +187,7 @@ echo "$impair: $lookups lookups printed, $failed failed"
 echo '{"op":"set","parent":"mount","child":"lossy","stamp":0,"static":true,"translation":{"x":7,"y":0,"z":0},"rotation":{"w":1,"x":0,"y":0,"z":0}}' |
   fgc batch --timeout 10 >"$WORK/set2.out" 2>&1
 grep -q '"ok":true' "$WORK/set2.out" || fail "a set under loss was not acknowledged: $(cat "$WORK/set2.out")"
-for h in a b; do
-  ok=0
-  for _ in $(seq 50); do
-    fgself "$h" lookup world lossy --timeout 2 >/dev/null 2>&1 && { ok=1; break; }
-    sleep 0.2
-  done
-  [[ $ok == 1 ]] || fail "replica $h lacks the set made under loss"
-done
+at_both_replicas lossy "the set made under loss"
 if [[ $impair == iptables* ]]; then
   dropped=$(for h in a b c; do ns "$h" iptables -L INPUT -v -n -x | awk '/statistic/ {print $1}'; done | awk '{n += $1} END {print n + 0}')
   echo "packets dropped by the three hosts: $dropped"
