@@ -34,7 +34,7 @@ struct Live {
         R"({"op":"set","parent":"map","child":"odom","stamp":2,"rotation":{"w":0.7,"x":0,"y":0,"z":0.7}})",
         R"({"op":"set","parent":"odom","child":"base","stamp":1.5})",
         R"({"op":"set","parent":"odom","child":"base","stamp":2.5})",
-        R"({"op":"set","parent":"base","child":"laser","stamp":0,"static":true,"authority":"fuzz"})",
+        R"({"op":"set","parent":"base","child":"laser","stamp":0,"static":true})",
         R"({"op":"set","parent":"w","child":"island","stamp":3})",
     };
     for (const char* s : sets) (void)framegraph::core::Execute(*graph, *framegraph::client::ParseRequestLine(s));

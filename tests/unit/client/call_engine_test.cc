@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "framegraph/client/client.h"
+#include "framegraph/core/str_cat.h"
 #include "framegraph/testing/test_domain.h"
 #include "framegraph/transport/domain.h"
 #include "framegraph/transport/server_channel.h"
@@ -348,7 +349,7 @@ TEST(CallEngineTest, CallsBeyondTheWindowWaitAndEveryOneIsAnswered) {
   std::vector<std::string> errors;
   std::atomic<int> done{0};
   for (int i = 0; i < kCalls; ++i) {
-    client.LookupAsync("world", "n" + std::to_string(i), core::kTimeZero, 10s, [&, i](Client::StampedResult r) {
+    client.LookupAsync("world", core::StrCat("n", std::to_string(i)), core::kTimeZero, 10s, [&, i](Client::StampedResult r) {
       std::lock_guard lock(mutex);
       if (r.ok()) {
         stamps[static_cast<std::size_t>(i)] = r->stamp;
@@ -384,7 +385,7 @@ TEST(CallEngineTest, CallsWaitingForTheWindowEndAtTheirDeadline) {
   std::atomic<int> timeouts{0}, other{0};
   const auto start = std::chrono::steady_clock::now();
   for (int i = 0; i < kCalls; ++i) {
-    client.LookupAsync("world", "n" + std::to_string(i), core::kTimeZero, 300ms, [&](Client::StampedResult r) {
+    client.LookupAsync("world", core::StrCat("n", std::to_string(i)), core::kTimeZero, 300ms, [&](Client::StampedResult r) {
       (!r.ok() && r.error().code == ErrorCode::kTimeout ? timeouts : other).fetch_add(1);
     });
   }
