@@ -191,6 +191,37 @@ class PyBroadcaster {
   std::unique_ptr<client::StaticBroadcaster> static_;
 };
 
+// The batch contract's lines as Client::Batch takes them: each line parsed, and the requests of
+// those that parse appended to *requests, in order.
+std::vector<client::ParsedLine> ParseLines(const std::vector<std::string>& lines, std::vector<core::Request>* requests) {
+  std::vector<client::ParsedLine> parsed;
+  parsed.reserve(lines.size());
+  for (const std::string& line : lines) {
+    parsed.push_back(client::ParseLine(line));
+    if (parsed.back().request) requests->push_back(*parsed.back().request);
+  }
+  return parsed;
+}
+
+// One reply line per parsed line: a line that did not parse gets its error, the others the next
+// reply in order (a missing one, as Client::Batch pads, is PARSE "missing reply").
+std::vector<std::string> FormatLines(const std::vector<client::ParsedLine>& parsed,
+                                     const std::vector<core::Reply>& replies) {
+  std::vector<std::string> out;
+  out.reserve(parsed.size());
+  std::size_t next = 0;
+  for (const client::ParsedLine& p : parsed) {
+    if (!p.request) {
+      out.push_back(client::FormatReply(core::Reply(p.request.error()), p.id));
+      continue;
+    }
+    const core::Reply missing(core::Error{core::ErrorCode::kParse, "missing reply", core::ExtrapolationKind::kNone});
+    out.push_back(client::FormatReply(next < replies.size() ? replies[next] : missing, p.id));
+    ++next;
+  }
+  return out;
+}
+
 class PyClient {
  public:
   PyClient(int domain, const std::optional<std::string>& config, double timeout_s, int spin_us) {
@@ -315,23 +346,11 @@ class PyClient {
   std::vector<std::string> ExecuteLines(const std::vector<std::string>& lines, const py::object& timeout) {
     const core::Duration d = TimeoutArgument(timeout, timeout_);
     ReleaseGil release;
-    std::vector<client::ParsedLine> parsed;
-    parsed.reserve(lines.size());
     std::vector<core::Request> requests;
-    for (const std::string& line : lines) {
-      parsed.push_back(client::ParseLine(line));
-      if (parsed.back().request) requests.push_back(*parsed.back().request);
-    }
+    const std::vector<client::ParsedLine> parsed = ParseLines(lines, &requests);
     std::vector<core::Reply> replies;
     if (!requests.empty()) replies = client_->Batch(requests, d);
-    std::vector<std::string> out;
-    out.reserve(lines.size());
-    std::size_t next = 0;
-    for (const client::ParsedLine& p : parsed) {
-      const core::Reply reply = p.request ? replies.at(next++) : core::Reply(p.request.error());
-      out.push_back(client::FormatReply(reply, p.id));
-    }
-    return out;
+    return FormatLines(parsed, replies);
   }
 
   void CreatePoseStream(const std::string& name, const std::string& target, const std::string& source, double rate_hz,
@@ -385,32 +404,17 @@ class PyClient {
   // holding the GIL. The replies are formatted before the GIL is taken.
   void ExecuteLinesAsync(const std::vector<std::string>& lines, const py::object& timeout, py::function done) {
     const core::Duration d = TimeoutArgument(timeout, timeout_);
-    auto parsed = std::make_shared<std::vector<client::ParsedLine>>();
-    parsed->reserve(lines.size());
-    std::vector<core::ServiceOp> ops;
-    for (const std::string& line : lines) {
-      parsed->push_back(client::ParseLine(line));
-      if (parsed->back().request) ops.emplace_back(*parsed->back().request);
-    }
+    std::vector<core::Request> requests;
+    auto parsed = std::make_shared<const std::vector<client::ParsedLine>>(ParseLines(lines, &requests));
+    std::vector<core::ServiceOp> ops(requests.begin(), requests.end());
     PyObject* callback = done.inc_ref().ptr();  // released under the GIL, as in LookupAsync
     auto finish = [callback, parsed](std::vector<core::ServiceResult> results) {
       if (g_finishing.load()) return;
-      std::vector<std::string> out;
-      out.reserve(parsed->size());
-      std::size_t next = 0;
-      for (const client::ParsedLine& p : *parsed) {
-        if (!p.request) {
-          out.push_back(client::FormatReply(core::Reply(p.request.error()), p.id));
-        } else {
-          // One result per op (Client::Batch's rule); a missing one reads as Batch writes it.
-          out.push_back(client::FormatReply(next < results.size() ? core::AsReply(results[next])
-                                                                  : core::Reply(core::Error{core::ErrorCode::kParse,
-                                                                                            "missing reply",
-                                                                                            core::ExtrapolationKind::kNone}),
-                                            p.id));
-          ++next;
-        }
-      }
+      // One result per op; a missing one reads as Client::Batch writes it.
+      std::vector<core::Reply> replies;
+      replies.reserve(results.size());
+      for (const core::ServiceResult& r : results) replies.push_back(core::AsReply(r));
+      const std::vector<std::string> out = FormatLines(*parsed, replies);
       py::gil_scoped_acquire gil;
       const py::object call = py::reinterpret_steal<py::object>(callback);
       try {
