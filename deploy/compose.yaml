@@ -19,6 +19,11 @@
 # to the other within ~100 ms.
 # For a real network use the overlay compose.lan.yaml (docs/deploy.md).
 # No healthchecks: Podman 4.3 needs systemd for them; the checker waits with a retry loop.
+# Shared memory (docs/shared-memory.md): both replicas keep their graph in a segment in the volume
+# `shm`, a tmpfs mounted at /dev/shm in each replica and, read-only, in the checker, so the checker
+# (a client container on this host) reads the first replica's segment instead of asking over DDS.
+# A client without the volume (another host, or this host outside the stack) uses DDS by itself.
+# podman-compose 1.0.6 ignores `ipc:`, hence the volume; it works the same with docker compose.
 name: framegraph
 
 x-framegraph: &framegraph
@@ -43,18 +48,22 @@ services:
     volumes:
       - ./cyclonedds/loopback.xml:/etc/framegraph/cyclonedds.xml:ro
       - ./config/framegraph.json:/etc/framegraph/config.json:ro
+      - shm:/dev/shm
     stop_grace_period: 10s
 
-  # The second replica: the same image, config and domain; only its HTTP port differs (host network).
+  # The second replica: the same image, config and domain; only its HTTP port and its segment's
+  # instance differ (host network; one /dev/shm volume).
   framegraphd-2:
     <<: *framegraph
     environment:
       <<: *environment
       FRAMEGRAPH_LOG_LEVEL: ${FRAMEGRAPH_LOG_LEVEL:-info}
       FRAMEGRAPH_HTTP: ${FRAMEGRAPH_HTTP_2:-127.0.0.1:9465}
+    command: [--shm-instance, replica-2]
     volumes:
       - ./cyclonedds/loopback.xml:/etc/framegraph/cyclonedds.xml:ro
       - ./config/framegraph.json:/etc/framegraph/config.json:ro
+      - shm:/dev/shm
     stop_grace_period: 10s
 
   demo:
@@ -69,5 +78,15 @@ services:
       <<: *environment
       CHECK_TIMEOUT_S: "60"
       DEMO_RADIUS_M: "2.0"
+    volumes:
+      - ./cyclonedds/loopback.xml:/etc/framegraph/cyclonedds.xml:ro
+      - shm:/dev/shm:ro
     command: ["framegraph-check"]
     restart: "no"
+
+volumes:
+  # Memory-backed and owned by the image's user (uid 10001), who creates the segments. No size
+  # option: Podman 4.3 refuses `size` on local volumes; tmpfs then allows half the host's RAM,
+  # and each segment reserves its own size when it is made (docs/shared-memory.md, "Capacity").
+  shm:
+    driver_opts: {type: tmpfs, device: tmpfs, o: "uid=10001,gid=10001"}

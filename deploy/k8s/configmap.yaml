@@ -13,6 +13,7 @@ data:
       "frameExpiryS": 0,
       "ros2Interop": true,
       "logLevel": "INFO",
+      "sharedMemory": {"enabled": true, "maxFrames": 512, "history": 1024},
       "staticTransforms": [
         {"parent": "map", "child": "dock",
          "translation": {"x": 3.0, "y": -1.5, "z": 0.0},

@@ -1,6 +1,8 @@
 # A Pod that `podman play kube` runs on this machine, as the container test does
 # (tests/container/run.sh): framegraphd with its config from a ConfigMap and the demo publisher
-# beside it, on the host network with the loopback Cyclone config, DDS domain 161 (the test's own).
+# beside it, on the host network with the loopback Cyclone config, DDS domain 161 (the test's own),
+# and a reader that looks up from framegraphd's shared-memory segment (docs/shared-memory.md): the
+# two share an emptyDir of medium Memory mounted at /dev/shm, where the segment lives.
 #   export CONTAINERS_CONF=$PWD/deploy/podman/containers.conf
 #   podman play kube deploy/k8s/pod-test.yaml
 #   build/bin/framegraph lookup --domain 161 map dock
@@ -14,6 +16,7 @@ data:
   config.json: |
     {
       "logLevel": "INFO",
+      "sharedMemory": {"enabled": true, "maxFrames": 64, "history": 256},
       "staticTransforms": [
         {"parent": "map", "child": "dock",
          "translation": {"x": 3.0, "y": -1.5, "z": 0.0},
@@ -58,6 +61,7 @@ spec:
         limits: {cpu: "1", memory: 256Mi}
       volumeMounts:
         - {name: config, mountPath: /etc/framegraph/dds, readOnly: true}
+        - {name: shm, mountPath: /dev/shm}
     - name: demo
       image: localhost/framegraph:latest
       imagePullPolicy: Never
@@ -67,6 +71,22 @@ spec:
         limits: {cpu: 500m, memory: 128Mi}
       volumeMounts:
         - {name: config, mountPath: /etc/framegraph/dds, readOnly: true}
+    # A client container of the pod: `--via shm` answers from the segment or fails (never DDS).
+    # It retries each second while framegraphd starts; the test reads its log.
+    - name: reader
+      image: localhost/framegraph:latest
+      imagePullPolicy: Never
+      env:
+        - {name: CYCLONEDDS_URI, value: file:///etc/framegraph/dds/cyclonedds.xml}
+      args: [framegraph, lookup, --via, shm, --domain, "161", --watch, --rate, "1", --duration, "120", map, dock]
+      resources:
+        requests: {cpu: 10m, memory: 16Mi}
+        limits: {cpu: 200m, memory: 64Mi}
+      volumeMounts:
+        - {name: config, mountPath: /etc/framegraph/dds, readOnly: true}
+        - {name: shm, mountPath: /dev/shm, readOnly: true}
   volumes:
     - name: config
       configMap: {name: framegraph-test-config}
+    - name: shm
+      emptyDir: {medium: Memory, sizeLimit: 16Mi}

@@ -4,12 +4,14 @@
 #   2. makes the base image (mmdebstrap tarball cached in .cache/containers/, git-ignored);
 #   3. builds the image (deploy/Containerfile; its build stage runs the unit tests);
 #   4. runs the compose stack (framegraphd, demo, checker) and checks the checker's exit code,
-#      then stops framegraphd with SIGTERM and checks it exits 0, quickly;
+#      that a client container sharing the stack's /dev/shm volume reads the segment while the host
+#      uses DDS, then stops framegraphd with SIGTERM and checks it exits 0, quickly;
 #   4b. runs the same stack with DDS Security (deploy/compose.security.yaml over a PKI made by
 #      deploy/security/make-pki.sh, mounted read-only): the checker's verdict again, framegraphd's
 #      log names its identity, the host CLI is answered with the client identity and not without;
 #   5. runs the Pod manifest deploy/k8s/pod-test.yaml with `podman play kube` and queries it from
-#      the host with the host-built `framegraph lookup`, then tears it down;
+#      the host with the host-built `framegraph lookup`; its reader container must be answered from
+#      the segment through the pod's /dev/shm emptyDir; then tears it down;
 #      and runs the Kubernetes Deployment (deploy/k8s/) the same way, on loopback;
 #   6. always removes the containers, pods and images it made (trap).
 # Host networking only (no bridge networks, no firewall changes); every DDS participant is on
@@ -75,6 +77,12 @@ cleanup() {
     [[ -n $ids ]] && podman rm -f $ids >/dev/null 2>&1
     ids=$(podman ps -aq --filter "label=io.podman.compose.project=$secure_project" 2>/dev/null)
     [[ -n $ids ]] && podman rm -f $ids >/dev/null 2>&1
+    local p v
+    for p in "$project" "$secure_project"; do
+      for v in $(podman volume ls -q --filter "label=io.podman.compose.project=$p" 2>/dev/null); do
+        podman volume rm -f "$v" >/dev/null 2>&1
+      done
+    done
     podman image exists "$tag" && podman rmi -f "$tag" >/dev/null 2>&1
     if ((pause_image_existed == 0)); then
       podman images -q --filter reference=localhost/podman-pause | xargs -r podman rmi -f >/dev/null 2>&1
@@ -159,6 +167,30 @@ if command -v promtool >/dev/null; then promtool check metrics <"$work/metrics" 
 grep -q '<title>base_link</title>' "$work/graph.svg" || fail "compose: the drawing lacks base_link"
 log "4. compose stack: /readyz, /healthz, /metrics (promtool), /graph.svg answer on $compose_http"
 
+# Shared memory between containers on one host: a client container given the stack's /dev/shm
+# volume, read-only, is answered from the first replica's segment (`--via shm` never falls back to
+# DDS, so its answer proves the read); the host, which has not got the volume, finds no segment
+# (`--via shm` fails) and its default `--via auto` is answered over DDS without being told.
+shm_volume=$(podman volume ls --filter "label=io.podman.compose.project=$project" --format '{{.Name}}' | grep -m1 'shm$') ||
+  fail "compose: no shm volume of project $project"
+podman run --rm --network host -v "$shm_volume:/dev/shm:ro" \
+  -v "$repo/deploy/cyclonedds/loopback.xml:/etc/framegraph/cyclonedds.xml:ro" -e CYCLONEDDS_URI=file:///etc/framegraph/cyclonedds.xml \
+  "$tag" framegraph lookup --via shm --domain "$compose_domain" --timeout 5 map dock >"$work/shm-dock.txt" 2>&1 &&
+  grep -Eq 'translation \[m\] +x 3\.000000  y -1\.500000  z 0\.000000' "$work/shm-dock.txt" || {
+  cat "$work/shm-dock.txt"
+  fail "compose: a client container with the shm volume was not answered map->dock from the segment"
+}
+"$cli" lookup --via shm --domain "$compose_domain" --timeout 2 map dock >"$work/host-shm.txt" 2>&1 && {
+  cat "$work/host-shm.txt"
+  fail "compose: the host read a segment outside its /dev/shm"
+}
+"$cli" lookup --via auto --domain "$compose_domain" --timeout 5 map dock >"$work/host-auto.txt" 2>&1 &&
+  grep -Eq 'translation \[m\] +x 3\.000000  y -1\.500000  z 0\.000000' "$work/host-auto.txt" || {
+  cat "$work/host-auto.txt"
+  fail "compose: the host's --via auto lookup was not answered over DDS"
+}
+log "4. compose stack: a client container reads the segment (--via shm); the host has none ($(head -c 120 "$work/host-shm.txt" | tr '\n' ' ')) and is answered over DDS"
+
 # Two replicas: kill -9 of the second while a host client looks up back to back; every lookup
 # must be answered (the client moves to the first replica). The first stays for the SIGTERM check.
 [[ $(http_get "http://$FRAMEGRAPH_HTTP_2/readyz" "$work/readyz2") == 200 ]] || { cat "$work/readyz2"; fail "compose: replica 2 /readyz"; }
@@ -184,7 +216,7 @@ tail -3 "$work/server.log" | sed 's/^/    framegraphd: /'
 ((stop_ms < 5000)) || fail "framegraphd took $stop_ms ms to stop on SIGTERM"
 grep -q 'signal 15: shutting down' "$work/server.log" || fail "framegraphd did not log its SIGTERM shutdown"
 log "4. SIGTERM: framegraphd exited 0 in $stop_ms ms"
-FRAMEGRAPH_IMAGE=$tag FRAMEGRAPH_DOMAIN=$compose_domain "${compose[@]}" down -t 5 >>"$work/compose.log" 2>&1 ||
+FRAMEGRAPH_IMAGE=$tag FRAMEGRAPH_DOMAIN=$compose_domain "${compose[@]}" down -v -t 5 >>"$work/compose.log" 2>&1 ||
   fail "podman-compose down failed"
 
 # 4b. The stack with DDS Security: each container mounts its own identity's directory (the image's
@@ -220,7 +252,7 @@ CYCLONEDDS_URI=file://$work/pki/client/cyclonedds.xml "$cli" lookup --domain "$c
   fail "the host CLI with the client identity did not get map->dock from the secured stack"
 }
 log "4b. secured compose stack: checker exit 0, identity logged, host client answered with the client identity only, in $((SECONDS - t)) s"
-FRAMEGRAPH_IMAGE=$tag FRAMEGRAPH_DOMAIN=$compose_domain FRAMEGRAPH_PKI=$work/pki "${secure_compose[@]}" down -t 5 \
+FRAMEGRAPH_IMAGE=$tag FRAMEGRAPH_DOMAIN=$compose_domain FRAMEGRAPH_PKI=$work/pki "${secure_compose[@]}" down -v -t 5 \
   >>"$work/secure-compose.log" 2>&1 || fail "podman-compose down (compose.security.yaml) failed"
 
 # 5. The Pod manifest with podman play kube, queried from the host.
@@ -261,6 +293,18 @@ grep -Eq 'translation \[m\] +x 0\.200000  y 0\.000000  z 0\.150000' "$work/laser
   fail "lookup base_link laser: want translation (0.2, 0, 0.15), identity rotation (the demo's laser mount)"
 "$cli" lookup --domain "$pod_domain" --timeout 10 map laser >/dev/null 2>&1 || fail "lookup map laser failed"
 log "5. pod: host lookups right in $((SECONDS - t)) s"
+# The pod's reader container looks up map->dock with --via shm once a second: through the pod's
+# emptyDir at /dev/shm it must be answered from framegraphd's segment.
+deadline=$((SECONDS + 30))
+until podman logs "$pod-reader" 2>&1 | grep -Eq 'translation \[m\] +x 3\.000000  y -1\.500000  z 0\.000000'; do
+  ((SECONDS < deadline)) || {
+    podman logs "$pod-reader" 2>&1 | tail -10
+    podman logs "$pod-framegraphd" 2>&1 | grep -i 'shared\|shm\|segment' | tail -5
+    fail "the pod's reader container was not answered map->dock from the shared-memory segment"
+  }
+  sleep 1
+done
+log "5. pod: the reader container is answered from framegraphd's segment (emptyDir, medium Memory, at /dev/shm)"
 podman pod stop -t 10 "$pod" >/dev/null
 server_exit=$(podman inspect --format '{{.State.ExitCode}}' "$pod-framegraphd")
 [[ $server_exit == 0 ]] || fail "framegraphd in the pod exited $server_exit on stop"
