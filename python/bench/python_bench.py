@@ -1,7 +1,12 @@
 """Figures of the Python module (docs/python.md, "Figures"), each side by side in one run.
 
-  lookup:   Python Client.lookup p50 over DDS against the C++ client (framegraph-service-bench) on the
-            same framegraphd, alternating rounds.
+  lookup:   Python Client.lookup p50 over DDS against the C++ client on the same framegraphd. The
+            figure interleaves, in each round, chunks of Python calls with chunks of the same lookups
+            made from C++ through the same client (Client._time_cpp_lookups, without the GIL), so
+            both see the same process, participant and moment and the ratio is the binding's cost.
+            For reference each round also runs framegraph-service-bench, a separate C++ process,
+            before the Python chunks (a sequential comparison, which the machine's drift between
+            the two phases moves by +-30 % on a shared 2-core VM).
   convert:  100,000 local conversions through framegraph.convert against scipy's batch conversion.
 
 Usage (from the repository, after building):
@@ -61,16 +66,25 @@ def lookup_figure(args):
             client.set("odom", "base", [i * 0.01, 0, 0], [1, 0, 0, 0], stamp=1 + i * 0.01)
         python_lookups(client, 1000)  # warm-up
         rows = []
+        chunks = 6
+        per_chunk = max(1, args.requests // chunks)
         for r in range(args.rounds):
-            cpp50, cpp99 = cpp_lookup_p50(args.bin, args.domain, args.requests, args.spin_us, env)
-            us = python_lookups(client, args.requests)
-            py50, py99 = percentile(us, 0.5), percentile(us, 0.99)
-            rows.append((cpp50, py50, cpp99, py99))
-            print(f"round {r + 1}: C++ client p50 {cpp50:.1f} us p99 {cpp99:.1f} us | "
-                  f"Python p50 {py50:.1f} us p99 {py99:.1f} us | p50 ratio {py50 / cpp50:.2f}x", flush=True)
-        ratios = [py / cpp for cpp, py, _, _ in rows]
-        print(f"lookup p50 Python / C++: median {statistics.median(ratios):.2f}x over {len(rows)} rounds "
-              f"of {args.requests} lookups each (spin {args.spin_us} us)")
+            proc50, _ = cpp_lookup_p50(args.bin, args.domain, args.requests, args.spin_us, env)
+            cpp_us, py_us = [], []
+            for _ in range(chunks):
+                cpp_us += client._time_cpp_lookups("world", "base", per_chunk)
+                py_us += python_lookups(client, per_chunk)
+            cpp50, cpp99 = percentile(cpp_us, 0.5), percentile(cpp_us, 0.99)
+            py50, py99 = percentile(py_us, 0.5), percentile(py_us, 0.99)
+            rows.append((cpp50, py50, proc50))
+            print(f"round {r + 1}: C++ client (same process, interleaved) p50 {cpp50:.1f} us p99 {cpp99:.1f} us | "
+                  f"Python p50 {py50:.1f} us p99 {py99:.1f} us | p50 ratio {py50 / cpp50:.2f}x | "
+                  f"framegraph-service-bench process p50 {proc50:.1f} us ({py50 / proc50:.2f}x)", flush=True)
+        ratios = [py / cpp for cpp, py, _ in rows]
+        proc_ratios = [py / proc for _, py, proc in rows]
+        print(f"lookup p50 Python / C++ client: median {statistics.median(ratios):.2f}x over {len(rows)} rounds "
+              f"of {chunks} interleaved chunks of {per_chunk} lookups each (spin {args.spin_us} us); "
+              f"against the separate C++ process run before each round: median {statistics.median(proc_ratios):.2f}x")
         del client
     finally:
         server.terminate()

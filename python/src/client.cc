@@ -10,6 +10,7 @@
 // a callback that arrives after that returns without touching Python.
 
 #include <atomic>
+#include <chrono>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -276,6 +277,28 @@ class PyClient {
     return StampedPose{st.X_target_source, st.stamp, target, source};
   }
 
+  // For python/bench/python_bench.py: `n` latest-time lookups made from C++ through this same
+  // client, without the GIL, each timed like the Python loop times its calls. Interleaving its
+  // chunks with the Python loop's compares the binding against the C++ client under the same
+  // conditions (same process, participant and moment). Returns the microseconds of each call.
+  std::vector<double> TimeCppLookups(const std::string& target, const std::string& source, int n) {
+    if (n < 1 || n > 10'000'000) RaiseInvalidArgument("field \"n\" must be in [1, 10000000]");
+    std::vector<double> us;
+    us.reserve(static_cast<std::size_t>(n));
+    ReleaseGil release;
+    for (int i = 0; i < n; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      client::Client::StampedResult result = client_->Lookup(target, source, core::TimePoint{}, timeout_);
+      const auto t1 = std::chrono::steady_clock::now();
+      if (!result.ok()) {
+        py::gil_scoped_acquire gil;
+        Take(std::move(result));  // raises the contract's exception
+      }
+      us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    }
+    return us;
+  }
+
   bool CanTransform(const std::string& target, const std::string& source, const py::object& time,
                     const py::object& timeout) {
     const core::TimePoint t = TimeArgument(time, "time");
@@ -486,6 +509,7 @@ void BindClient(py::module_& m) {
             return std::make_unique<PyBroadcaster>(self.client(), authority, is_static);
           },
           py::arg("authority") = "broadcaster", py::arg("static") = false, py::keep_alive<0, 1>())
+      .def("_time_cpp_lookups", &PyClient::TimeCppLookups, py::arg("target"), py::arg("source"), py::arg("n"))
       .def("_lookup_async", &PyClient::LookupAsync, py::arg("target"), py::arg("source"), py::arg("time"),
            py::arg("timeout"), py::arg("done"))
       .def("_execute_lines_async", &PyClient::ExecuteLinesAsync, py::arg("lines"), py::arg("timeout"),

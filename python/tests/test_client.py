@@ -37,6 +37,17 @@ def test_set_lookup_and_the_result_class(client):
     assert "py_base" in names
 
 
+def test_the_benchmark_hook_times_real_lookups(client):
+    # python/bench/python_bench.py compares Client.lookup with this C++ loop over the same client.
+    client.set("world", "py_timed", [1.0, 0, 0], [1, 0, 0, 0], static=True)
+    us = client._time_cpp_lookups("world", "py_timed", 20)
+    assert len(us) == 20 and all(u > 0 for u in us)
+    with pytest.raises(framegraph.LookupError):
+        client._time_cpp_lookups("world", "py_timed_missing", 1)
+    with pytest.raises(framegraph.InvalidArgumentError, match='"n"'):
+        client._time_cpp_lookups("world", "py_timed", 0)
+
+
 def test_errors_carry_the_contract_codes(client):
     client.set("world", "py_err", [0, 0, 0], [1, 0, 0, 0], stamp=5.0)
     with pytest.raises(framegraph.LookupError) as e:
