@@ -163,7 +163,6 @@ struct WriterAccess {
 SegmentWriter::SegmentWriter(void* memory, std::size_t bytes, const SegmentCapacity& capacity,
                              std::uint64_t generation, Duration cache_time)
     : base_(static_cast<std::byte*>(memory)),
-      bytes_(bytes),
       capacity_(capacity),
       generation_(generation),
       cache_ns_(cache_time.count()) {

@@ -40,8 +40,9 @@ core::Status ValidateStreamName(const std::string& name) {
   return core::Ok{};
 }
 
-PoseStreams::PoseStreams(const core::FrameGraph& graph, PoseSink& sink, Timers& timers, std::size_t max_streams)
-    : graph_(graph), sink_(sink), timers_(timers), max_streams_(max_streams) {}
+PoseStreams::PoseStreams(const core::FrameGraph& graph, PoseSink& sink, Timers& timers, std::size_t max_streams,
+                         bool publishing)
+    : graph_(graph), sink_(sink), timers_(timers), max_streams_(max_streams), publishing_(publishing) {}
 
 PoseStreams::~PoseStreams() {
   // Pending ticks hold weak references only; marking every stream deleted stops the rest.
@@ -99,6 +100,11 @@ core::Status PoseStreams::Delete(const core::DeleteStreamOp& op) {
   return core::Ok{};
 }
 
+void PoseStreams::StartPublishing() {
+  if (publishing_.exchange(true, std::memory_order_acq_rel)) return;
+  if (on_change_streams_.load(std::memory_order_relaxed) > 0) GraphChanged();
+}
+
 void PoseStreams::GraphChanged() {
   if (on_change_streams_.load(std::memory_order_relaxed) == 0) return;
   std::vector<std::shared_ptr<Stream>> streams;
@@ -138,6 +144,7 @@ void PoseStreams::ScheduleTick(const std::shared_ptr<Stream>& stream, Timers::Cl
 }
 
 void PoseStreams::EvaluateLocked(Stream& s, bool on_change) {
+  if (!publishing_.load(std::memory_order_acquire)) return;  // nothing counted, nothing remembered
   core::Result<core::StampedTransform> X = graph_.LookupLatest(s.target, s.source);
   if (!X) {
     // On-change evaluations run after every ingested sample: count an outage once.

@@ -222,7 +222,7 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers, Identity id
       durable_(cfg.snapshot_path(), server_id_, log_),
       replication_(participant_.get(), server_id_, kReplicationAckTimeout, log_),
       scheduler_(log_),
-      streams_(graph_, *this, scheduler_, limits_.max_pose_streams),
+      streams_(graph_, *this, scheduler_, limits_.max_pose_streams, /*publishing=*/false),
       stream_replication_(participant_.get(), kReplicationAckTimeout,
                           [this](StreamReplication::Change c) {
                             // Cyclone's listener thread: only enqueue (a write on this topic
@@ -294,6 +294,7 @@ Server::Impl::Impl(const config::ServerConfig& cfg, Loggers loggers, Identity id
     scheduler_.At(Clock::now() + std::chrono::seconds(1), [this] { ExpireFrames(); });
   }
   if (shm_) shm_->Serve();  // only now: same-host clients read no replica that is catching up
+  streams_.StartPublishing();  // nor do subscribers get poses from one (PoseStreams' constructor)
   ready_.store(true, std::memory_order_release);
   log_->info("framegraphd {} serving on domain {} ({} static transforms, {} pose streams, ROS 2 interop {}{})",
              server_id_, cfg_.domain_id(), cfg_.static_transforms_size(), cfg_.pose_streams_size(),

@@ -101,7 +101,6 @@ class SegmentWriter {
 
  private:
   std::byte* base_;
-  std::size_t bytes_;
   SegmentCapacity capacity_;
   std::uint64_t generation_;
   std::int64_t cache_ns_;

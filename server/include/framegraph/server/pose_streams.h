@@ -33,7 +33,11 @@ class PoseSink {
 /// serialised by its own lock (a tick and an on-change evaluation may race). Non-copyable.
 class PoseStreams final : public PoseStreamRegistry {
  public:
-  PoseStreams(const core::FrameGraph& graph, PoseSink& sink, Timers& timers, std::size_t max_streams);
+  /// With `publishing` false, streams evaluate nothing until StartPublishing(): a replica that is
+  /// still catching up (catch_up.h) must not publish, since its samples would win subscribers
+  /// over (OWNERSHIP EXCLUSIVE, by strength) from a graph that may still miss frames.
+  PoseStreams(const core::FrameGraph& graph, PoseSink& sink, Timers& timers, std::size_t max_streams,
+              bool publishing = true);
   ~PoseStreams() override;
   PoseStreams(const PoseStreams&) = delete;
   PoseStreams& operator=(const PoseStreams&) = delete;
@@ -41,6 +45,11 @@ class PoseStreams final : public PoseStreamRegistry {
   core::Status Create(const core::CreateStreamOp& op) override;
   core::Status Delete(const core::DeleteStreamOp& op) override;
   void GraphChanged() override;
+
+  /// Starts publishing (idempotent): on-change streams evaluate now, rate streams at their next
+  /// tick.
+  void StartPublishing();
+  bool publishing() const { return publishing_.load(std::memory_order_acquire); }
 
   std::size_t size() const;
   /// A sample's seq: nanoseconds from the wire's earliest time (-2^31 s, 1901-12-13T20:45:52Z)
@@ -62,6 +71,7 @@ class PoseStreams final : public PoseStreamRegistry {
   const std::size_t max_streams_;
   mutable std::mutex mutex_;
   std::map<std::string, std::shared_ptr<Stream>> streams_;
+  std::atomic<bool> publishing_;
   std::atomic<int> on_change_streams_{0};
   std::atomic<std::uint64_t> published_{0};
   std::atomic<std::uint64_t> failures_{0};
