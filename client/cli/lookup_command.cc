@@ -1,5 +1,7 @@
 #include "lookup_command.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <numbers>
@@ -10,6 +12,10 @@
 
 namespace framegraph::cli {
 namespace {
+
+/// How often `lookup --via shm` retries the segment for its first answer (the server may still be
+/// starting, or the frames not yet set).
+constexpr std::chrono::milliseconds kShmFirstAnswerPoll{20};
 
 /// --time / --source-time as a TimePoint, or nullopt after a usage message naming the flag. Only
 /// seconds the DDS wire carries are accepted: finite, not negative, below 2^31 (int32 seconds).
@@ -116,11 +122,20 @@ int LookupCommand::Run() {
   };
 
   // First answer: wait on the server until the frames are connected (no polling here), then the
-  // real lookup (for time travel the wait only covers connectivity).
-  client::Client::StampedResult first =
-      time_travel ? client->WaitForTransform(target_, source_, core::kTimeZero, flags_.timeout())
-                  : client->WaitForTransform(target_, source_, *time, flags_.timeout());
-  if (first && time_travel) first = lookup(flags_.timeout());
+  // real lookup (for time travel the wait only covers connectivity). wait_for_transform is a DDS
+  // call, so with --via shm, whose answers must come from the segment alone, the first answer is
+  // polled from the segment instead, until --timeout.
+  client::Client::StampedResult first = core::Error{core::ErrorCode::kTimeout, "no lookup made", {}};
+  if (flags_.via == "shm") {
+    const auto deadline = std::chrono::steady_clock::now() + flags_.timeout();
+    while (!(first = lookup(flags_.timeout())) && std::chrono::steady_clock::now() < deadline &&
+           SleepUntil(std::min(deadline, std::chrono::steady_clock::now() + kShmFirstAnswerPoll))) {
+    }
+  } else {
+    first = time_travel ? client->WaitForTransform(target_, source_, core::kTimeZero, flags_.timeout())
+                        : client->WaitForTransform(target_, source_, *time, flags_.timeout());
+    if (first && time_travel) first = lookup(flags_.timeout());
+  }
   if (!first) {
     std::cerr << "framegraph lookup: " << target_ << " <- " << source_ << ": " << core::ToString(first.error().code)
               << ": " << first.error().message << '\n';

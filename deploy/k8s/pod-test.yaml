@@ -72,13 +72,14 @@ spec:
       volumeMounts:
         - {name: config, mountPath: /etc/framegraph/dds, readOnly: true}
     # A client container of the pod: `--via shm` answers from the segment or fails (never DDS).
-    # It retries each second while framegraphd starts; the test reads its log.
+    # Its first answer is polled from the segment for up to 60 s while framegraphd starts; the
+    # test reads its log.
     - name: reader
       image: localhost/framegraph:latest
       imagePullPolicy: Never
       env:
         - {name: CYCLONEDDS_URI, value: file:///etc/framegraph/dds/cyclonedds.xml}
-      args: [framegraph, lookup, --via, shm, --domain, "161", --watch, --rate, "1", --duration, "120", map, dock]
+      args: [framegraph, lookup, --via, shm, --domain, "161", --timeout, "60", --watch, --rate, "1", --duration, "120", map, dock]
       resources:
         requests: {cpu: 10m, memory: 16Mi}
         limits: {cpu: 200m, memory: 64Mi}

@@ -46,3 +46,13 @@ expect_in "$WORK/noshm.jsonl" '--via shm: shared memory /framegraph.'
 printf '%s\n' '{"op":"lookup","target":"a","source":"b"}' | "$FG" batch --domain "$D" --via auto >"$WORK/auto.jsonl"
 expect_in "$WORK/auto.jsonl" '"code":"LOOKUP"'
 pass "no segment: --via shm says why, --via auto asks the service"
+# lookup waits for its first answer with wait_for_transform, a DDS call: with --via shm it must
+# poll the segment instead, and fail here although the service has the frame.
+printf '%s\n' '{"op":"set","parent":"map","child":"base","stamp":7,"static":true,"translation":{"x":1,"y":2,"z":3}}' |
+  "$FG" batch --domain "$D" >"$WORK/set2.jsonl" || fail "set failed"
+expect_in "$WORK/set2.jsonl" '{"ok":true}'
+"$FG" lookup map base --domain "$D" --via shm --timeout 0.5 >"$WORK/noshm.out" 2>"$WORK/noshm.err" &&
+  fail "lookup --via shm was answered without a segment: $(cat "$WORK/noshm.out")"
+expect_in "$WORK/noshm.err" '--via shm: shared memory /framegraph.'
+"$FG" lookup map base --domain "$D" --via auto >"$WORK/auto.out" 2>&1 || fail "lookup --via auto failed: $(cat "$WORK/auto.out")"
+pass "no segment: lookup --via shm fails and says why, --via auto is answered over DDS"
