@@ -77,7 +77,7 @@ file(GLOB transport_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/u
 if(transport_test_sources)
   add_executable(framegraph_transport_test ${transport_test_sources})
   target_link_libraries(framegraph_transport_test PRIVATE framegraph::transport framegraph::testing GTest::gtest
-                                                          GTest::gtest_main)
+                                                          GTest::gmock GTest::gtest_main)
   framegraph_set_warnings(framegraph_transport_test)
   gtest_discover_tests(framegraph_transport_test PROPERTIES ENVIRONMENT "${framegraph_gtest_env}" LABELS unit DISCOVERY_TIMEOUT 60)
 endif()

@@ -4,12 +4,14 @@
 #include <grp.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
-#include <thread>
 #include <ctime>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -35,7 +37,57 @@ bool IsLive(const std::string& name, std::chrono::milliseconds beat_wait) {
   return v->state() == core::SegmentState::kLive && v->heartbeat_ns() != first;
 }
 
+std::string MiB(std::uint64_t bytes) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f MiB", static_cast<double>(bytes) / (1024.0 * 1024.0));
+  return text;
+}
+
+/// Free bytes of the filesystem holding `fd` (for an unprivileged writer: f_bavail), or -1.
+std::int64_t FreeBytes(int fd) {
+  struct statvfs vfs{};
+  if (fstatvfs(fd, &vfs) != 0) return -1;
+  return static_cast<std::int64_t>(vfs.f_bavail) * static_cast<std::int64_t>(vfs.f_frsize);
+}
+
+/// Takes `bytes` of the filesystem for `fd` (posix_fallocate), or, where the filesystem cannot
+/// reserve (EOPNOTSUPP, EINVAL), sizes the object sparse after checking the free space. The
+/// error names the step that failed, or is CheckSegmentFits's when the room is short.
+core::Status Reserve(int fd, const std::string& name, std::size_t bytes) {
+  int rc = 0;
+  do {
+    rc = posix_fallocate(fd, 0, static_cast<off_t>(bytes));  // returns the error; errno is not set
+  } while (rc == EINTR);
+  if (rc == 0) return core::Ok{};
+  if (rc == ENOSPC) {
+    const std::int64_t free_bytes = FreeBytes(fd);
+    if (free_bytes >= 0) {
+      // The object's own partial reservation, if any, is freed when the caller unlinks it.
+      core::Status fits = CheckSegmentFits(name, bytes, static_cast<std::uint64_t>(free_bytes));
+      if (!fits.ok()) return fits;
+    }
+    return Failed(core::StrCat("posix_fallocate ", MiB(bytes)), name, rc);
+  }
+  if (rc != EOPNOTSUPP && rc != EINVAL) return Failed("posix_fallocate", name, rc);
+  // No reservation on this filesystem: at least refuse a segment that cannot fit now.
+  if (const std::int64_t free_bytes = FreeBytes(fd); free_bytes >= 0) {
+    core::Status fits = CheckSegmentFits(name, bytes, static_cast<std::uint64_t>(free_bytes));
+    if (!fits.ok()) return fits;
+  }
+  if (ftruncate(fd, static_cast<off_t>(bytes)) != 0) return Failed("ftruncate", name, errno);
+  return core::Ok{};
+}
+
 }  // namespace
+
+core::Status CheckSegmentFits(const std::string& name, std::size_t bytes, std::uint64_t free_bytes) {
+  if (bytes <= free_bytes) return core::Ok{};
+  return core::InvalidArgument(core::StrCat(
+      "shared memory ", name, " needs ", MiB(bytes), " (", std::to_string(bytes), " bytes) but its filesystem (/dev/shm) has ",
+      MiB(free_bytes), " free: lower sharedMemory.maxFrames or sharedMemory.history (the segment takes about "
+      "maxFrames x history x 80 bytes), or give the server's container a larger /dev/shm (docker/podman run "
+      "--shm-size, compose shm_size, a Kubernetes emptyDir with medium: Memory and a sizeLimit)"));
+}
 
 core::Result<std::string> SegmentName(int domain, std::string_view instance) {
   if (domain < 0 || domain > 232) return core::InvalidArgument("domain " + std::to_string(domain) + " is not 0-232");
@@ -90,7 +142,11 @@ core::Result<std::unique_ptr<ShmSegmentOwner>> ShmSegmentOwner::Create(const Opt
   // The mode is set explicitly: shm_open's is filtered by the umask.
   if (fchmod(fd, 0640) != 0) return fail("fchmod 0640");
   if (gid != static_cast<gid_t>(-1) && fchown(fd, static_cast<uid_t>(-1), gid) != 0) return fail("fchown");
-  if (ftruncate(fd, static_cast<off_t>(options.bytes)) != 0) return fail("ftruncate");
+  if (core::Status reserved = Reserve(fd, name, options.bytes); !reserved.ok()) {
+    close(fd);
+    shm_unlink(name.c_str());
+    return std::move(reserved).error();
+  }
   struct stat st{};
   if (fstat(fd, &st) != 0) return fail("fstat");
   void* p = mmap(nullptr, options.bytes, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);

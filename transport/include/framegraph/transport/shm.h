@@ -23,6 +23,12 @@ namespace framegraph::transport {
 /// 1-64 of [A-Za-z0-9_-] and the domain 0-232.
 core::Result<std::string> SegmentName(int domain, std::string_view instance);
 
+/// Whether a segment of `bytes` fits in `free_bytes` of its filesystem (/dev/shm). The error
+/// (kInvalidArgument) names the segment, both sizes and what to change: sharedMemory.maxFrames or
+/// .history, or the container's shm size (Docker's and Podman's default /dev/shm is 64 MiB, less
+/// than the default segment).
+core::Status CheckSegmentFits(const std::string& name, std::size_t bytes, std::uint64_t free_bytes);
+
 /// CLOCK_MONOTONIC in ns: the segment heartbeat's clock (one per host, containers included).
 std::int64_t MonotonicNs();
 
@@ -40,9 +46,14 @@ class ShmSegmentOwner {
     /// refused. One that does not (its server was killed) is replaced.
     std::chrono::milliseconds beat_wait{300};
   };
-  /// Creates the object (replacing a stale one of that name), sizes it, sets its mode and group
-  /// and maps it. Errors (kInvalidArgument) say which step failed and why (errno text), or that a
-  /// live server already owns the name.
+  /// Creates the object (replacing a stale one of that name), reserves its whole size in the
+  /// filesystem, sets its mode and group and maps it. Errors (kInvalidArgument) say which step
+  /// failed and why (errno text), that a live server already owns the name, or that the
+  /// filesystem has too little room (CheckSegmentFits's text).
+  ///
+  /// Why reserve: a tmpfs object sized with ftruncate alone is sparse, and the first store to a
+  /// page past the filesystem's limit raises SIGBUS in the writer, at some random Set long after
+  /// the start. posix_fallocate takes every page up front, so a too-small /dev/shm fails here.
   static core::Result<std::unique_ptr<ShmSegmentOwner>> Create(const Options& options);
   ~ShmSegmentOwner();
   ShmSegmentOwner(const ShmSegmentOwner&) = delete;
