@@ -94,18 +94,15 @@ spec:
           volumeMounts:
             - {name: config, mountPath: /etc/framegraph/conf, readOnly: true}
             - {name: tmp, mountPath: /tmp}
-            - {name: shm, mountPath: /dev/shm}
-        # Clients in this pod (sidecars) read the graph from framegraphd's shared-memory segment
-        # (docs/shared-memory.md) when they mount the same volume at /dev/shm, read-only:
-        #   volumeMounts: [{name: shm, mountPath: /dev/shm, readOnly: true}]
-        # Clients in other pods, or on other nodes, find no segment and use DDS by themselves.
+        # Client containers added to this pod (sidecars) read the graph from framegraphd's
+        # shared-memory segment (docs/shared-memory.md, configmap.yaml's sharedMemory): the
+        # containers of a pod share its IPC namespace and its /dev/shm, where the segment lives
+        # (512 frames x 1024 samples x 80 B, about 42 MB, reserved when framegraphd starts; the
+        # runtime's /dev/shm is 64 MB by default). For a bigger segment, mount an emptyDir of
+        # medium Memory with a sizeLimit at /dev/shm in every container of the pod. Clients in
+        # other pods, or on other nodes, find no segment and use DDS by themselves.
       volumes:
         - name: config
           configMap: {name: framegraph-config}
         - name: tmp
           emptyDir: {medium: Memory, sizeLimit: 16Mi}
-        # The segment (configmap.yaml, sharedMemory: 512 frames x 1024 samples x 80 B, about 42 MB,
-        # reserved when framegraphd starts) lives here; memory-backed, so it counts against the
-        # pod's memory.
-        - name: shm
-          emptyDir: {medium: Memory, sizeLimit: 64Mi}

@@ -2,7 +2,7 @@
 # (tests/container/run.sh): framegraphd with its config from a ConfigMap and the demo publisher
 # beside it, on the host network with the loopback Cyclone config, DDS domain 161 (the test's own),
 # and a reader that looks up from framegraphd's shared-memory segment (docs/shared-memory.md): the
-# two share an emptyDir of medium Memory mounted at /dev/shm, where the segment lives.
+# containers of a pod share its IPC namespace and its /dev/shm, where the segment lives.
 #   export CONTAINERS_CONF=$PWD/deploy/podman/containers.conf
 #   podman play kube deploy/k8s/pod-test.yaml
 #   build/bin/framegraph lookup --domain 161 map dock
@@ -61,7 +61,6 @@ spec:
         limits: {cpu: "1", memory: 256Mi}
       volumeMounts:
         - {name: config, mountPath: /etc/framegraph/dds, readOnly: true}
-        - {name: shm, mountPath: /dev/shm}
     - name: demo
       image: localhost/framegraph:latest
       imagePullPolicy: Never
@@ -85,9 +84,6 @@ spec:
         limits: {cpu: 200m, memory: 64Mi}
       volumeMounts:
         - {name: config, mountPath: /etc/framegraph/dds, readOnly: true}
-        - {name: shm, mountPath: /dev/shm, readOnly: true}
   volumes:
     - name: config
       configMap: {name: framegraph-test-config}
-    - name: shm
-      emptyDir: {medium: Memory, sizeLimit: 16Mi}

@@ -11,7 +11,7 @@
 #      log names its identity, the host CLI is answered with the client identity and not without;
 #   5. runs the Pod manifest deploy/k8s/pod-test.yaml with `podman play kube` and queries it from
 #      the host with the host-built `framegraph lookup`; its reader container must be answered from
-#      the segment through the pod's /dev/shm emptyDir; then tears it down;
+#      the segment through the pod's shared /dev/shm; then tears it down;
 #      and runs the Kubernetes Deployment (deploy/k8s/) the same way, on loopback;
 #   6. always removes the containers, pods and images it made (trap).
 # Host networking only (no bridge networks, no firewall changes); every DDS participant is on
@@ -304,7 +304,7 @@ until podman logs "$pod-reader" 2>&1 | grep -Eq 'translation \[m\] +x 3\.000000 
   }
   sleep 1
 done
-log "5. pod: the reader container is answered from framegraphd's segment (emptyDir, medium Memory, at /dev/shm)"
+log "5. pod: the reader container is answered from framegraphd's segment (the pod's shared /dev/shm)"
 podman pod stop -t 10 "$pod" >/dev/null
 server_exit=$(podman inspect --format '{{.State.ExitCode}}' "$pod-framegraphd")
 [[ $server_exit == 0 ]] || fail "framegraphd in the pod exited $server_exit on stop"
@@ -374,6 +374,14 @@ done
 "$cli" lookup --domain "$deployment_domain" --timeout 10 map dock >"$work/dep-dock.txt" 2>&1 &&
   grep -Eq 'translation \[m\] +x 3\.000000  y -1\.500000  z 0\.000000' "$work/dep-dock.txt" ||
   fail "the Deployment's framegraphd does not serve its ConfigMap's static map->dock"
+# Its shared-memory segment (configmap.yaml's sharedMemory), read from inside its pod, as a sidecar
+# would: `--via shm` is answered from the segment or fails.
+podman exec framegraphd-pod-0-framegraphd framegraph lookup --via shm --domain "$deployment_domain" --timeout 10 map dock \
+  >"$work/dep-shm.txt" 2>&1 && grep -Eq 'translation \[m\] +x 3\.000000  y -1\.500000  z 0\.000000' "$work/dep-shm.txt" || {
+  cat "$work/dep-shm.txt"
+  podman logs framegraphd-pod-0-framegraphd 2>&1 | grep -i 'shared memory' | tail -3
+  fail "the Deployment's pod does not serve map->dock from its shared-memory segment"
+}
 # The probes as the kubelet would run them (Podman 4.3 cannot schedule them without systemd): an HTTP
 # GET of each probe's path and port, from the node, that must answer 200.
 while read -r path; do
