@@ -964,7 +964,11 @@ void CallEngine::OnReply(const framegraph_wire_Reply& reply, const transport::Gu
   if (p == nullptr) {
     // A probe ping's pong after its 10 ms is expected; anything else answered a call that had
     // already ended (or was answered by the other replica first, after a failover).
-    if (!IsPong(reply)) late_.fetch_add(1, std::memory_order_relaxed);
+    if (IsPong(reply)) {
+      OnLatePong(server);
+    } else {
+      late_.fetch_add(1, std::memory_order_relaxed);
+    }
     return;
   }
   if (p->async()) executor_.Cancel(p->timer);
@@ -1036,13 +1040,30 @@ void CallEngine::OnProbeDone(const Results& results, const transport::Guid128& s
   {
     std::lock_guard lock(mutex_);
     --pings_in_flight_;
-    if (pong && (!have_preferred_ || std::find(servers_.begin(), servers_.end(), preferred_) == servers_.end())) {
-      preferred_ = server;
-      have_preferred_ = true;
-    }
+    if (pong) PreferIfNoneLocked(server);
   }
   if (pong) confirmed_.store(true, std::memory_order_release);
   executor_.Post([this] { ProbeStep(); });  // fails only while closing, when nothing waits
+}
+
+// A pong later than kProbePing means a round trip longer than that (a real network: issue 13's
+// delayed links, 80 ms host to host), not a dead path. The replica that answered becomes the
+// preferred one, as a pong in time would have made it; without this, a client whose round trip
+// exceeds kProbePing pings until its calls time out ("answered no ping"), every pong too late.
+void CallEngine::OnLatePong(const transport::Guid128& server) {
+  {
+    std::lock_guard lock(mutex_);
+    const bool known = std::find(servers_.begin(), servers_.end(), server) != servers_.end();
+    if (closing_ || !known || !PreferIfNoneLocked(server)) return;
+  }
+  executor_.Post([this] { ProbeStep(); });  // the unsent calls go now; fails only while closing
+}
+
+bool CallEngine::PreferIfNoneLocked(const transport::Guid128& server) {
+  if (have_preferred_ && std::find(servers_.begin(), servers_.end(), preferred_) != servers_.end()) return false;
+  preferred_ = server;
+  have_preferred_ = true;
+  return true;
 }
 
 void CallEngine::FlushUnsent() {

@@ -190,6 +190,11 @@ class CallEngine {
   void KickProbe();
   void ProbeStep();
   void OnProbeDone(const Results& results, const transport::Guid128& server);
+  /// A pong that came after its probe ping's kProbePing (OnReply's thread).
+  void OnLatePong(const transport::Guid128& server);
+  /// Under mutex_: `server` becomes the preferred replica unless a known one is preferred already.
+  /// True if it did.
+  bool PreferIfNoneLocked(const transport::Guid128& server);
   void FlushUnsent();
 
   std::string TimeoutMessage(const Pending& p, Clock::time_point now) const;
