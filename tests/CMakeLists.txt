@@ -188,8 +188,8 @@ if(fault_test_sources)
   gtest_discover_tests(framegraph_fault_test PROPERTIES ENVIRONMENT "${framegraph_gtest_env}" LABELS fault TIMEOUT 60 DISCOVERY_TIMEOUT 60)
 endif()
 # Network partitions between replicas in network namespaces (root / CAP_NET_ADMIN; exit 77 without):
-# link cuts, healing and convergence, netem loss and delay. Private 10.231.0.x addresses inside
-# the namespaces only.
+# link cuts, healing and convergence; delay (tests/fault/delay_wire.py, TAPs: no netem needed) and
+# loss (iptables). Private 10.231.0.x addresses inside the namespaces only.
 add_test(NAME fault.netns_partitions
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault/netns_test.sh $<TARGET_FILE:framegraphd> $<TARGET_FILE:framegraph>)
 set_tests_properties(fault.netns_partitions PROPERTIES LABELS fault TIMEOUT 90 SKIP_RETURN_CODE 77)
