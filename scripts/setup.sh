@@ -26,6 +26,7 @@ packages=(
   fastddsgen  # tests/idl: another vendor's generator must take the wire contract verbatim
   openssl tcpdump  # tests/security: make-pki.sh, the capture test
   iproute2 iptables  # tests/fault/netns_test.sh: namespaces, link cuts, random packet loss
+  python3  # tests/fault/delay_wire.py (standard library only): the delay between the hosts
   # The fuzz test (scripts/fuzz.sh: clang + libFuzzer, in a build directory of its own).
   clang-14 libfuzzer-14-dev libclang-rt-14-dev
   # The recording test's check with Foxglove's MCAP readers (installed by the test with npm);

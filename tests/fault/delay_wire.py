@@ -206,24 +206,19 @@ def parse_link(text):
     return (netns[0], parts[1], netns[1], parts[3])
 
 
-def non_negative_ms(text):
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number of milliseconds: {text!r}") from None
-    if not 0 <= value <= 10000:
-        raise argparse.ArgumentTypeError(f"{text} ms: want 0 to 10000")
-    return value
+def bounded(kind, low, high, unit=""):
+    """An argparse type: a `kind` (float or int) within [low, high]."""
 
+    def parse(text):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not {'a number' if kind is float else 'an integer'}: {text!r}") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{text}{unit}: want {low} to {high}")
+        return value
 
-def positive_int(text):
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if not 1 <= value <= 1_000_000:
-        raise argparse.ArgumentTypeError(f"{text}: want 1 to 1000000")
-    return value
+    return parse
 
 
 def main():
@@ -232,11 +227,11 @@ def main():
                         metavar="NETNS_A:IFNAME_A:NETNS_B:IFNAME_B",
                         help="a wire between a new TAP IFNAME_A in NETNS_A and a new TAP IFNAME_B in "
                              "NETNS_B (a name under /run/netns or a path); repeatable")
-    parser.add_argument("--delay-ms", type=non_negative_ms, default=20.0,
+    parser.add_argument("--delay-ms", type=bounded(float, 0, 10000, " ms"), default=20.0,
                         help="delay each way while impaired (default 20)")
-    parser.add_argument("--jitter-ms", type=non_negative_ms, default=0.0,
+    parser.add_argument("--jitter-ms", type=bounded(float, 0, 10000, " ms"), default=0.0,
                         help="uniform jitter around the delay, at most the delay (default 0)")
-    parser.add_argument("--queue-limit", type=positive_int, default=4096,
+    parser.add_argument("--queue-limit", type=bounded(int, 1, 1_000_000), default=4096,
                         help="frames held at most over all directions; more are dropped (default 4096)")
     parser.add_argument("--impaired", action="store_true", help="start with the impairment on")
     parser.add_argument("--ready-file", help="created once every TAP exists")
