@@ -100,8 +100,17 @@ TEST(AbuseTest, WaitsAreCappedAndDieWithTheirClient) {
   ServerProcess server(TestDomain());
   std::string out;
   ASSERT_EQ(RunAbuser({"waits", "--count", "1100"}, &out), 0) << out;
-  // 1024 per client by default: the rest were refused at once.
-  EXPECT_NE(out.find("refused 76 of 1100"), std::string::npos) << out;
+  // 1024 per client by default: the rest were refused at once. The abuser sends raw, ignoring the
+  // contract's window of 64 requests unanswered per replica, so under load a few of its requests
+  // (KEEP_LAST kRequestHistory) or of the refusals to it (KEEP_LAST kReplyHistory per client) can
+  // be overwritten before they are delivered: two suites side by side saw 75. Without the cap none
+  // is refused. The exact cap is DispatcherTest.WaitsAreCappedPerClientAndInTotalAndTheirTimeoutIsBounded's.
+  int refused = -1;
+  int sent = -1;
+  ASSERT_EQ(std::sscanf(out.c_str(), "refused %d of %d", &refused, &sent), 2) << out;
+  EXPECT_EQ(sent, 1100) << out;
+  EXPECT_GE(refused, 50) << out;
+  EXPECT_LE(refused, 76) << out;
   Client client(Options());
   ASSERT_TRUE(client.WaitForServer(10s));
   core::StatsSnapshot s;
