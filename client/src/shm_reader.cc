@@ -71,6 +71,24 @@ std::shared_ptr<const ShmReader::Mapped> ShmReader::Current() {
   return fresh;
 }
 
+namespace {
+
+/// One op's reply from the segment, or nullopt if the segment cannot answer it exactly. A plain
+/// lookup (no time travel) takes the segment's direct path, with Execute's checks around it, so
+/// its reply is Execute's without the request dispatch; everything else goes through Execute.
+std::optional<core::Reply> Answer(const core::SegmentView& view, const core::Request& request) {
+  const auto* lookup = std::get_if<core::LookupRequest>(&request);
+  if (lookup == nullptr || lookup->query.time_travel) return view.Execute(request);
+  const core::TransformQuery& q = lookup->query;
+  if (core::Status s = core::CheckLookupQuery(q); !s) return core::Reply(std::move(s).error());
+  std::optional<core::Result<core::StampedTransform>> X_TS =
+      view.Lookup(q.target, q.source, core::QueryTime::FromEdge(q.time));
+  if (!X_TS) return std::nullopt;
+  return core::LookupReplyFrom(std::move(*X_TS));
+}
+
+}  // namespace
+
 std::optional<std::vector<core::ServiceResult>> ShmReader::Call(const std::vector<core::ServiceOp>& ops) {
   for (const core::ServiceOp& op : ops) {
     const auto* request = std::get_if<core::Request>(&op);
@@ -89,11 +107,11 @@ std::optional<std::vector<core::ServiceResult>> ShmReader::Call(const std::vecto
   std::vector<core::ServiceResult> results;
   results.reserve(ops.size());
   for (const core::ServiceOp& op : ops) {
-    std::optional<core::Reply> reply = m->view.Execute(std::get<core::Request>(op));
+    std::optional<core::Reply> reply = Answer(m->view, std::get<core::Request>(op));
     // A ring stays torn when its writer was preempted mid-write: give it the CPU, a few times.
     for (int retry = 0; !reply && retry < kTornCallRetries; ++retry) {
       std::this_thread::yield();
-      reply = m->view.Execute(std::get<core::Request>(op));
+      reply = Answer(m->view, std::get<core::Request>(op));
     }
     if (!reply) {
       SetWhyNot(core::StrCat("shared memory ", name_,

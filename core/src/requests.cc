@@ -145,10 +145,7 @@ Reply Run(FrameGraph& graph, const SetRequest& request) {
 
 template <typename Graph>
 Reply Run(const Graph& graph, const LookupRequest& request) {
-  Result<StampedTransform> X_TS = LookupQuery(graph, request.query);
-  if (!X_TS) return std::move(X_TS).error();
-  if (!AllFinite(X_TS->X_target_source.translation())) return Overflow("the composed translation");
-  return LookupReply{*X_TS};
+  return LookupReplyFrom(LookupQuery(graph, request.query));
 }
 
 template <typename Graph>
@@ -585,6 +582,14 @@ Reply Dispatch(const Graph& graph, const Request& request, SetFn&& set) {
 }
 
 }  // namespace
+
+Status CheckLookupQuery(const TransformQuery& query) { return CheckQuery(query); }
+
+Reply LookupReplyFrom(Result<StampedTransform> X_TS) {
+  if (!X_TS) return std::move(X_TS).error();
+  if (!AllFinite(X_TS->X_target_source.translation())) return Overflow("the composed translation");
+  return LookupReply{*X_TS};
+}
 
 Reply Execute(FrameGraph& graph, const Request& request) {
   return Dispatch(std::as_const(graph), request, [&graph](const SetRequest& r) { return Run(graph, r); });

@@ -671,4 +671,15 @@ std::optional<Reply> SegmentView::Execute(const Request& request) const {
   return reply;
 }
 
+std::optional<Result<StampedTransform>> SegmentView::Lookup(std::string_view target, std::string_view source,
+                                                            QueryTime time) const {
+  if (!complete()) return std::nullopt;
+  const internal::SegmentGeometry g = internal::GeometryFor(capacity_);
+  internal::SegmentReadContext ctx;
+  const internal::SegmentTable table(base_, g, &ctx);
+  Result<StampedTransform> X_TS = internal::SegmentGraph(table).Lookup(target, source, time);
+  if (ctx.unreliable) return std::nullopt;
+  return X_TS;
+}
+
 }  // namespace framegraph::core

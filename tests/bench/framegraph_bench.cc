@@ -5,14 +5,27 @@
 // and (non-identity) rotations that change over time; lookups are Lookup("world", "f10", t).
 // The reader benchmarks run 1 or 2 reader threads while a writer thread updates the whole chain
 // (10 inserts, one new stamp) every 1 ms; they report the total lookups per second of all readers.
+//
+// Shared memory (docs/shared-memory.md): BM_ShmProcess_* read a segment that a separate, forked
+// writer process created and keeps beating, through a read-only mapping, as a client on the
+// server's host does (issue 15's "a second process reading the server's segment"); BM_Shm_* read
+// a segment this process writes itself (the 2-reader one needs a writer in the loop), and
+// BM_ShmExecute_* the same through SegmentView::Execute (a Request and a Reply per call) instead
+// of the direct SegmentView::Lookup.
+#include <poll.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <ctime>
 #include <memory>
 #include <optional>
-#include <unistd.h>
-#include <cstdint>
 #include <random>
 #include <string>
 #include <thread>
@@ -116,56 +129,188 @@ struct FramegraphBackend {
   }
 };
 
-/// The graph mirrored into a POSIX shared-memory segment (what framegraphd --shm keeps), read
-/// through a second, read-only mapping of it with SegmentView::Execute: the reads a client on the
-/// same host makes, in this process rather than another (the memory they touch is the same).
-struct SharedMemoryBackend {
-  SharedMemoryBackend()
-      : owner(Create()),
-        writer(owner->data(), owner->size(), kCapacity, 1, std::chrono::seconds(10)),
-        graph(Options(&writer)),
-        mapping(framegraph::transport::ShmMapping::Open(owner->name()).value()),
+/// Segment names unique to this run: the pid, and a count for each segment it makes.
+std::string BenchSegmentName(const char* kind) {
+  static std::atomic<int> next{0};
+  return framegraph::core::StrCat("/framegraph-bench.", std::to_string(getpid()), ".", kind, ".",
+                                  std::to_string(next.fetch_add(1)));
+}
+
+constexpr framegraph::core::SegmentCapacity kBenchSegment{64, 2048, 64};
+
+std::unique_ptr<framegraph::transport::ShmSegmentOwner> CreateBenchSegment(const char* kind) {
+  framegraph::transport::ShmSegmentOwner::Options o;
+  o.name = BenchSegmentName(kind);
+  o.bytes = *framegraph::core::SegmentBytes(kBenchSegment);
+  o.beat_wait = std::chrono::milliseconds(0);
+  auto owner = framegraph::transport::ShmSegmentOwner::Create(o);
+  if (!owner) {
+    std::fprintf(stderr, "framegraph-bench: %s\n", owner.error().message.c_str());
+    std::abort();
+  }
+  return std::move(*owner);
+}
+
+framegraph::core::FrameGraphOptions MirroredInto(framegraph::core::SegmentWriter* w) {
+  framegraph::core::FrameGraphOptions o;
+  o.segment = w;
+  return o;
+}
+
+template <typename Backend>
+void Fill(Backend& b);
+
+/// Reads of a segment through a read-only mapping: the direct path (kDirect, SegmentView::Lookup,
+/// what a client's shared-memory lookup uses) or SegmentView::Execute.
+template <bool kDirect>
+struct SegmentReads {
+  explicit SegmentReads(const std::string& name)
+      : mapping(framegraph::transport::ShmMapping::Open(name).value()),
         view(*framegraph::core::SegmentView::Open(mapping.data(), mapping.size())) {}
 
-  static constexpr framegraph::core::SegmentCapacity kCapacity{64, 2048, 64};
-  static std::unique_ptr<framegraph::transport::ShmSegmentOwner> Create() {
-    framegraph::transport::ShmSegmentOwner::Options o;
-    o.name = framegraph::core::StrCat("/framegraph-bench.", std::to_string(getpid()));
-    o.bytes = *framegraph::core::SegmentBytes(kCapacity);
-    o.beat_wait = std::chrono::milliseconds(0);
-    auto owner = framegraph::transport::ShmSegmentOwner::Create(o);
-    if (!owner) std::abort();
-    return std::move(*owner);
+  double At(framegraph::core::QueryTime t) const {
+    if constexpr (kDirect) {
+      const auto r = view.Lookup("world", "f10", t);
+      if (!r || !r->ok()) std::abort();
+      return (*r)->X_target_source.translation().x();
+    } else {
+      framegraph::core::LookupRequest r;
+      r.query.target = "world";
+      r.query.source = "f10";
+      r.query.time = t.is_latest() ? framegraph::core::kTimeZero : t.time();
+      const std::optional<framegraph::core::Reply> reply = view.Execute(framegraph::core::Request(std::move(r)));
+      if (!reply) std::abort();
+      const auto* l = std::get_if<framegraph::core::LookupReply>(&*reply);
+      if (l == nullptr) std::abort();
+      return l->transform.X_target_source.translation().x();
+    }
   }
-  static framegraph::core::FrameGraphOptions Options(framegraph::core::SegmentWriter* w) {
-    framegraph::core::FrameGraphOptions o;
-    o.segment = w;
-    return o;
-  }
+  double Lookup(double t) const { return At(framegraph::core::QueryTime::At(FromSeconds(t))); }
+  double LookupLatest() const { return At(framegraph::core::QueryTime::Latest()); }
+
+  framegraph::transport::ShmMapping mapping;
+  framegraph::core::SegmentView view;
+};
+
+/// The graph mirrored into a POSIX shared-memory segment (what framegraphd --shm keeps), read
+/// through a second, read-only mapping of it in this process.
+template <bool kDirect>
+struct SharedMemoryBackend {
+  SharedMemoryBackend()
+      : owner(CreateBenchSegment("self")),
+        writer(owner->data(), owner->size(), kBenchSegment, 1, std::chrono::seconds(10)),
+        graph(MirroredInto(&writer)),
+        reads((writer.Serve(), owner->name())) {}
+
   void Insert(const Edge& e) {
     const auto R = Rotation::FromQuaternion(e.q[0], e.q[1], e.q[2], e.q[3]).value();
     const auto X = RigidTransform(R, Eigen::Vector3d(e.p[0], e.p[1], e.p[2]));
     if (!graph.Set(e.parent, e.child, FromSeconds(e.t), X, false, "bench").ok()) std::abort();
   }
-  double At(framegraph::core::TimePoint t) const {
-    framegraph::core::LookupRequest r;
-    r.query.target = "world";
-    r.query.source = "f10";
-    r.query.time = t;
-    const std::optional<framegraph::core::Reply> reply = view.Execute(framegraph::core::Request(std::move(r)));
-    if (!reply) std::abort();
-    const auto* l = std::get_if<framegraph::core::LookupReply>(&*reply);
-    if (l == nullptr) std::abort();
-    return l->transform.X_target_source.translation().x();
-  }
-  double Lookup(double t) const { return At(FromSeconds(t)); }
-  double LookupLatest() const { return At(framegraph::core::kTimeZero); }
+  double Lookup(double t) const { return reads.Lookup(t); }
+  double LookupLatest() const { return reads.LookupLatest(); }
 
   std::unique_ptr<framegraph::transport::ShmSegmentOwner> owner;
   framegraph::core::SegmentWriter writer;
   FrameGraph graph;
-  framegraph::transport::ShmMapping mapping;
-  framegraph::core::SegmentView view;
+  SegmentReads<kDirect> reads;
+};
+
+/// A segment written by another process: a forked child creates it, fills the chain, serves and
+/// beats it every 100 ms (as framegraphd does), while this process only maps it read-only. The
+/// child ends when this object closes its pipe, and also if this process dies (the pipe reaches
+/// EOF, and PR_SET_PDEATHSIG), unlinking the segment on its way out; the destructor reaps it.
+class SegmentWriterProcess {
+ public:
+  SegmentWriterProcess() : name_(BenchSegmentName("process")) {
+    int to_child[2];
+    int from_child[2];
+    if (pipe(to_child) != 0 || pipe(from_child) != 0) std::abort();
+    const pid_t parent = getpid();
+    pid_ = fork();
+    if (pid_ < 0) std::abort();
+    if (pid_ == 0) {
+      close(to_child[1]);
+      close(from_child[0]);
+      prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (getppid() != parent) _exit(1);  // the parent died before the prctl
+      _exit(RunChild(name_, to_child[0], from_child[1]));
+    }
+    close(to_child[0]);
+    close(from_child[1]);
+    to_child_ = to_child[1];
+    char ready = 0;
+    const ssize_t n = read(from_child[0], &ready, 1);
+    close(from_child[0]);
+    if (n != 1 || ready != 'r') {
+      std::fprintf(stderr, "framegraph-bench: the segment writer process failed to start\n");
+      Stop();
+      std::abort();
+    }
+  }
+  ~SegmentWriterProcess() { Stop(); }
+  SegmentWriterProcess(const SegmentWriterProcess&) = delete;
+  SegmentWriterProcess& operator=(const SegmentWriterProcess&) = delete;
+
+  const std::string& name() const { return name_; }
+
+ private:
+  /// The child's whole life; returns its exit status. Its objects are destroyed before it returns,
+  /// so the segment is unlinked.
+  static int RunChild(const std::string& name, int from_parent, int to_parent) {
+    {
+      framegraph::transport::ShmSegmentOwner::Options o;
+      o.name = name;
+      o.bytes = *framegraph::core::SegmentBytes(kBenchSegment);
+      o.beat_wait = std::chrono::milliseconds(0);
+      auto owner = framegraph::transport::ShmSegmentOwner::Create(o);
+      if (!owner) return 1;
+      framegraph::core::SegmentWriter writer((*owner)->data(), (*owner)->size(), kBenchSegment, 2,
+                                             std::chrono::seconds(10));
+      FrameGraphBackendOver backend(&writer);
+      Fill(backend);
+      writer.Beat(framegraph::transport::MonotonicNs());
+      writer.Serve();
+      const char ready = 'r';
+      if (write(to_parent, &ready, 1) != 1) return 1;
+      pollfd p{from_parent, POLLIN, 0};
+      // Until the parent closes its end (or dies): poll wakes with POLLIN/POLLHUP at EOF.
+      while (poll(&p, 1, 100) == 0 || (p.revents == 0)) writer.Beat(framegraph::transport::MonotonicNs());
+      writer.Close();
+    }
+    return 0;
+  }
+  struct FrameGraphBackendOver {
+    explicit FrameGraphBackendOver(framegraph::core::SegmentWriter* w) : graph(MirroredInto(w)) {}
+    void Insert(const Edge& e) {
+      const auto R = Rotation::FromQuaternion(e.q[0], e.q[1], e.q[2], e.q[3]).value();
+      const auto X = RigidTransform(R, Eigen::Vector3d(e.p[0], e.p[1], e.p[2]));
+      if (!graph.Set(e.parent, e.child, FromSeconds(e.t), X, false, "bench").ok()) std::abort();
+    }
+    FrameGraph graph;
+  };
+
+  void Stop() {
+    if (to_child_ >= 0) close(to_child_);
+    to_child_ = -1;
+    if (pid_ > 0) {
+      int status = 0;
+      waitpid(pid_, &status, 0);
+    }
+    pid_ = -1;
+  }
+
+  std::string name_;
+  pid_t pid_ = -1;
+  int to_child_ = -1;
+};
+
+/// Lookups from a segment another process writes (SegmentWriterProcess), by the direct path.
+struct SharedMemoryProcessBackend {
+  SegmentWriterProcess writer;
+  SegmentReads<true> reads{writer.name()};
+  double Lookup(double t) const { return reads.Lookup(t); }
+  double LookupLatest() const { return reads.LookupLatest(); }
 };
 
 #ifdef FRAMEGRAPH_BENCH_WITH_TF2
@@ -187,6 +332,9 @@ void Fill(Backend& b) {
     for (int i = 1; i <= kLinks; ++i) b.Insert(MakeEdge(i, StampSeconds(k)));
   }
 }
+/// Its writer process filled it.
+template <>
+void Fill(SharedMemoryProcessBackend&) {}
 
 // ------------------------------------------------------------------------------------------ benchmarks
 
@@ -306,11 +454,23 @@ void BM_Insert(benchmark::State& state) { Insert<FramegraphBackend>(state); }
 void BM_Lookup_Chain10_1Reader(benchmark::State& state) { LookupUnderWriter<FramegraphBackend>(state, 1); }
 void BM_Lookup_Chain10_2Readers(benchmark::State& state) { LookupUnderWriter<FramegraphBackend>(state, 2); }
 BENCHMARK(BM_Lookup_Chain10_Interpolated);
-void BM_Shm_Lookup_Chain10_Interpolated(benchmark::State& state) { LookupInterpolated<SharedMemoryBackend>(state); }
-void BM_Shm_Lookup_Chain10_Latest(benchmark::State& state) { LookupLatest<SharedMemoryBackend>(state); }
-void BM_Shm_Lookup_Chain10_2Readers(benchmark::State& state) { LookupUnderWriter<SharedMemoryBackend>(state, 2); }
+void BM_ShmProcess_Lookup_Chain10_Interpolated(benchmark::State& state) {
+  LookupInterpolated<SharedMemoryProcessBackend>(state);
+}
+void BM_ShmProcess_Lookup_Chain10_Latest(benchmark::State& state) { LookupLatest<SharedMemoryProcessBackend>(state); }
+BENCHMARK(BM_ShmProcess_Lookup_Chain10_Interpolated);
+BENCHMARK(BM_ShmProcess_Lookup_Chain10_Latest);
+void BM_Shm_Lookup_Chain10_Interpolated(benchmark::State& state) { LookupInterpolated<SharedMemoryBackend<true>>(state); }
+void BM_Shm_Lookup_Chain10_Latest(benchmark::State& state) { LookupLatest<SharedMemoryBackend<true>>(state); }
+void BM_Shm_Lookup_Chain10_2Readers(benchmark::State& state) { LookupUnderWriter<SharedMemoryBackend<true>>(state, 2); }
+void BM_ShmExecute_Lookup_Chain10_Interpolated(benchmark::State& state) {
+  LookupInterpolated<SharedMemoryBackend<false>>(state);
+}
+void BM_ShmExecute_Lookup_Chain10_Latest(benchmark::State& state) { LookupLatest<SharedMemoryBackend<false>>(state); }
 BENCHMARK(BM_Shm_Lookup_Chain10_Interpolated);
 BENCHMARK(BM_Shm_Lookup_Chain10_Latest);
+BENCHMARK(BM_ShmExecute_Lookup_Chain10_Interpolated);
+BENCHMARK(BM_ShmExecute_Lookup_Chain10_Latest);
 BENCHMARK(BM_Shm_Lookup_Chain10_2Readers)->UseRealTime();
 BENCHMARK(BM_Lookup_Chain10_Latest);
 BENCHMARK(BM_Insert);

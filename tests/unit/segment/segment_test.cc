@@ -58,14 +58,50 @@ struct Mirrored {
   }
 
   Reply Set(const std::string& line) { return core::Execute(graph, *client::ParseRequestLine(line)); }
-  /// The reply both give, after checking they are the same.
+  /// The reply both give, after checking they are the same (and, for a plain lookup, that the
+  /// segment's direct path gives the graph's direct answer: SameDirect).
   std::string Same(const Request& r) {
     const std::string direct = client::FormatReply(core::Execute(graph, r));
     const std::optional<Reply> from_segment = view.Execute(r);
     EXPECT_TRUE(from_segment.has_value()) << direct;
     if (!from_segment) return direct;
     EXPECT_EQ(client::FormatReply(*from_segment), direct);
+    SameDirect(r, direct);
     return direct;
+  }
+  /// For a lookup without time travel: SegmentView::Lookup (and LookupLatest, Lookup(TimePoint))
+  /// gives exactly FrameGraph's Lookup / LookupLatest result, bit for bit, and with Execute's
+  /// checks around it (CheckLookupQuery, LookupReplyFrom) Execute's reply `executed`.
+  void SameDirect(const Request& r, const std::string& executed) {
+    const auto* l = std::get_if<core::LookupRequest>(&r);
+    if (l == nullptr || l->query.time_travel) return;
+    ++direct_compared;
+    const core::TransformQuery& q = l->query;
+    const QueryTime when = QueryTime::FromEdge(q.time);
+    const std::optional<core::Result<core::StampedTransform>> from_segment = view.Lookup(q.target, q.source, when);
+    ASSERT_TRUE(from_segment.has_value()) << executed;
+    ExpectSameResult(*from_segment, graph.Lookup(q.target, q.source, when));
+    if (when.is_latest()) {
+      ExpectSameResult(*view.LookupLatest(q.target, q.source), graph.LookupLatest(q.target, q.source));
+    } else {
+      ExpectSameResult(*view.Lookup(q.target, q.source, q.time), graph.Lookup(q.target, q.source, q.time));
+    }
+    const Reply reply = core::CheckLookupQuery(q).ok() ? core::LookupReplyFrom(*from_segment)
+                                                       : Reply(core::CheckLookupQuery(q).error());
+    EXPECT_EQ(client::FormatReply(reply), executed);
+  }
+  static void ExpectSameResult(const core::Result<core::StampedTransform>& a,
+                               const core::Result<core::StampedTransform>& b) {
+    ASSERT_EQ(a.ok(), b.ok());
+    if (!a.ok()) {
+      EXPECT_EQ(a.error(), b.error());
+      return;
+    }
+    EXPECT_EQ(a->stamp, b->stamp);
+    const Eigen::Quaterniond& qa = a->X_target_source.rotation().quaternion();
+    const Eigen::Quaterniond& qb = b->X_target_source.rotation().quaternion();
+    EXPECT_EQ(qa.coeffs(), qb.coeffs());  // the same walk over the same samples: the same bits
+    EXPECT_EQ(a->X_target_source.translation(), b->X_target_source.translation());
   }
   std::string Same(const std::string& line) { return Same(*client::ParseRequestLine(line)); }
 
@@ -73,6 +109,7 @@ struct Mirrored {
   core::SegmentWriter writer;
   core::FrameGraph graph;
   core::SegmentView view;
+  int direct_compared = 0;  ///< lookups SameDirect compared
 };
 
 Request LookupAt(const std::string& target, const std::string& source, double t) {
@@ -100,9 +137,11 @@ TEST(SegmentTest, Tf2ScenarioFileGivesTheSameRepliesAsTheGraph) {
     const std::optional<Reply> shm = m.view.Execute(*parsed.request);
     ASSERT_TRUE(shm.has_value()) << line;
     EXPECT_EQ(client::FormatReply(*shm), direct) << line;
+    m.SameDirect(*parsed.request, direct);
     ++reads;
   }
   EXPECT_GE(reads, 39);  // every read of the file
+  EXPECT_GE(m.direct_compared, 15);  // its plain lookups, latest and at a time, answers and errors
 }
 
 TEST(SegmentTest, RandomTreesGiveTheSameReplies) {
@@ -148,6 +187,7 @@ TEST(SegmentTest, RandomTreesGiveTheSameReplies) {
   m.Same(R"({"op":"can_transform","target":"nope","source":"map"})");
   m.Same(R"({"op":"transform_point","target":"map","source":"laser","point":{"x":1,"y":2,"z":3}})");
   EXPECT_GT(compared, 1000);
+  EXPECT_GT(m.direct_compared, 450);  // every LookupAt above (times 0.0: the latest)
 }
 
 TEST(SegmentTest, ClearAndExpiryAreMirrored) {

@@ -353,4 +353,15 @@ inline bool IsError(const Reply& reply) { return std::holds_alternative<Error>(r
 /// FrameGraph's (Set is a write; everything else is a read). Never throws for any request value.
 Reply Execute(FrameGraph& graph, const Request& request);
 
+/// Execute's lookup in two halves, for a caller that looks up through a graph's direct entry
+/// point instead (a client's shared-memory path, SegmentView::Lookup) and must reply as Execute:
+///  - CheckLookupQuery: the checks on the query's values Execute makes first (times not
+///    negative, within the wire's range; kInvalidArgument naming the field);
+///  - LookupReplyFrom: the reply Execute makes of the graph's result (errors unchanged, a
+///    composed translation that overflowed to a non-finite number kInvalidArgument).
+/// So LookupReplyFrom(graph.Lookup(target, source, QueryTime::FromEdge(time))) after a passing
+/// CheckLookupQuery is Execute's reply to that LookupRequest (without time travel).
+Status CheckLookupQuery(const TransformQuery& query);
+Reply LookupReplyFrom(Result<StampedTransform> X_TS);
+
 }  // namespace framegraph::core

@@ -25,6 +25,7 @@
 #include <string>
 #include <string_view>
 
+#include "framegraph/core/frame_graph.h"
 #include "framegraph/core/frame_name.h"
 #include "framegraph/core/requests.h"
 #include "framegraph/core/result.h"
@@ -127,6 +128,22 @@ class SegmentView {
   /// retry bound, a time older than a truncated ring holds, frames with a truncated ring, an
   /// incomplete segment, corrupt data found on the way). Never throws, never loops unbounded.
   std::optional<Reply> Execute(const Request& request) const;
+
+  /// The direct read path: X_target_source at `time` (an exact time, or the latest common time),
+  /// exactly what FrameGraph::Lookup / LookupLatest on the writer's graph return (the same walk,
+  /// error codes and texts), without building a Request or a Reply. nullopt when this segment
+  /// cannot answer exactly, as for Execute. Never throws, never loops unbounded.
+  /// (Execute's lookup adds the query-time checks and the overflow check of requests.h's
+  /// CheckLookupQuery and LookupReplyFrom around this.)
+  std::optional<Result<StampedTransform>> Lookup(std::string_view target, std::string_view source,
+                                                 QueryTime time) const;
+  std::optional<Result<StampedTransform>> Lookup(std::string_view target, std::string_view source,
+                                                 TimePoint time) const {
+    return Lookup(target, source, QueryTime::At(time));
+  }
+  std::optional<Result<StampedTransform>> LookupLatest(std::string_view target, std::string_view source) const {
+    return Lookup(target, source, QueryTime::Latest());
+  }
 
   /// Reads a ring may retry before it gives up as torn.
   static constexpr int kMaxTornRetries = 256;
