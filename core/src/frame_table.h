@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "epoch.h"
+#include "hot_path.h"
 #include "time_cache.h"
 
 namespace framegraph::core::internal {
@@ -90,7 +91,7 @@ class FrameTable {
   FrameTable& operator=(const FrameTable&) = delete;
 
   // ---- Readers ----
-  const Frame* Get(FrameId id) const {
+  FRAMEGRAPH_HOT_INLINE const Frame* Get(FrameId id) const {
     const std::atomic<Frame*>* chunk = chunks_[(id >> kChunkBits) & (kMaxChunks - 1)].load(std::memory_order_acquire);
     if (chunk == nullptr) return nullptr;
     return chunk[id & (kChunkSize - 1)].load(std::memory_order_acquire);

@@ -33,7 +33,9 @@
 #include "framegraph/core/format.h"
 #include "framegraph/core/frame_graph.h"
 #include "framegraph/core/str_cat.h"
+#include "hot_path.h"
 #include "pose_math.h"
+#include "ring_read.h"
 #include "time_cache.h"
 
 namespace framegraph::core::internal {
@@ -63,7 +65,7 @@ class StackVector {
   StackVector(const StackVector&) = delete;
   StackVector& operator=(const StackVector&) = delete;
 
-  void push_back(const T& value) {
+  FRAMEGRAPH_HOT_INLINE void push_back(const T& value) {
     if (size_ < N) {
       new (inline_data() + size_) T(value);
     } else {
@@ -73,7 +75,7 @@ class StackVector {
   }
   /// A new last element whose fields the caller must write before reading them (in place: copies
   /// of a just-written sample stall store forwarding). Valid until the next push_back/Append.
-  T* Append() {
+  FRAMEGRAPH_HOT_INLINE T* Append() {
     T* slot = size_ < N ? inline_data() + size_ : &overflow_.emplace_back();
     ++size_;
     return slot;
@@ -84,12 +86,12 @@ class StackVector {
     --size_;
   }
   std::size_t size() const { return size_; }
-  const T& operator[](std::size_t i) const {
+  FRAMEGRAPH_HOT_INLINE const T& operator[](std::size_t i) const {
     FRAMEGRAPH_ASSERT(i < size_);
     return i < N ? inline_data()[i] : overflow_[i - N];
   }
   /// Index of the first element equal to `value`, or size() if there is none.
-  std::size_t find(const T& value) const {
+  FRAMEGRAPH_HOT_INLINE std::size_t find(const T& value) const {
     const std::size_t in_place = std::min(size_, N);
     for (std::size_t i = 0; i < in_place; ++i) {
       if (inline_data()[i] == value) return i;
@@ -288,7 +290,7 @@ class GraphWalker {
    public:
     explicit AtTime(std::int64_t t_ns) : t_ns_(t_ns) {}
 
-    LinkStep Source(const FrameT& f) {
+    FRAMEGRAPH_HOT_INLINE LinkStep Source(const FrameT& f) {
       const LinkRead r = f.template ReadAt<kCompose>(t_ns_);
       if (r.status != LinkRead::Status::kOk) return Fail(r, &source_failure_);
       if constexpr (kCompose) {
@@ -298,7 +300,7 @@ class GraphWalker {
       }
       return {LinkStep::kUp, r.parent};
     }
-    LinkStep Target(const FrameT& f) {
+    FRAMEGRAPH_HOT_INLINE LinkStep Target(const FrameT& f) {
       const LinkRead r = f.template ReadAt<kCompose>(t_ns_);
       if (r.status != LinkRead::Status::kOk) return Fail(r, &target_failure_);
       if constexpr (kCompose) X_T_ = target_links_++ == 0 ? r.X_PC : internal::Compose(r.X_PC, X_T_);
@@ -338,37 +340,55 @@ class GraphWalker {
     ReadFailure target_failure_;
   };
 
-  /// Reads every link's newest sample: tf2's getLatestCommonTime, keeping the samples so that the
-  /// latest lookup can often compose them directly instead of walking again at the resolved time.
+  /// Reads every link's newest sample: tf2's getLatestCommonTime. With kCompose it also composes
+  /// those samples on the fly, as AtTime does (per-step slots on the source side, X_T on the
+  /// target side), so that when the newest samples agree on the common time (the usual case) the
+  /// latest lookup has its answer without a second walk. Composing while walking, rather than
+  /// keeping the samples and composing after the walk, lets the CPU overlap the composition
+  /// (a chain of dependent multiplications) with the walk's dependent loads; the operations and
+  /// their order are the same, so are the bits.
+  template <bool kCompose>
   class Latest {
    public:
-    LinkStep Source(const FrameT& f) {
-      const NewestRead* r = Read(f, src_);
-      if (r == nullptr) return {LinkStep::kTop, kNoFrame};
+    FRAMEGRAPH_HOT_INLINE LinkStep Source(const FrameT& f) {
+      Uninitialized<NewestRead> storage;
+      NewestRead& r = storage.get();
+      f.ReadNewest(&r);  // writes every field when it finds a sample, else only parent = kNoFrame
+      if (r.parent == kNoFrame) return {LinkStep::kTop, kNoFrame};
+      src_stamps_.push_back(LinkStamp{r.stamp_ns, r.is_static});
       // The running range of the source side's dynamic stamps: when the target turns out to be
       // on the source's chain (the common case) the path is exactly these links.
-      if (!r->is_static) src_range_.Add(r->stamp_ns);
-      return {LinkStep::kUp, r->parent};
+      if (!r.is_static) src_range_.Add(r.stamp_ns);
+      if constexpr (kCompose) {
+        Pose* X_next = X_S_up_to_.Append();
+        const std::size_t n = X_S_up_to_.size();
+        *X_next = n == 1 ? r.X_PC : internal::Compose(r.X_PC, X_S_up_to_[n - 2]);
+      }
+      return {LinkStep::kUp, r.parent};
     }
-    LinkStep Target(const FrameT& f) {
-      const NewestRead* r = Read(f, tgt_);
-      if (r == nullptr) return {LinkStep::kTop, kNoFrame};
-      return {LinkStep::kUp, r->parent};
+    FRAMEGRAPH_HOT_INLINE LinkStep Target(const FrameT& f) {
+      Uninitialized<NewestRead> storage;
+      NewestRead& r = storage.get();
+      f.ReadNewest(&r);
+      if (r.parent == kNoFrame) return {LinkStep::kTop, kNoFrame};
+      tgt_stamps_.push_back(LinkStamp{r.stamp_ns, r.is_static});
+      if constexpr (kCompose) X_T_ = tgt_stamps_.size() == 1 ? r.X_PC : internal::Compose(r.X_PC, X_T_);
+      return {LinkStep::kUp, r.parent};
     }
     void TargetIsAncestor() {
-      used_src_ = src_.size();
+      used_src_ = src_stamps_.size();
       used_tgt_ = 0;
       range_ = src_range_;
     }
     void Meet(std::size_t k) {
       used_src_ = k;
-      used_tgt_ = tgt_.size();
+      used_tgt_ = tgt_stamps_.size();
       range_ = StampRange{};
       for (std::size_t i = 0; i < used_src_; ++i) {
-        if (!src_[i].is_static) range_.Add(src_[i].stamp_ns);
+        if (!src_stamps_[i].is_static) range_.Add(src_stamps_[i].stamp_ns);
       }
       for (std::size_t i = 0; i < used_tgt_; ++i) {
-        if (!tgt_[i].is_static) range_.Add(tgt_[i].stamp_ns);
+        if (!tgt_stamps_[i].is_static) range_.Add(tgt_stamps_[i].stamp_ns);
       }
     }
     WalkFailure SourceFailure(const FrameT&, const FrameT&) const { return Unreachable(); }
@@ -384,19 +404,15 @@ class GraphWalker {
     /// newest stamps equal: the usual case when a chain is published at one rate). A walk at that
     /// time would read exactly these samples, so ComposeNewest() is the answer.
     bool NewestSamplesAgree() const { return range_.min == range_.max; }
-    /// X_TS from the newest samples of the path.
+    /// X_TS from the newest samples of the path (kCompose only). Precondition: the walk met
+    /// (target != source, so the path has at least one link).
     Pose ComposeNewest() const {
-      // X_{chain[n]}_{chain[0]}; the first link copied, not composed with the identity.
-      // Precondition n >= 1 (the callers below see to it).
-      const auto product = [](const StackVector<NewestRead, kInlineDepth>& reads, std::size_t n) {
-        Pose X = reads[0].X_PC;
-        for (std::size_t i = 1; i < n; ++i) X = internal::Compose(reads[i].X_PC, X);
-        return X;
-      };
-      if (used_tgt_ == 0) return product(src_, used_src_);
-      const Pose X_TC = internal::Inverse(product(tgt_, used_tgt_));
+      static_assert(kCompose);
+      // X_{chain[k]}_S is X_S_up_to_[k - 1]; X_T_ is X_{top of the target's links}_T.
+      if (used_tgt_ == 0) return X_S_up_to_[used_src_ - 1];
+      const Pose X_TC = internal::Inverse(X_T_);
       if (used_src_ == 0) return X_TC;
-      return internal::Compose(X_TC, product(src_, used_src_));
+      return internal::Compose(X_TC, X_S_up_to_[used_src_ - 1]);
     }
 
    private:
@@ -410,24 +426,21 @@ class GraphWalker {
       }
       bool empty() const { return min > max; }
     };
+    /// A link's newest stamp, and whether it is static (then its stamp counts for no time).
+    struct LinkStamp {
+      std::int64_t stamp_ns;
+      bool is_static;
+    };
 
-    /// The link's newest sample, appended to `reads`; nullptr (nothing kept) if it has none.
-    static const NewestRead* Read(const FrameT& f, StackVector<NewestRead, kInlineDepth>& reads) {
-      NewestRead* r = reads.Append();
-      f.ReadNewest(r);  // writes every field when it finds a sample, else only parent = kNoFrame
-      if (r->parent == kNoFrame) {
-        reads.pop_back();
-        return nullptr;
-      }
-      return r;
-    }
     static WalkFailure Unreachable() {
       FRAMEGRAPH_ASSERT(false);  // reading a newest sample never fails
       return {};
     }
 
-    StackVector<NewestRead, kInlineDepth> src_;  ///< [i]: link of chain[i]
-    StackVector<NewestRead, kInlineDepth> tgt_;
+    StackVector<LinkStamp, kInlineDepth> src_stamps_;  ///< [i]: link of chain[i]
+    StackVector<LinkStamp, kInlineDepth> tgt_stamps_;
+    StackVector<Pose, kCompose ? kInlineDepth : 1> X_S_up_to_;  ///< [k - 1]: X_{chain[k]}_S
+    Pose X_T_;
     std::size_t used_src_ = 0;
     std::size_t used_tgt_ = 0;
     StampRange src_range_;  ///< over every source link read so far
@@ -438,7 +451,7 @@ class GraphWalker {
   /// path is static.
   bool LatestCommonTime(const FrameT& target, const FrameT& source, std::optional<std::int64_t>* t_ns,
                         WalkFailure* fail) const {
-    Latest latest;
+    Latest<false> latest;
     if (!Walk(target, source, latest, fail)) return false;
     *t_ns = latest.CommonTime();
     return true;
@@ -458,7 +471,7 @@ class GraphWalker {
       return true;
     }
     for (int attempt = 0;; ++attempt) {
-      Latest latest;
+      Latest<kCompose> latest;
       if (!Walk(target, source, latest, fail)) return false;
       const std::int64_t t = latest.CommonTime().value_or(0);
       if (latest.NewestSamplesAgree()) {

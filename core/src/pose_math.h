@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include "hot_path.h"
+
 namespace framegraph::core::internal {
 
 /// X_AB as a unit quaternion q_AB (w, x, y, z) and a translation p_AoBo_A.
@@ -14,7 +16,7 @@ struct Pose {
 };
 
 /// v_A = q_AB * v_B.
-inline void Rotate(const double* q, const double* v, double* out) {
+FRAMEGRAPH_HOT_INLINE void Rotate(const double* q, const double* v, double* out) {
   // t = 2 (q_v × v); out = v + w t + q_v × t.
   const double tx = 2 * (q[2] * v[2] - q[3] * v[1]);
   const double ty = 2 * (q[3] * v[0] - q[1] * v[2]);
@@ -24,7 +26,7 @@ inline void Rotate(const double* q, const double* v, double* out) {
   out[2] = v[2] + q[0] * tz + (q[1] * ty - q[2] * tx);
 }
 
-inline void QuatMul(const double* a, const double* b, double* out) {
+FRAMEGRAPH_HOT_INLINE void QuatMul(const double* a, const double* b, double* out) {
   const double w = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
   const double x = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
   const double y = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
@@ -36,7 +38,7 @@ inline void QuatMul(const double* a, const double* b, double* out) {
 }
 
 /// X_AC = X_AB * X_BC.
-inline Pose Compose(const Pose& X_AB, const Pose& X_BC) {
+FRAMEGRAPH_HOT_INLINE Pose Compose(const Pose& X_AB, const Pose& X_BC) {
   Pose X_AC;
   QuatMul(X_AB.q, X_BC.q, X_AC.q);
   double r[3];
@@ -47,7 +49,7 @@ inline Pose Compose(const Pose& X_AB, const Pose& X_BC) {
   return X_AC;
 }
 
-inline Pose Inverse(const Pose& X_AB) {
+FRAMEGRAPH_HOT_INLINE Pose Inverse(const Pose& X_AB) {
   Pose X_BA;
   X_BA.q[0] = X_AB.q[0];
   X_BA.q[1] = -X_AB.q[1];
@@ -64,7 +66,7 @@ inline Pose Inverse(const Pose& X_AB) {
 /// sin and cos of x in [0, π/2] by Taylor polynomials, absolute error below 5e-14 on the whole
 /// range and below 1e-17 for x <= 0.25 (the usual case: consecutive samples are close), several
 /// times cheaper than libm's sin + cos. The degree drops for small x.
-inline void SinCosHalfPi(double x, double* s, double* c) {
+FRAMEGRAPH_HOT_INLINE void SinCosHalfPi(double x, double* s, double* c) {
   const double x2 = x * x;
   double ps;
   double pc;
@@ -108,7 +110,7 @@ struct SlerpSegment {
   static inline SlerpSegment Unpack(double packed);
 };
 
-inline SlerpSegment SlerpSegment::Unpack(double packed) {
+FRAMEGRAPH_HOT_INLINE SlerpSegment SlerpSegment::Unpack(double packed) {
   SlerpSegment s;
   s.sign = std::signbit(packed) ? -1.0 : 1.0;
   s.theta = std::fabs(packed);
@@ -138,7 +140,7 @@ inline SlerpSegment MakeSlerpSegment(const double* qa, const double* qb) {
 }
 
 /// q = slerp(qa, qb, f) along the short path, using the precomputed segment data.
-inline void SlerpWith(const SlerpSegment& seg, const double* qa, const double* qb, double f, double* out) {
+FRAMEGRAPH_HOT_INLINE void SlerpWith(const SlerpSegment& seg, const double* qa, const double* qb, double f, double* out) {
   double ka;
   double kb;
   if (seg.inv_sin == 0) {

@@ -11,21 +11,35 @@
 // two) and at(head, i) (the SampleSlot i places after head, masked).
 
 #include <cstdint>
+#include <new>
+#include <type_traits>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
 
 #include "framegraph/core/assert.h"
+#include "hot_path.h"
 #include "pose_math.h"
 #include "time_cache.h"
 
 namespace framegraph::core::internal {
 
+/// A spin-wait hint while a ring's writer is mid-write.
+inline void CpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#endif
+}
+
 /// hi − lo without signed overflow (arbitrary stamps in a torn or corrupt read must not be UB);
 /// exactly hi − lo when that fits, as it always does for the stamps of one consistent ring.
-inline std::int64_t StampSpan(std::int64_t hi, std::int64_t lo) {
+FRAMEGRAPH_HOT_INLINE std::int64_t StampSpan(std::int64_t hi, std::int64_t lo) {
   return static_cast<std::int64_t>(static_cast<std::uint64_t>(hi) - static_cast<std::uint64_t>(lo));
 }
 
 template <typename Ring>
-inline std::int64_t StampAt(const Ring& b, std::uint32_t head, std::uint32_t i) {
+FRAMEGRAPH_HOT_INLINE std::int64_t StampAt(const Ring& b, std::uint32_t head, std::uint32_t i) {
   return b.at(head, i).stamp_ns.load(std::memory_order_relaxed);
 }
 
@@ -33,7 +47,7 @@ inline std::int64_t StampAt(const Ring& b, std::uint32_t head, std::uint32_t i) 
 /// the (usually near-uniform) spacing, then a short local walk, then binary search. Terminates and
 /// stays in bounds even on torn data.
 template <typename Ring>
-std::uint32_t FindBracket(const Ring& b, std::uint32_t head, std::uint32_t count, std::int64_t t, std::int64_t oldest,
+FRAMEGRAPH_HOT_INLINE std::uint32_t FindBracket(const Ring& b, std::uint32_t head, std::uint32_t count, std::int64_t t, std::int64_t oldest,
                           std::int64_t newest) {
   const std::uint32_t last = count - 2;
   // Unsigned spans: t - oldest and newest - oldest are positive here, and may exceed int64 only in
@@ -84,15 +98,39 @@ struct LinkAttempt {
   int n = 0;
 };
 
+/// Storage for a T that its user writes before reading, without running T's default member
+/// initialisers: for a LinkAttempt (about 250 bytes) they are a memset on every link of every
+/// walk, measurable on a 10-link lookup. T must be an implicit-lifetime type (an aggregate of
+/// trivially copyable members), whose lifetime begins with the byte array's (C++20), as
+/// StackVector's elements (graph_walk.h).
+template <typename T>
+class Uninitialized {
+  static_assert(std::is_trivially_copyable_v<T> && std::is_trivially_destructible_v<T> && std::is_aggregate_v<T>);
+
+ public:
+  Uninitialized() {}  // NOLINT: deliberately leaves bytes_ unwritten
+  Uninitialized(const Uninitialized&) = delete;
+  Uninitialized& operator=(const Uninitialized&) = delete;
+  T& get() { return *std::launder(reinterpret_cast<T*>(bytes_)); }
+
+ private:
+  alignas(T) unsigned char bytes_[sizeof(T)];
+};
+
 /// tf2's TimeCache::getData (ROS 2) at exactly t_ns (a static frame ignores the time), the part
 /// under the sequence counter: no interpolation (FinishLinkRead does that outside).
+/// Writes every field of at.r (the pose too: the identity when there is none), at.n, and at.a and
+/// at.b when n == 2, so `at` may start uninitialised (Uninitialized).
 template <bool kWithPose, typename Ring>
-void AttemptReadAt(CacheKind kind, const Ring* buf, std::int64_t t_ns, LinkAttempt& at) {
+FRAMEGRAPH_HOT_INLINE void AttemptReadAt(CacheKind kind, const Ring* buf, std::int64_t t_ns, LinkAttempt& at) {
   using Status = LinkRead::Status;
   LinkRead& r = at.r;
   at.n = 0;
   const SampleSlot* one = nullptr;
   r.status = Status::kOk;
+  r.parent = kNoFrame;
+  r.oldest_ns = 0;
+  r.newest_ns = 0;
   if (kind == CacheKind::kNone || buf == nullptr) {
     r.status = kind == CacheKind::kNone ? Status::kNoCache : Status::kEmpty;
   } else {
@@ -141,13 +179,19 @@ void AttemptReadAt(CacheKind kind, const Ring* buf, std::int64_t t_ns, LinkAttem
   }
   if (one != nullptr) {
     r.parent = one->parent.load(std::memory_order_relaxed);
-    if constexpr (kWithPose) one->LoadPose(&r.X_PC);
+    if constexpr (kWithPose) {
+      one->LoadPose(&r.X_PC);
+    } else {
+      r.X_PC = Pose{};
+    }
     at.n = 1;
+  } else if (at.n == 0) {
+    r.X_PC = Pose{};  // no pose read (an error, or kWithPose false); FinishLinkRead fills n == 2
   }
 }
 
 /// The part of a read at a time after a consistent attempt: interpolation between a and b.
-inline LinkRead FinishLinkRead(const LinkAttempt& at, std::int64_t t_ns) {
+FRAMEGRAPH_HOT_INLINE LinkRead FinishLinkRead(const LinkAttempt& at, std::int64_t t_ns) {
   LinkRead r = at.r;
   if (at.n < 2) return r;
   const Sample& a = at.a;
@@ -167,7 +211,7 @@ inline LinkRead FinishLinkRead(const LinkAttempt& at, std::int64_t t_ns) {
 
 /// Latest stamp (0 for static) and parent of the newest sample: one attempt.
 template <typename Ring>
-void AttemptReadLatest(CacheKind kind, const Ring* buf, LatestMeta& m) {
+FRAMEGRAPH_HOT_INLINE void AttemptReadLatest(CacheKind kind, const Ring* buf, LatestMeta& m) {
   m = LatestMeta{};
   if (kind == CacheKind::kNone || buf == nullptr) return;
   std::uint32_t count = buf->count.load(std::memory_order_relaxed);
@@ -181,7 +225,7 @@ void AttemptReadLatest(CacheKind kind, const Ring* buf, LatestMeta& m) {
 
 /// The newest sample, written straight into *out: one attempt.
 template <typename Ring>
-void AttemptReadNewest(CacheKind kind, const Ring* buf, NewestRead* out) {
+FRAMEGRAPH_HOT_INLINE void AttemptReadNewest(CacheKind kind, const Ring* buf, NewestRead* out) {
   out->parent = kNoFrame;
   if (kind == CacheKind::kNone || buf == nullptr) return;
   std::uint32_t count = buf->count.load(std::memory_order_relaxed);
@@ -193,6 +237,55 @@ void AttemptReadNewest(CacheKind kind, const Ring* buf, NewestRead* out) {
   out->stamp_ns = slot.stamp_ns.load(std::memory_order_relaxed);
   out->is_static = kind == CacheKind::kStatic;
   slot.LoadPose(&out->X_PC);
+}
+
+// ---- The graph's own frames (time_cache.h): each read is one consistent seqlock section. ----
+// Defined here, inline, rather than in time_cache.cc: the walk (graph_walk.h) calls one per link,
+// and inlined into it the reads' loads and the composition of the previous link overlap.
+
+template <bool kWithPose>
+FRAMEGRAPH_HOT_INLINE LinkRead Frame::ReadAt(std::int64_t t_ns) const {
+  Uninitialized<LinkAttempt> storage;
+  LinkAttempt& at = storage.get();
+  for (;;) {
+    const std::uint64_t s1 = seq_.load(std::memory_order_acquire);
+    if (s1 & 1U) {
+      CpuRelax();
+      continue;
+    }
+    AttemptReadAt<kWithPose>(kind_.load(std::memory_order_relaxed), buffer_.load(std::memory_order_acquire), t_ns, at);
+    AcquireFence();
+    if (seq_.load(std::memory_order_relaxed) == s1) break;
+  }
+  return FinishLinkRead(at, t_ns);
+}
+
+FRAMEGRAPH_HOT_INLINE LatestMeta Frame::ReadLatest() const {
+  LatestMeta m;
+  for (;;) {
+    const std::uint64_t s1 = seq_.load(std::memory_order_acquire);
+    if (s1 & 1U) {
+      CpuRelax();
+      continue;
+    }
+    AttemptReadLatest(kind_.load(std::memory_order_relaxed), buffer_.load(std::memory_order_acquire), m);
+    AcquireFence();
+    if (seq_.load(std::memory_order_relaxed) == s1) break;
+  }
+  return m;
+}
+
+FRAMEGRAPH_HOT_INLINE void Frame::ReadNewest(NewestRead* out) const {
+  for (;;) {
+    const std::uint64_t s1 = seq_.load(std::memory_order_acquire);
+    if (s1 & 1U) {
+      CpuRelax();
+      continue;
+    }
+    AttemptReadNewest(kind_.load(std::memory_order_relaxed), buffer_.load(std::memory_order_acquire), out);
+    AcquireFence();
+    if (seq_.load(std::memory_order_relaxed) == s1) return;
+  }
 }
 
 }  // namespace framegraph::core::internal

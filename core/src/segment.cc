@@ -25,10 +25,6 @@
 #include "ring_read.h"
 #include "segment_layout.h"
 
-#if defined(__x86_64__) || defined(__i386__)
-#include <immintrin.h>
-#endif
-
 namespace framegraph::core {
 
 using internal::CacheKind;
@@ -39,12 +35,6 @@ using internal::SegmentHeader;
 using internal::SlotHead;
 
 namespace {
-
-inline void CpuRelax() {
-#if defined(__x86_64__) || defined(__i386__)
-  _mm_pause();
-#endif
-}
 
 constexpr std::size_t kMaxSegmentBytes = std::size_t{16} << 30;
 
@@ -467,7 +457,8 @@ void SegmentTable::Frame::CheckPose(Pose& X) const {
 
 template <bool kWithPose>
 LinkRead SegmentTable::Frame::ReadAt(std::int64_t t_ns) const {
-  LinkAttempt at;
+  Uninitialized<LinkAttempt> storage;
+  LinkAttempt& at = storage.get();
   bool truncated = false;
   if (!Consistent([&](CacheKind kind, const SegmentRing& ring) {
         AttemptReadAt<kWithPose>(kind, &ring, t_ns, at);

@@ -2,68 +2,7 @@
 
 #include "ring_read.h"
 
-#if defined(__x86_64__) || defined(__i386__)
-#include <immintrin.h>
-#endif
-
 namespace framegraph::core::internal {
-
-namespace {
-
-inline void CpuRelax() {
-#if defined(__x86_64__) || defined(__i386__)
-  _mm_pause();
-#endif
-}
-
-}  // namespace
-
-template <bool kWithPose>
-LinkRead Frame::ReadAt(std::int64_t t_ns) const {
-  LinkAttempt at;
-  for (;;) {
-    const std::uint64_t s1 = seq_.load(std::memory_order_acquire);
-    if (s1 & 1U) {
-      CpuRelax();
-      continue;
-    }
-    AttemptReadAt<kWithPose>(kind_.load(std::memory_order_relaxed), buffer_.load(std::memory_order_acquire), t_ns, at);
-    AcquireFence();
-    if (seq_.load(std::memory_order_relaxed) == s1) break;
-  }
-  return FinishLinkRead(at, t_ns);
-}
-
-template LinkRead Frame::ReadAt<true>(std::int64_t t_ns) const;
-template LinkRead Frame::ReadAt<false>(std::int64_t t_ns) const;
-
-LatestMeta Frame::ReadLatest() const {
-  LatestMeta m;
-  for (;;) {
-    const std::uint64_t s1 = seq_.load(std::memory_order_acquire);
-    if (s1 & 1U) {
-      CpuRelax();
-      continue;
-    }
-    AttemptReadLatest(kind_.load(std::memory_order_relaxed), buffer_.load(std::memory_order_acquire), m);
-    AcquireFence();
-    if (seq_.load(std::memory_order_relaxed) == s1) break;
-  }
-  return m;
-}
-
-void Frame::ReadNewest(NewestRead* out) const {
-  for (;;) {
-    const std::uint64_t s1 = seq_.load(std::memory_order_acquire);
-    if (s1 & 1U) {
-      CpuRelax();
-      continue;
-    }
-    AttemptReadNewest(kind_.load(std::memory_order_relaxed), buffer_.load(std::memory_order_acquire), out);
-    AcquireFence();
-    if (seq_.load(std::memory_order_relaxed) == s1) return;
-  }
-}
 
 std::uint32_t Frame::count_w() const {
   const SampleBuffer* buf = buffer_.load(std::memory_order_relaxed);

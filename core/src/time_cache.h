@@ -20,6 +20,7 @@
 #include "framegraph/core/assert.h"
 #include "framegraph/core/frame_id.h"
 #include "framegraph/core/time.h"
+#include "hot_path.h"
 #include "pose_math.h"
 
 namespace framegraph::core::internal {
@@ -37,9 +38,9 @@ struct Sample {
   FrameId parent = kNoFrame;
   double v[kSampleValues] = {0, 0, 0, 1, 0, 0, 0, 0};
 
-  const double* p() const { return v; }
-  const double* q() const { return v + 3; }
-  SlerpSegment segment() const { return SlerpSegment::Unpack(v[kSegmentValue]); }
+  FRAMEGRAPH_HOT_INLINE const double* p() const { return v; }
+  FRAMEGRAPH_HOT_INLINE const double* q() const { return v + 3; }
+  FRAMEGRAPH_HOT_INLINE SlerpSegment segment() const { return SlerpSegment::Unpack(v[kSegmentValue]); }
 };
 
 /// The shared form of a sample: every field atomic, accessed relaxed under the seqlock.
@@ -48,12 +49,12 @@ struct SampleSlot {
   std::atomic<FrameId> parent{kNoFrame};
   std::atomic<double> v[kSampleValues] = {};
 
-  void Load(Sample& s) const {
+  FRAMEGRAPH_HOT_INLINE void Load(Sample& s) const {
     s.stamp_ns = stamp_ns.load(std::memory_order_relaxed);
     s.parent = parent.load(std::memory_order_relaxed);
     for (int i = 0; i < kSampleValues; ++i) s.v[i] = v[i].load(std::memory_order_relaxed);
   }
-  void LoadPose(Pose* out) const {
+  FRAMEGRAPH_HOT_INLINE void LoadPose(Pose* out) const {
     for (int i = 0; i < 3; ++i) out->p[i] = v[i].load(std::memory_order_relaxed);
     for (int i = 0; i < 4; ++i) out->q[i] = v[3 + i].load(std::memory_order_relaxed);
   }
@@ -72,7 +73,7 @@ struct SampleBuffer {
     FRAMEGRAPH_DEMAND(capacity != 0 && (capacity & (capacity - 1)) == 0);
   }
   std::uint32_t capacity() const { return capacity_; }
-  const SampleSlot& at(std::uint32_t first, std::uint32_t i) const { return slots[(first + i) & mask]; }
+  FRAMEGRAPH_HOT_INLINE const SampleSlot& at(std::uint32_t first, std::uint32_t i) const { return slots[(first + i) & mask]; }
   SampleSlot& at(std::uint32_t first, std::uint32_t i) { return slots[(first + i) & mask]; }
 
   const std::uint32_t capacity_;
