@@ -92,7 +92,12 @@ class FrameTable {
 
   // ---- Readers ----
   FRAMEGRAPH_HOT_INLINE const Frame* Get(FrameId id) const {
-    const std::atomic<Frame*>* chunk = chunks_[(id >> kChunkBits) & (kMaxChunks - 1)].load(std::memory_order_acquire);
+    // The first chunk's pointer has its own member: its address does not depend on `id`, so a
+    // walk loads it alongside the previous link's reads instead of after them (the walk is a
+    // chain of dependent loads: each link's parent id comes from the link before).
+    const std::atomic<Frame*>* chunk =
+        id < kChunkSize ? first_chunk_.load(std::memory_order_acquire)
+                        : chunks_[(id >> kChunkBits) & (kMaxChunks - 1)].load(std::memory_order_acquire);
     if (chunk == nullptr) return nullptr;
     return chunk[id & (kChunkSize - 1)].load(std::memory_order_acquire);
   }
@@ -122,6 +127,7 @@ class FrameTable {
       chunk = new std::atomic<Frame*>[kChunkSize];
       for (std::uint32_t i = 0; i < kChunkSize; ++i) chunk[i].store(nullptr, std::memory_order_relaxed);
       chunk_ptr.store(chunk, std::memory_order_release);
+      if ((id >> kChunkBits) == 0) first_chunk_.store(chunk, std::memory_order_release);
     }
     auto* frame = new Frame(id, std::string(name), HashName(name));
     chunk[id & (kChunkSize - 1)].store(frame, std::memory_order_release);
@@ -179,6 +185,7 @@ class FrameTable {
   }
 
   std::atomic<std::atomic<Frame*>*> chunks_[kMaxChunks] = {};
+  std::atomic<std::atomic<Frame*>*> first_chunk_{nullptr};  ///< chunks_[0], for Get's fast path
   std::atomic<NameTable*> names_;
   std::atomic<FrameId> next_id_{1};
   std::uint64_t live_ = 0;  ///< writer-only
