@@ -280,7 +280,7 @@ void SegmentWriter::OnSet(std::string_view parent, std::string_view child, std::
   if (cid == kNoFrame || pid == kNoFrame) {
     // Readers send everything to the service from now on: it has the frame, this segment not.
     w.header().complete.store(0, std::memory_order_release);
-    ++frames_refused_;
+    frames_refused_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
   Sample s;
@@ -322,7 +322,7 @@ void SegmentWriter::OnSet(std::string_view parent, std::string_view child, std::
     if (count == w.g.history) {
       // Full: the oldest goes (or the new sample, if it is older than all), and the ring is marked
       // truncated: the graph still has that sample, so lookups before the ring's oldest go to DDS.
-      ++history_truncations_;
+      history_truncations_.fetch_add(1, std::memory_order_relaxed);
       MarkTruncated(w, slot, true);
       if (j == 0) {
         inserted = false;

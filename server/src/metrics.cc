@@ -229,6 +229,16 @@ std::string PrometheusText(const RequestMetrics& requests, const MetricsGauges& 
   w.Single("framegraph_pose_stream_failures_total", "counter", "Pose stream evaluations whose lookup failed.",
            g.pose_failures);
 
+  w.Single("framegraph_shm_segment_bytes", "gauge",
+           "Size of the shared-memory segment same-host clients read (0: none; sharedMemory.enabled).", g.shm_bytes);
+  w.Single("framegraph_shm_frames_refused_total", "counter",
+           "Frames the shared-memory segment had no slot for (sharedMemory.maxFrames): from the first, clients "
+           "read over DDS.",
+           g.shm_frames_refused);
+  w.Single("framegraph_shm_history_truncated_total", "counter",
+           "Samples dropped from full shared-memory rings (sharedMemory.history): older lookups go over DDS.",
+           g.shm_history_truncations);
+
   w.Single("framegraph_frames", "gauge", "Frames in the graph.", g.frames);
   w.Single("framegraph_clients", "gauge", "Clients the server keeps reply state (a DDS reply writer) for.", g.clients);
   w.Single("framegraph_pose_streams", "gauge", "Pose streams defined.", g.pose_streams);

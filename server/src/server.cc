@@ -626,6 +626,11 @@ MetricsGauges Server::Impl::Gauges(bool count_frames) const {
   g.queued_ops = work_.queued_ops();
   g.requests_received = stats_.requests.requests.load(std::memory_order_relaxed);
   g.requests_busy = stats_.requests.busy.load(std::memory_order_relaxed);
+  if (shm_) {
+    g.shm_bytes = shm_->bytes();
+    g.shm_frames_refused = shm_->frames_refused();
+    g.shm_history_truncations = shm_->history_truncations();
+  }
   if (ready_.load(std::memory_order_acquire)) {
     g.transforms_ingested = ingest_->transforms();
     g.dropped_invalid = ingest_->drops().invalid.load(std::memory_order_relaxed);

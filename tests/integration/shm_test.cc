@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -17,6 +19,7 @@
 #include "framegraph/client/json_codec.h"
 #include "framegraph/core/requests.h"
 #include "framegraph/core/segment.h"
+#include "framegraph/testing/http_get.h"
 #include "framegraph/testing/server_process.h"
 #include "framegraph/testing/test_domain.h"
 #include "framegraph/transport/shm.h"
@@ -183,6 +186,46 @@ TEST(ShmTest, AKilledServerIsStaleAndARestartedOneIsFollowed) {
   }
   ASSERT_TRUE(ok) << shm.shm_why_not();
   EXPECT_EQ(shm.shm_mappings(), 2U);
+}
+
+/// The value of the unlabelled sample `name` in exposition text, or -1 when absent.
+double MetricValue(const std::string& text, const std::string& name) {
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(name + " ", 0) == 0) return std::stod(line.substr(name.size() + 1));
+  }
+  return -1;
+}
+
+TEST(ShmTest, AFullSegmentsRefusalsAndTruncationsAreInMetrics) {
+  const int port = testing::FreeLoopbackPort();
+  ASSERT_GT(port, 0);
+  // 4 frame slots (map, odom, base and one more), 4 samples a ring.
+  const std::string config = ::testing::TempDir() + "/fg_shm_metrics_" + std::to_string(getpid()) + ".json";
+  std::ofstream(config) << R"({"sharedMemory": {"enabled": true, "instance": "metrics", "maxFrames": 4, "history": 4},)"
+                        << R"( "http": {"listen": "127.0.0.1:)" << port << R"("}})";
+  testing::ServerProcess server(FRAMEGRAPHD_PATH, TestDomain(), {"--no-ros2", "--config", config});
+  ASSERT_EQ(testing::HttpGetUntil(port, "/readyz", 200, 10s).status, 200);
+  const auto metric = [&](const char* name) { return MetricValue(testing::HttpGet(port, "/metrics").body, name); };
+  EXPECT_GT(metric("framegraph_shm_segment_bytes"), 0);
+  EXPECT_EQ(metric("framegraph_shm_frames_refused_total"), 0);
+  EXPECT_EQ(metric("framegraph_shm_history_truncated_total"), 0);
+
+  ClientOptions o = Options(Via::kDds);
+  Client writer(o);
+  ASSERT_TRUE(writer.WaitForServer(10s));
+  for (int i = 1; i <= 6; ++i) {  // 6 samples in a 4-sample ring, within the cache time: 2 dropped
+    ASSERT_TRUE(writer.Set("map", "odom", core::FromSeconds(100 + i), Tr(0.1 * i, 0, 0), false, 2s).ok());
+  }
+  ASSERT_TRUE(writer.Set("odom", "base", core::FromSeconds(101), Tr(1, 0, 0), false, 2s).ok());
+  ASSERT_TRUE(writer.Set("base", "laser", core::FromSeconds(101), Tr(1, 0, 0), false, 2s).ok());   // the 4th slot
+  ASSERT_TRUE(writer.Set("laser", "cam", core::FromSeconds(101), Tr(1, 0, 0), false, 2s).ok());    // no slot
+  ASSERT_TRUE(writer.Set("laser", "cam2", core::FromSeconds(101), Tr(1, 0, 0), false, 2s).ok());   // no slot
+  // The graph has every frame: the service answers what the segment could not hold.
+  EXPECT_TRUE(writer.Lookup("map", "cam2", core::FromSeconds(101), 2s).ok());
+  EXPECT_EQ(metric("framegraph_shm_frames_refused_total"), 2);
+  EXPECT_EQ(metric("framegraph_shm_history_truncated_total"), 2);
+  EXPECT_EQ(server.Stop(), 0);
 }
 
 }  // namespace

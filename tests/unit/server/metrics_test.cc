@@ -117,12 +117,17 @@ TEST(MetricsTest, ExpositionTextHasEveryFamilyWithHelpAndType) {
   g.dropped_future = 2;
   g.requests_refused_by_channel = 1;
   g.requests_busy = 4;
+  g.shm_bytes = 4096;
+  g.shm_frames_refused = 3;
+  g.shm_history_truncations = 11;
   const std::string text = PrometheusText(m, g);
 
   for (const char* family : {"framegraph_server_info", "framegraph_requests_total", "framegraph_request_duration_seconds",
                              "framegraph_transforms_ingested_total", "framegraph_transforms_dropped_total",
                              "framegraph_frames", "framegraph_clients", "framegraph_pose_streams",
-                             "framegraph_parked_replies", "framegraph_pending_waits", "framegraph_queued_ops"}) {
+                             "framegraph_parked_replies", "framegraph_pending_waits", "framegraph_queued_ops",
+                             "framegraph_shm_segment_bytes", "framegraph_shm_frames_refused_total",
+                             "framegraph_shm_history_truncated_total"}) {
     EXPECT_NE(text.find(std::string("# HELP ") + family + " "), std::string::npos) << family;
     EXPECT_NE(text.find(std::string("# TYPE ") + family + " "), std::string::npos) << family;
   }
@@ -140,6 +145,9 @@ TEST(MetricsTest, ExpositionTextHasEveryFamilyWithHelpAndType) {
   EXPECT_EQ(ValueOf(text, R"(framegraph_transforms_dropped_total{reason="future"})"), 2);
   EXPECT_EQ(ValueOf(text, "framegraph_requests_refused_total"), 5);
   EXPECT_EQ(ValueOf(text, "framegraph_frames"), 5);
+  EXPECT_EQ(ValueOf(text, "framegraph_shm_segment_bytes"), 4096);
+  EXPECT_EQ(ValueOf(text, "framegraph_shm_frames_refused_total"), 3);
+  EXPECT_EQ(ValueOf(text, "framegraph_shm_history_truncated_total"), 11);
   // Label values escaped as the format asks.
   EXPECT_NE(text.find(R"(framegraph_server_info{server_id="0110aa:\"q\"\\",domain="7",version=")"), std::string::npos)
       << text.substr(0, 400);

@@ -19,6 +19,7 @@
 // torn, a time older than a ring truncated for capacity, a segment marked incomplete) it refuses
 // with nullopt, and the caller asks the service over DDS instead.
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -94,10 +95,11 @@ class SegmentWriter {
   /// prune-then-reject): the same prune here.
   void OnPrune(std::string_view child);
 
-  /// Frames the segment had no slot for.
-  std::uint64_t frames_refused() const { return frames_refused_; }
+  /// Frames the segment had no slot for. Counted under the writer lock; readable from any thread
+  /// (the server's heartbeat and /metrics read them without that lock).
+  std::uint64_t frames_refused() const { return frames_refused_.load(std::memory_order_relaxed); }
   /// Samples dropped from full rings.
-  std::uint64_t history_truncations() const { return history_truncations_; }
+  std::uint64_t history_truncations() const { return history_truncations_.load(std::memory_order_relaxed); }
   std::uint64_t generation() const { return generation_; }
 
  private:
@@ -105,8 +107,8 @@ class SegmentWriter {
   SegmentCapacity capacity_;
   std::uint64_t generation_;
   std::int64_t cache_ns_;
-  std::uint64_t frames_refused_ = 0;
-  std::uint64_t history_truncations_ = 0;
+  std::atomic<std::uint64_t> frames_refused_{0};
+  std::atomic<std::uint64_t> history_truncations_{0};
 };
 
 /// A reader's view of a mapped segment. Cheap to copy; the memory must outlive it.

@@ -108,6 +108,10 @@ struct MetricsGauges {
   std::uint64_t reply_writers = 0;  ///< reply-partition buckets with a writer (at most 256)
   std::uint64_t pose_samples = 0;
   std::uint64_t pose_failures = 0;
+  // The shared-memory segment (docs/shared-memory.md); all 0 without one.
+  std::uint64_t shm_bytes = 0;
+  std::uint64_t shm_frames_refused = 0;
+  std::uint64_t shm_history_truncations = 0;
 };
 
 /// The server's version, as /metrics and the status page report it (the CMake project version).

@@ -36,6 +36,12 @@ class SharedMemoryGraph {
   /// Readers leave the segment (state closed); the object is unlinked on destruction.
   void Close();
 
+  /// For /metrics (any thread): the segment's size, frames it had no slot for, and samples
+  /// dropped from its full rings (core::SegmentWriter's counters).
+  std::uint64_t bytes() const { return owner_->size(); }
+  std::uint64_t frames_refused() const { return writer_->frames_refused(); }
+  std::uint64_t history_truncations() const { return writer_->history_truncations(); }
+
  private:
   SharedMemoryGraph() = default;
   std::unique_ptr<transport::ShmSegmentOwner> owner_;
