@@ -25,10 +25,6 @@
 #include "ring_read.h"
 #include "segment_layout.h"
 
-#if defined(__x86_64__) || defined(__i386__)
-#include <immintrin.h>
-#endif
-
 namespace framegraph::core {
 
 using internal::CacheKind;
@@ -39,12 +35,6 @@ using internal::SegmentHeader;
 using internal::SlotHead;
 
 namespace {
-
-inline void CpuRelax() {
-#if defined(__x86_64__) || defined(__i386__)
-  _mm_pause();
-#endif
-}
 
 constexpr std::size_t kMaxSegmentBytes = std::size_t{16} << 30;
 
@@ -290,7 +280,7 @@ void SegmentWriter::OnSet(std::string_view parent, std::string_view child, std::
   if (cid == kNoFrame || pid == kNoFrame) {
     // Readers send everything to the service from now on: it has the frame, this segment not.
     w.header().complete.store(0, std::memory_order_release);
-    ++frames_refused_;
+    frames_refused_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
   Sample s;
@@ -332,7 +322,7 @@ void SegmentWriter::OnSet(std::string_view parent, std::string_view child, std::
     if (count == w.g.history) {
       // Full: the oldest goes (or the new sample, if it is older than all), and the ring is marked
       // truncated: the graph still has that sample, so lookups before the ring's oldest go to DDS.
-      ++history_truncations_;
+      history_truncations_.fetch_add(1, std::memory_order_relaxed);
       MarkTruncated(w, slot, true);
       if (j == 0) {
         inserted = false;
@@ -467,7 +457,8 @@ void SegmentTable::Frame::CheckPose(Pose& X) const {
 
 template <bool kWithPose>
 LinkRead SegmentTable::Frame::ReadAt(std::int64_t t_ns) const {
-  LinkAttempt at;
+  Uninitialized<LinkAttempt> storage;
+  LinkAttempt& at = storage.get();
   bool truncated = false;
   if (!Consistent([&](CacheKind kind, const SegmentRing& ring) {
         AttemptReadAt<kWithPose>(kind, &ring, t_ns, at);
@@ -669,6 +660,17 @@ std::optional<Reply> SegmentView::Execute(const Request& request) const {
   Reply reply = internal::ExecuteRead(internal::SegmentGraph(table), request);
   if (ctx.unreliable) return std::nullopt;
   return reply;
+}
+
+std::optional<Result<StampedTransform>> SegmentView::Lookup(std::string_view target, std::string_view source,
+                                                            QueryTime time) const {
+  if (!complete()) return std::nullopt;
+  const internal::SegmentGeometry g = internal::GeometryFor(capacity_);
+  internal::SegmentReadContext ctx;
+  const internal::SegmentTable table(base_, g, &ctx);
+  Result<StampedTransform> X_TS = internal::SegmentGraph(table).Lookup(target, source, time);
+  if (ctx.unreliable) return std::nullopt;
+  return X_TS;
 }
 
 }  // namespace framegraph::core

@@ -19,12 +19,14 @@
 // torn, a time older than a ring truncated for capacity, a segment marked incomplete) it refuses
 // with nullopt, and the caller asks the service over DDS instead.
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
 
+#include "framegraph/core/frame_graph.h"
 #include "framegraph/core/frame_name.h"
 #include "framegraph/core/requests.h"
 #include "framegraph/core/result.h"
@@ -93,10 +95,11 @@ class SegmentWriter {
   /// prune-then-reject): the same prune here.
   void OnPrune(std::string_view child);
 
-  /// Frames the segment had no slot for.
-  std::uint64_t frames_refused() const { return frames_refused_; }
+  /// Frames the segment had no slot for. Counted under the writer lock; readable from any thread
+  /// (the server's heartbeat and /metrics read them without that lock).
+  std::uint64_t frames_refused() const { return frames_refused_.load(std::memory_order_relaxed); }
   /// Samples dropped from full rings.
-  std::uint64_t history_truncations() const { return history_truncations_; }
+  std::uint64_t history_truncations() const { return history_truncations_.load(std::memory_order_relaxed); }
   std::uint64_t generation() const { return generation_; }
 
  private:
@@ -104,8 +107,8 @@ class SegmentWriter {
   SegmentCapacity capacity_;
   std::uint64_t generation_;
   std::int64_t cache_ns_;
-  std::uint64_t frames_refused_ = 0;
-  std::uint64_t history_truncations_ = 0;
+  std::atomic<std::uint64_t> frames_refused_{0};
+  std::atomic<std::uint64_t> history_truncations_{0};
 };
 
 /// A reader's view of a mapped segment. Cheap to copy; the memory must outlive it.
@@ -127,6 +130,22 @@ class SegmentView {
   /// retry bound, a time older than a truncated ring holds, frames with a truncated ring, an
   /// incomplete segment, corrupt data found on the way). Never throws, never loops unbounded.
   std::optional<Reply> Execute(const Request& request) const;
+
+  /// The direct read path: X_target_source at `time` (an exact time, or the latest common time),
+  /// exactly what FrameGraph::Lookup / LookupLatest on the writer's graph return (the same walk,
+  /// error codes and texts), without building a Request or a Reply. nullopt when this segment
+  /// cannot answer exactly, as for Execute. Never throws, never loops unbounded.
+  /// (Execute's lookup adds the query-time checks and the overflow check of requests.h's
+  /// CheckLookupQuery and LookupReplyFrom around this.)
+  std::optional<Result<StampedTransform>> Lookup(std::string_view target, std::string_view source,
+                                                 QueryTime time) const;
+  std::optional<Result<StampedTransform>> Lookup(std::string_view target, std::string_view source,
+                                                 TimePoint time) const {
+    return Lookup(target, source, QueryTime::At(time));
+  }
+  std::optional<Result<StampedTransform>> LookupLatest(std::string_view target, std::string_view source) const {
+    return Lookup(target, source, QueryTime::Latest());
+  }
 
   /// Reads a ring may retry before it gives up as torn.
   static constexpr int kMaxTornRetries = 256;
