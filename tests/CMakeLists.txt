@@ -192,7 +192,7 @@ endif()
 # loss (iptables). Private 10.231.0.x addresses inside the namespaces only.
 add_test(NAME fault.netns_partitions
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fault/netns_test.sh $<TARGET_FILE:framegraphd> $<TARGET_FILE:framegraph>)
-set_tests_properties(fault.netns_partitions PROPERTIES LABELS fault TIMEOUT 90 SKIP_RETURN_CODE 77)
+set_tests_properties(fault.netns_partitions PROPERTIES LABELS fault TIMEOUT 60 SKIP_RETURN_CODE 77)
 
 # The frame-graph segment (core/segment.h) over plain memory, and over POSIX shared memory
 # (transport/shm.h): tests/unit/segment/*_test.cc. They read core's private slot layout.

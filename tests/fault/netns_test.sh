@@ -16,7 +16,7 @@
 #      and replicated. This machine's kernel has no sch_netem, so the wire is the delay everywhere
 #      (one mechanism, measured the same way on every machine).
 # Usage: netns_test.sh FRAMEGRAPHD FRAMEGRAPH_CLI. Exit 77 (skip) without CAP_NET_ADMIN or
-# /dev/net/tun; bounded (each wait has its own timeout, ctest TIMEOUT 90); everything it made goes
+# /dev/net/tun; bounded (each wait has its own timeout, ctest TIMEOUT 60, a run takes ~35 s); everything it made goes
 # in the EXIT trap (the wires die with their TAPs, and by themselves if this script is gone).
 set -uo pipefail
 FGD=$1
