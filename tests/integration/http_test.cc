@@ -22,6 +22,7 @@
 #include "framegraph/client/broadcaster.h"
 #include "framegraph/client/client.h"
 #include "framegraph/testing/http_get.h"
+#include "framegraph/testing/metric_value.h"
 #include "framegraph/testing/test_domain.h"
 #include "framegraph/testing/server_process.h"
 
@@ -48,20 +49,10 @@ ClientOptions Options(int domain) {
 
 std::string Http(int port) { return "127.0.0.1:" + std::to_string(port); }
 
-/// The value of the sample `series` (name and labels exactly as written) in exposition text, or
-/// -1 when absent.
-double ValueOf(const std::string& text, const std::string& series) {
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind(series + " ", 0) == 0) return std::stod(line.substr(series.size() + 1));
-  }
-  return -1;
-}
-
 double Metric(int port, const std::string& series) {
   const HttpReply r = HttpGet(port, "/metrics");
   EXPECT_EQ(r.status, 200) << r.error;
-  return ValueOf(r.body, series);
+  return testing::MetricValue(r.body, series);
 }
 
 /// Runs `command` (through sh, stderr folded into stdout); its exit status and output.
@@ -181,17 +172,17 @@ TEST(HttpTest, IngestCountsTransformsAndDropsByReason) {
   std::string text;
   while (std::chrono::steady_clock::now() < until) {
     text = HttpGet(port, "/metrics").body;
-    if (ValueOf(text, "framegraph_transforms_ingested_total") >= 20 &&
-        ValueOf(text, R"(framegraph_transforms_dropped_total{reason="invalid"})") >= 1) {
+    if (testing::MetricValue(text, "framegraph_transforms_ingested_total") >= 20 &&
+        testing::MetricValue(text, R"(framegraph_transforms_dropped_total{reason="invalid"})") >= 1) {
       break;
     }
     std::this_thread::sleep_for(50ms);
   }
-  EXPECT_EQ(ValueOf(text, "framegraph_transforms_ingested_total"), 20) << text;
-  EXPECT_EQ(ValueOf(text, R"(framegraph_transforms_dropped_total{reason="future"})"), 1);
-  EXPECT_EQ(ValueOf(text, R"(framegraph_transforms_dropped_total{reason="invalid"})"), 1);
-  EXPECT_EQ(ValueOf(text, R"(framegraph_transforms_dropped_total{reason="oversize"})"), 0);
-  EXPECT_EQ(ValueOf(text, "framegraph_frames"), 1) << "base_link (odom is a root, with no data of its own)";
+  EXPECT_EQ(testing::MetricValue(text, "framegraph_transforms_ingested_total"), 20) << text;
+  EXPECT_EQ(testing::MetricValue(text, R"(framegraph_transforms_dropped_total{reason="future"})"), 1);
+  EXPECT_EQ(testing::MetricValue(text, R"(framegraph_transforms_dropped_total{reason="invalid"})"), 1);
+  EXPECT_EQ(testing::MetricValue(text, R"(framegraph_transforms_dropped_total{reason="oversize"})"), 0);
+  EXPECT_EQ(testing::MetricValue(text, "framegraph_frames"), 1) << "base_link (odom is a root, with no data of its own)";
 }
 
 TEST(HttpTest, MetricsPassPromtool) {
@@ -215,7 +206,7 @@ TEST(HttpTest, MetricsPassPromtool) {
   const std::string bad = TempFile("bad.txt", metrics.body + "# TYPE framegraph_frames counter\nframegraph_frames 1\n");
   std::string bad_out;
   EXPECT_NE(RunShell("promtool check metrics < " + bad, &bad_out), 0) << bad_out;
-  EXPECT_NE(ValueOf(metrics.body, R"(framegraph_requests_total{op="lookup",code="LOOKUP"})"), -1);
+  EXPECT_NE(testing::MetricValue(metrics.body, R"(framegraph_requests_total{op="lookup",code="LOOKUP"})"), -1);
   EXPECT_NE(metrics.body.find("framegraph_server_info{server_id=\""), std::string::npos);
   EXPECT_NE(metrics.body.find("domain=\"" + std::to_string(TestDomain()) + "\""), std::string::npos);
 }

@@ -20,6 +20,7 @@
 #include "framegraph/core/requests.h"
 #include "framegraph/core/segment.h"
 #include "framegraph/testing/http_get.h"
+#include "framegraph/testing/metric_value.h"
 #include "framegraph/testing/server_process.h"
 #include "framegraph/testing/test_domain.h"
 #include "framegraph/transport/shm.h"
@@ -188,15 +189,6 @@ TEST(ShmTest, AKilledServerIsStaleAndARestartedOneIsFollowed) {
   EXPECT_EQ(shm.shm_mappings(), 2U);
 }
 
-/// The value of the unlabelled sample `name` in exposition text, or -1 when absent.
-double MetricValue(const std::string& text, const std::string& name) {
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind(name + " ", 0) == 0) return std::stod(line.substr(name.size() + 1));
-  }
-  return -1;
-}
-
 TEST(ShmTest, AFullSegmentsRefusalsAndTruncationsAreInMetrics) {
   const int port = testing::FreeLoopbackPort();
   ASSERT_GT(port, 0);
@@ -206,7 +198,7 @@ TEST(ShmTest, AFullSegmentsRefusalsAndTruncationsAreInMetrics) {
                         << R"( "http": {"listen": "127.0.0.1:)" << port << R"("}})";
   testing::ServerProcess server(FRAMEGRAPHD_PATH, TestDomain(), {"--no-ros2", "--config", config});
   ASSERT_EQ(testing::HttpGetUntil(port, "/readyz", 200, 10s).status, 200);
-  const auto metric = [&](const char* name) { return MetricValue(testing::HttpGet(port, "/metrics").body, name); };
+  const auto metric = [&](const char* name) { return testing::MetricValue(testing::HttpGet(port, "/metrics").body, name); };
   EXPECT_GT(metric("framegraph_shm_segment_bytes"), 0);
   EXPECT_EQ(metric("framegraph_shm_frames_refused_total"), 0);
   EXPECT_EQ(metric("framegraph_shm_history_truncated_total"), 0);

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "framegraph/testing/metric_value.h"
+
 namespace framegraph::server {
 namespace {
 
@@ -95,15 +97,6 @@ TEST(MetricsTest, DurationBucketsIncludeTheirUpperBound) {
   EXPECT_EQ(m.duration_sum_ns(), 5'000u + 5'001u + 100'000'000'000u);
 }
 
-/// The value of the sample line `series` (name and labels exactly as written), or -1.
-double ValueOf(const std::string& text, const std::string& series) {
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind(series + " ", 0) == 0) return std::stod(line.substr(series.size() + 1));
-  }
-  return -1;
-}
-
 TEST(MetricsTest, ExpositionTextHasEveryFamilyWithHelpAndType) {
   RequestMetrics m;
   const OpKind lookup = OpKindOf(Lookup());
@@ -131,23 +124,23 @@ TEST(MetricsTest, ExpositionTextHasEveryFamilyWithHelpAndType) {
     EXPECT_NE(text.find(std::string("# HELP ") + family + " "), std::string::npos) << family;
     EXPECT_NE(text.find(std::string("# TYPE ") + family + " "), std::string::npos) << family;
   }
-  EXPECT_EQ(ValueOf(text, R"(framegraph_requests_total{op="lookup",code="ok"})"), 3);
-  EXPECT_EQ(ValueOf(text, R"(framegraph_requests_total{op="ping",code="TIMEOUT"})"), 0);  // zeros are written
-  EXPECT_EQ(ValueOf(text, R"(framegraph_requests_total{op="unknown",code="PARSE"})"), 0);
+  EXPECT_EQ(testing::MetricValue(text, R"(framegraph_requests_total{op="lookup",code="ok"})"), 3);
+  EXPECT_EQ(testing::MetricValue(text, R"(framegraph_requests_total{op="ping",code="TIMEOUT"})"), 0);  // zeros are written
+  EXPECT_EQ(testing::MetricValue(text, R"(framegraph_requests_total{op="unknown",code="PARSE"})"), 0);
   // Cumulative buckets: 30 µs falls in le=5e-05; 3 ms in le=0.005.
-  EXPECT_EQ(ValueOf(text, R"(framegraph_request_duration_seconds_bucket{le="2e-05"})"), 0);
-  EXPECT_EQ(ValueOf(text, R"(framegraph_request_duration_seconds_bucket{le="5e-05"})"), 1);
-  EXPECT_EQ(ValueOf(text, R"(framegraph_request_duration_seconds_bucket{le="0.002"})"), 1);
-  EXPECT_EQ(ValueOf(text, R"(framegraph_request_duration_seconds_bucket{le="0.005"})"), 2);
-  EXPECT_EQ(ValueOf(text, R"(framegraph_request_duration_seconds_bucket{le="+Inf"})"), 2);
-  EXPECT_EQ(ValueOf(text, "framegraph_request_duration_seconds_count"), 2);
-  EXPECT_NEAR(ValueOf(text, "framegraph_request_duration_seconds_sum"), 0.00303, 1e-12);
-  EXPECT_EQ(ValueOf(text, R"(framegraph_transforms_dropped_total{reason="future"})"), 2);
-  EXPECT_EQ(ValueOf(text, "framegraph_requests_refused_total"), 5);
-  EXPECT_EQ(ValueOf(text, "framegraph_frames"), 5);
-  EXPECT_EQ(ValueOf(text, "framegraph_shm_segment_bytes"), 4096);
-  EXPECT_EQ(ValueOf(text, "framegraph_shm_frames_refused_total"), 3);
-  EXPECT_EQ(ValueOf(text, "framegraph_shm_history_truncated_total"), 11);
+  EXPECT_EQ(testing::MetricValue(text, R"(framegraph_request_duration_seconds_bucket{le="2e-05"})"), 0);
+  EXPECT_EQ(testing::MetricValue(text, R"(framegraph_request_duration_seconds_bucket{le="5e-05"})"), 1);
+  EXPECT_EQ(testing::MetricValue(text, R"(framegraph_request_duration_seconds_bucket{le="0.002"})"), 1);
+  EXPECT_EQ(testing::MetricValue(text, R"(framegraph_request_duration_seconds_bucket{le="0.005"})"), 2);
+  EXPECT_EQ(testing::MetricValue(text, R"(framegraph_request_duration_seconds_bucket{le="+Inf"})"), 2);
+  EXPECT_EQ(testing::MetricValue(text, "framegraph_request_duration_seconds_count"), 2);
+  EXPECT_NEAR(testing::MetricValue(text, "framegraph_request_duration_seconds_sum"), 0.00303, 1e-12);
+  EXPECT_EQ(testing::MetricValue(text, R"(framegraph_transforms_dropped_total{reason="future"})"), 2);
+  EXPECT_EQ(testing::MetricValue(text, "framegraph_requests_refused_total"), 5);
+  EXPECT_EQ(testing::MetricValue(text, "framegraph_frames"), 5);
+  EXPECT_EQ(testing::MetricValue(text, "framegraph_shm_segment_bytes"), 4096);
+  EXPECT_EQ(testing::MetricValue(text, "framegraph_shm_frames_refused_total"), 3);
+  EXPECT_EQ(testing::MetricValue(text, "framegraph_shm_history_truncated_total"), 11);
   // Label values escaped as the format asks.
   EXPECT_NE(text.find(R"(framegraph_server_info{server_id="0110aa:\"q\"\\",domain="7",version=")"), std::string::npos)
       << text.substr(0, 400);
