@@ -102,7 +102,7 @@ core::Status PoseStreams::Delete(const core::DeleteStreamOp& op) {
 
 void PoseStreams::StartPublishing() {
   if (publishing_.exchange(true, std::memory_order_acq_rel)) return;
-  if (on_change_streams_.load(std::memory_order_relaxed) > 0) GraphChanged();
+  GraphChanged();  // the on-change streams' held-back evaluation (rate streams tick by themselves)
 }
 
 void PoseStreams::GraphChanged() {
