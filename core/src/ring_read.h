@@ -282,7 +282,14 @@ FRAMEGRAPH_HOT_INLINE void Frame::ReadNewest(NewestRead* out) const {
       CpuRelax();
       continue;
     }
-    AttemptReadNewest(kind_.load(std::memory_order_relaxed), buffer_.load(std::memory_order_acquire), out);
+    // From the mirror (time_cache.h), not the ring: the same sample, fewer dependent loads.
+    out->parent = newest_parent_.load(std::memory_order_relaxed);
+    if (out->parent != kNoFrame) {
+      out->stamp_ns = newest_stamp_ns_.load(std::memory_order_relaxed);
+      out->is_static = kind_.load(std::memory_order_relaxed) == CacheKind::kStatic;
+      for (int i = 0; i < 3; ++i) out->X_PC.p[i] = newest_pose_[i].load(std::memory_order_relaxed);
+      for (int i = 0; i < 4; ++i) out->X_PC.q[i] = newest_pose_[3 + i].load(std::memory_order_relaxed);
+    }
     AcquireFence();
     if (seq_.load(std::memory_order_relaxed) == s1) return;
   }

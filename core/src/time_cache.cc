@@ -35,6 +35,17 @@ void Frame::UpdateSegment_w(SampleBuffer& b, std::uint32_t head, std::uint32_t i
   b.at(head, i).v[kSegmentValue].store(MakeSlerpSegment(s0.q(), s1.q()).Packed(), std::memory_order_relaxed);
 }
 
+void Frame::MirrorNewest_w() {
+  Sample s;
+  if (kind_.load(std::memory_order_relaxed) == CacheKind::kNone || !ReadLatestSample_w(&s)) {
+    newest_parent_.store(kNoFrame, std::memory_order_relaxed);
+    return;
+  }
+  newest_parent_.store(s.parent, std::memory_order_relaxed);
+  newest_stamp_ns_.store(s.stamp_ns, std::memory_order_relaxed);
+  for (int i = 0; i < kPoseValues; ++i) newest_pose_[i].store(s.v[i], std::memory_order_relaxed);
+}
+
 SampleBuffer* Frame::ReplaceWithSingleSample_w(const Sample& s, CacheKind kind, std::uint32_t capacity) {
   auto* nb = new SampleBuffer(capacity);
   nb->at(0, 0).Store(s);
@@ -43,6 +54,7 @@ SampleBuffer* Frame::ReplaceWithSingleSample_w(const Sample& s, CacheKind kind, 
   BeginWrite();
   buffer_.store(nb, std::memory_order_release);
   kind_.store(kind, std::memory_order_relaxed);
+  MirrorNewest_w();
   EndWrite();
   return old;
 }
@@ -78,6 +90,7 @@ bool Frame::InsertDynamic_w(const Sample& s, std::int64_t cache_time_ns, SampleB
   head &= buf->mask;
   buf->count.store(count, std::memory_order_relaxed);
   if (old_data) {
+    MirrorNewest_w();
     EndWrite();
     return false;
   }
@@ -108,6 +121,7 @@ bool Frame::InsertDynamic_w(const Sample& s, std::int64_t cache_time_ns, SampleB
   }
   if (j > 0) UpdateSegment_w(*buf, head, j - 1, count);
   UpdateSegment_w(*buf, head, j, count);
+  MirrorNewest_w();
   EndWrite();
   FRAMEGRAPH_ASSERT(IsSortedAndBounded_w());
   return true;
@@ -135,6 +149,7 @@ void Frame::SetStatic_w(const Sample& s, SampleBuffer** retired) {
   }
   BeginWrite();
   buf->at(buf->head.load(std::memory_order_relaxed), 0).Store(s);
+  MirrorNewest_w();
   EndWrite();
 }
 
@@ -144,6 +159,7 @@ void Frame::Clear_w() {
   BeginWrite();
   buf->count.store(0, std::memory_order_relaxed);
   buf->head.store(0, std::memory_order_relaxed);
+  MirrorNewest_w();
   EndWrite();
 }
 

@@ -30,6 +30,7 @@ namespace framegraph::core::internal {
 /// then 80 bytes instead of 104, which keeps a frame's history smaller than tf2's (88 bytes per
 /// sample in its std::list), at the price of one polynomial sin/cos per interpolated lookup.
 inline constexpr int kSampleValues = 8;
+inline constexpr int kPoseValues = 7;  ///< v[0, 7): p(3), q wxyz(4)
 inline constexpr int kSegmentValue = 7;
 
 /// A plain copy of one sample.
@@ -168,6 +169,9 @@ class Frame {
   /// which the caller retires.
   SampleBuffer* ReplaceWithSingleSample_w(const Sample& s, CacheKind kind, std::uint32_t capacity);
   void UpdateSegment_w(SampleBuffer& b, std::uint32_t head, std::uint32_t i, std::uint32_t count);
+  /// Copies the ring's newest sample (or "none") into the newest_* mirror. Every write section
+  /// calls it last, before EndWrite, so the mirror is always the ring's newest sample.
+  void MirrorNewest_w();
   /// Debug check (FRAMEGRAPH_ASSERT): the ring holds at most its capacity, sorted by stamp.
   bool IsSortedAndBounded_w() const;
 
@@ -177,6 +181,14 @@ class Frame {
   alignas(64) std::atomic<std::uint64_t> seq_{0};
   std::atomic<CacheKind> kind_{CacheKind::kNone};
   std::atomic<SampleBuffer*> buffer_{nullptr};
+  // The newest sample again, beside the sequence counter, for ReadNewest (the latest lookup's
+  // per-link read). Read from the ring, the next link's parent id sits at the end of a chain of
+  // dependent loads (frame -> buffer -> head and count -> slot); here it is one load from the
+  // frame, so the walk's next frame is found while this link's pose is still being composed.
+  // newest_parent_ is kNoFrame when there is no sample (no cache, or emptied by Clear_w).
+  std::atomic<FrameId> newest_parent_{kNoFrame};
+  std::atomic<std::int64_t> newest_stamp_ns_{0};
+  std::atomic<double> newest_pose_[kPoseValues] = {};  ///< p(3), q wxyz(4), as in a SampleSlot
 };
 
 }  // namespace framegraph::core::internal
