@@ -6,6 +6,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -23,6 +24,7 @@ void Counts::Add(const Counts& o) {
   foreign += o.foreign;
   late += o.late;
   throttled += o.throttled;
+  behind += o.behind;
   connect_failures += o.connect_failures;
   if (o.first_send_ns != 0 && (first_send_ns == 0 || o.first_send_ns < first_send_ns)) first_send_ns = o.first_send_ns;
   last_reply_ns = std::max(last_reply_ns, o.last_reply_ns);
@@ -122,13 +124,45 @@ namespace {
 std::string Describe(const Expectation& e) {
   return Trajectory::Name(e.target) + " <- " + Trajectory::Name(e.source) + " t=" + std::to_string(e.t_ns);
 }
+
+/// The stamp (ns) a future-extrapolation message names as its latest data ("... but the latest
+/// data is at time S.UUUUUU, when ..."; core::FormatSeconds, microseconds), if it names one.
+std::optional<std::int64_t> LatestDataStamp(const std::string& message) {
+  static constexpr std::string_view kLead = "but the latest data is at time ";
+  const std::size_t at = message.find(kLead);
+  if (at == std::string::npos) return std::nullopt;
+  std::size_t i = at + kLead.size();
+  std::int64_t secs = 0;
+  std::size_t digits = 0;
+  for (; i < message.size() && message[i] >= '0' && message[i] <= '9' && digits < 12; ++i, ++digits) {
+    secs = secs * 10 + (message[i] - '0');
+  }
+  if (digits == 0 || i + 7 > message.size() || message[i] != '.') return std::nullopt;
+  std::int64_t micros = 0;
+  for (std::size_t k = 1; k <= 6; ++k) {
+    const char d = message[i + k];
+    if (d < '0' || d > '9') return std::nullopt;
+    micros = micros * 10 + (d - '0');
+  }
+  return secs * 1'000'000'000 + micros * 1'000;
+}
 }  // namespace
 
 Verdict Check(const Trajectory& traj, std::int64_t period_ns, const Expectation& e, const core::Reply& reply,
               std::string* why) {
   if (const auto* err = std::get_if<core::Error>(&reply)) {
     *why = Describe(e) + ": " + std::string(core::ToString(err->code)) + ": " + err->message;
-    return err->code == core::ErrorCode::kTimeout ? Verdict::kTimeout : Verdict::kError;
+    if (err->code == core::ErrorCode::kTimeout) return Verdict::kTimeout;
+    // Asked past the data the publisher has sent so far (Counts::behind): right if the latest
+    // data the server names is a published stamp before the asked time.
+    if (err->code == core::ErrorCode::kExtrapolation && err->extrapolation == core::ExtrapolationKind::kFuture &&
+        (e.kind == Expectation::kAt || e.kind == Expectation::kPoint)) {
+      const std::optional<std::int64_t> latest = LatestDataStamp(err->message);
+      if (latest && *latest >= traj.t0_ns() && (*latest - traj.t0_ns()) % period_ns == 0 && *latest < e.t_ns) {
+        return Verdict::kBehind;
+      }
+    }
+    return Verdict::kError;
   }
   switch (e.kind) {
     case Expectation::kLatest:
@@ -214,11 +248,12 @@ void Record(const Trajectory& traj, std::int64_t period_ns, const std::vector<Ex
   // A request whose ops disagree is counted once, by its worst verdict (wrong < error < timeout).
   switch (worst) {
     case Verdict::kOk: ++c.ok; break;
+    case Verdict::kBehind: ++c.behind; break;
     case Verdict::kWrong: ++c.wrong; break;
     case Verdict::kError: ++c.errors; break;
     case Verdict::kTimeout: ++c.timeouts; break;
   }
-  if (worst != Verdict::kOk && out->samples_of_failures.size() < ClientResult::kMaxFailureSamples) {
+  if (worst != Verdict::kOk && worst != Verdict::kBehind && out->samples_of_failures.size() < ClientResult::kMaxFailureSamples) {
     out->samples_of_failures.push_back(why);
   }
 }

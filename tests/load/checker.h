@@ -29,6 +29,12 @@ struct Counts {
   std::uint64_t foreign = 0;  // replies addressed to another client (the client's filter dropped them)
   std::uint64_t late = 0;     // replies that came after their call had timed out
   std::uint64_t throttled = 0;  // request writes Cyclone throttled, retried by the client
+  // Requests answered "extrapolation into the future" at a time the publisher had not reached
+  // yet: clients ask at times derived from the wall clock, and a starved publisher (two suites
+  // building at once on two cores) can fall further behind than the 0.5 s margin. The reply is
+  // then right: Check() accepts it only when the latest data it names is a published stamp
+  // before the asked time. Passed() allows a few (kMaxBehindFraction).
+  std::uint64_t behind = 0;
   std::uint64_t connect_failures = 0;
   std::int64_t first_send_ns = 0;  // steady clock; 0 = nothing sent
   std::int64_t last_reply_ns = 0;
@@ -80,7 +86,7 @@ class RequestMaker {
   std::mt19937_64 rng_;
 };
 
-enum class Verdict { kOk, kWrong, kError, kTimeout };  // in rising severity
+enum class Verdict { kOk, kBehind, kWrong, kError, kTimeout };  // in rising severity
 
 /// Translation (m) plus rotation (rad) a reply may be off by.
 inline constexpr double kTolerance = 1e-6;

@@ -100,6 +100,35 @@ TEST(LoadCheckTest, ErrorsAreErrorsAndTimeoutsTimeouts) {
   EXPECT_NE(why.find("because"), std::string::npos) << why;
 }
 
+core::Reply FutureReply(std::string_view latest) {
+  core::Error e;
+  e.code = core::ErrorCode::kExtrapolation;
+  e.extrapolation = core::ExtrapolationKind::kFuture;
+  e.message = "Lookup would require extrapolation into the future.  Requested time 1700000000.123457 but the latest "
+              "data is at time " + std::string(latest) + ", when looking up transform from frame [f6] to frame [f1]";
+  return e;
+}
+
+TEST(LoadCheckTest, FutureExtrapolationIsBehindOnlyBeforeTheAskedTimeAndOnTheGrid) {
+  const Trajectory traj(8, 4, kT0);
+  Expectation e;
+  e.kind = Expectation::kAt;
+  e.target = 1;
+  e.source = 6;
+  e.t_ns = kT0 + 123'456'789;
+  std::string why;
+  // kT0 = 1'700'000'000 s: 0.12 s is the publisher's 12th period, before the asked 0.123456789 s.
+  EXPECT_EQ(Check(traj, kPeriod, e, FutureReply("1700000000.120000"), &why), Verdict::kBehind) << why;
+  // Not a published stamp, after the asked time, unparsable: the server is wrong, not behind.
+  EXPECT_EQ(Check(traj, kPeriod, e, FutureReply("1700000000.125000"), &why), Verdict::kError);
+  EXPECT_EQ(Check(traj, kPeriod, e, FutureReply("1700000000.130000"), &why), Verdict::kError);
+  EXPECT_EQ(Check(traj, kPeriod, e, FutureReply("1700000000.12"), &why), Verdict::kError);
+  EXPECT_EQ(Check(traj, kPeriod, e, FutureReply("x"), &why), Verdict::kError);
+  // A latest lookup is never asked past the data: a future extrapolation there is an error.
+  e.kind = Expectation::kLatest;
+  EXPECT_EQ(Check(traj, kPeriod, e, FutureReply("1700000000.120000"), &why), Verdict::kError);
+}
+
 TEST(LoadCheckTest, ConvertIsCheckedAgainstEigen) {
   const Trajectory traj(1, 1, kT0);
   Expectation e;
@@ -245,6 +274,7 @@ ClientResult SampleResult() {
   r.counts.late = 7;
   r.counts.throttled = 8;
   r.counts.connect_failures = 9;
+  r.counts.behind = 10;
   r.counts.first_send_ns = -11;
   r.counts.last_reply_ns = 1'234'567'890'123;
   r.latency_ns = {1, 2, 4'000'000'000u};
@@ -264,6 +294,7 @@ void ExpectSame(const ClientResult& a, const ClientResult& b) {
   EXPECT_EQ(x.late, y.late);
   EXPECT_EQ(x.throttled, y.throttled);
   EXPECT_EQ(x.connect_failures, y.connect_failures);
+  EXPECT_EQ(x.behind, y.behind);
   EXPECT_EQ(x.first_send_ns, y.first_send_ns);
   EXPECT_EQ(x.last_reply_ns, y.last_reply_ns);
   EXPECT_EQ(a.latency_ns, b.latency_ns);
@@ -291,7 +322,7 @@ TEST(LoadWorkerTest, MalformedResultsAreRefused) {
   EXPECT_FALSE(DecodeResult(good + "x", &out));  // the length prefix no longer matches
   // A sample count far larger than the bytes that follow.
   std::string huge = EncodeResult(ClientResult{});
-  const std::size_t n_at = 8 + 4 + 10 * 8 + 2 * 8;
+  const std::size_t n_at = 8 + 4 + 11 * 8 + 2 * 8;  // length, magic, 11 counters, 2 stamps
   huge[n_at + 7] = 0x7f;
   EXPECT_FALSE(DecodeResult(huge, &out));
 }
@@ -427,11 +458,12 @@ TEST(LoadOptionsTest, WorkerArgsCarryTheRequestSettings) {
   EXPECT_EQ(w.worker_count, 1);
   EXPECT_FALSE(w.worker_flooder);
   // The flooder's worker gets the flooder's settings, beyond --pipeline's range.
-  o.flooder = {true, 1, 256};
+  o.flooder = {true, 1, 256, 7};
   args = WorkerArgs("self", o, 0, 1, true);
   args.erase(args.begin());
   const Options f = Parse(args);
   EXPECT_TRUE(f.worker_flooder);
+  EXPECT_EQ(f.flooder.nice, 7);
   const Options applied = FlooderClientOptions(f);
   EXPECT_EQ(applied.mix, Mix::kLookup);
   EXPECT_EQ(applied.api, Api::kCallback);
@@ -454,7 +486,7 @@ TEST(LoadReportTest, JsonKeepsTheHistoricalKeys) {
                          "frames", "publish_hz", "rate_hz", "requests", "ops", "ok", "wrong", "errors", "timeouts",
                          "foreign_replies", "late_replies", "throttled_sends", "connect_failures", "duration_s",
                          "throughput_rps", "ops_per_s", "latency_us", "publisher", "server", "load_cpu_s", "machine",
-                         "failures"}));
+                         "failures", "behind_publisher"}));
   EXPECT_EQ(Keys(j["latency_us"]), (std::vector<std::string>{"p50", "p90", "p99", "p999", "max", "mean"}));
   EXPECT_EQ(Keys(j["publisher"]), (std::vector<std::string>{"transforms_sent", "samples", "late_ticks", "send_errors",
                                                             "active_s", "transforms_per_s"}));
@@ -519,6 +551,21 @@ TEST(LoadReportTest, CheckFailsOnInconsistentServerCounters) {
   EXPECT_TRUE(Passed(r));
   r.all.counts.foreign = 1;
   EXPECT_FALSE(Passed(r));
+}
+
+TEST(LoadReportTest, AFewRequestsBehindThePublisherPassManyDoNot) {
+  RunReport r;
+  r.server.healthy = true;
+  r.all.counts.requests = 100;
+  r.all.counts.ok = 95;
+  r.all.counts.behind = 5;
+  EXPECT_TRUE(Passed(r));
+  r.all.counts.ok = 94;
+  r.all.counts.behind = 6;
+  EXPECT_FALSE(Passed(r));
+  r.all.counts.ok = 94;
+  r.all.counts.behind = 5;
+  EXPECT_FALSE(Passed(r));  // one request neither right nor behind
 }
 
 }  // namespace

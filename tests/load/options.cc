@@ -121,6 +121,11 @@ void AddOptions(CLI::App& app, Options& o) {
   app.add_option("--flooder-pipeline", o.flooder.pipeline,
                  "flooder requests in flight (callback-style, each completion sends the next; default 4)")
       ->check(CLI::Range(1, 1024));
+  app.add_option("--flooder-nice", o.flooder.nice,
+                 "nice value of the flooder's own process (--client-mode processes; default 19): its CPU then "
+                 "does not compete with the server's and the normal clients', so the figure is the server's "
+                 "fairness; 0 shares the CPUs equally")
+      ->check(CLI::Range(0, 19));
   app.add_option("--worker-first", o.worker_first)->group("");
   app.add_option("--worker-count", o.worker_count)->group("");
   app.add_flag("--worker-flooder", o.worker_flooder)->group("");
@@ -195,6 +200,7 @@ std::vector<std::string> WorkerArgs(const std::string& self, const Options& o, i
     // The worker applies FlooderClientOptions itself: its pipeline may exceed --pipeline's range.
     for (const std::string& a : {std::string("--flooder-batch-size"), std::to_string(o.flooder.batch_size),
                                  std::string("--flooder-pipeline"), std::to_string(o.flooder.pipeline),
+                                 std::string("--flooder-nice"), std::to_string(o.flooder.nice),
                                  std::string("--worker-flooder")}) {
       args.push_back(a);
     }

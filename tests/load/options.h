@@ -37,6 +37,12 @@ struct FlooderOptions {
   bool enabled = false;
   int batch_size = 4096;
   int pipeline = 4;
+  /// The nice value of the flooder's worker process and all its threads (process client mode).
+  /// On a machine with few cores the flooder's own process, which builds 4096-op requests and
+  /// checks every result, takes a core by itself; at nice 0 the kernel shares the CPUs between
+  /// it and the server, and the figure measures that sharing rather than the server's fairness.
+  /// The server still receives, decodes and answers the flooder's requests at its own priority.
+  int nice = 19;
 };
 
 struct Options {

@@ -114,11 +114,12 @@ Json ToJson(const RunReport& r) {
                          {"process_total", Round(r.process_total_cpu_s, 3)}};
   j["machine"] = Json{{"busy_cores", Round(r.busy_cores, 3)}, {"cpu_us_per_request", Round(r.cpu_us_per_request(), 2)}};
   j["failures"] = r.failures;
+  j["behind_publisher"] = c.behind;  // newer than the keys above: appended, so their order holds
   if (r.fairness) {
     const FairnessReport& f = *r.fairness;
     const double unloaded_p99 = f.unloaded.latency.p99;
     j["fairness"] = Json{
-        {"flooder", Json{{"batch_size", f.flooder.batch_size}, {"pipeline", f.flooder.pipeline}}},
+        {"flooder", Json{{"batch_size", f.flooder.batch_size}, {"pipeline", f.flooder.pipeline}, {"nice", f.flooder.nice}}},
         {"phase_s", f.phase_s},
         {"unloaded", GroupJson(f.unloaded)},
         {"loaded", GroupJson(f.loaded)},
@@ -141,6 +142,7 @@ void PrintTable(const RunReport& r, std::FILE* out) {
   std::fprintf(out, "  %-22s %12" PRIu64 "\n", "wrong", c.wrong);
   std::fprintf(out, "  %-22s %12" PRIu64 "\n", "errors", c.errors);
   std::fprintf(out, "  %-22s %12" PRIu64 "\n", "timeouts", c.timeouts);
+  if (c.behind > 0) std::fprintf(out, "  %-22s %12" PRIu64 "\n", "behind publisher", c.behind);
   std::fprintf(out, "  %-22s %12" PRIu64 " / %" PRIu64 "\n", "foreign / late replies", c.foreign, c.late);
   std::fprintf(out, "  %-22s %12" PRIu64 "\n", "throttled sends", c.throttled);
   std::fprintf(out, "  %-22s %12.1f req/s  (%.1f ops/s over %.2f s)\n", "throughput", r.all.rps(), r.all.ops_per_s(),
@@ -162,8 +164,8 @@ void PrintTable(const RunReport& r, std::FILE* out) {
       std::fprintf(out, "  %-22s %8" PRIu64 " req  p50 %.1f  p99 %.1f  max %.1f us  (%.1f ops/s)\n", what, g.counts.requests,
                    g.latency.p50, g.latency.p99, g.latency.max, g.ops_per_s());
     };
-    std::fprintf(out, "  fairness: %.1f s alone, then %.1f s beside one flooder (%d ops per request, %d in flight)\n",
-                 f.phase_s, f.phase_s, f.flooder.batch_size, f.flooder.pipeline);
+    std::fprintf(out, "  fairness: %.1f s alone, then %.1f s beside one flooder (%d ops per request, %d in flight, nice %d)\n",
+                 f.phase_s, f.phase_s, f.flooder.batch_size, f.flooder.pipeline, f.flooder.nice);
     line("normal, unloaded", f.unloaded);
     line("normal, loaded", f.loaded);
     line("flooder", f.flooder_client);
@@ -178,7 +180,8 @@ bool Passed(const RunReport& r) {
   const Counts& c = r.all.counts;
   const TransformAccount& t = r.server.transforms;
   return c.wrong == 0 && c.errors == 0 && c.timeouts == 0 && c.foreign == 0 && c.late == 0 && c.connect_failures == 0 &&
-         c.ok == c.requests && c.requests > 0 && t.consistent && t.lost == 0 && t.dropped == 0 && r.server.healthy;
+         c.ok + c.behind == c.requests && static_cast<double>(c.behind) <= kMaxBehindFraction * static_cast<double>(c.requests) &&
+         c.requests > 0 && t.consistent && t.lost == 0 && t.dropped == 0 && r.server.healthy;
 }
 
 }  // namespace framegraph::load

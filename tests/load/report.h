@@ -77,7 +77,11 @@ struct RunReport {
 nlohmann::ordered_json ToJson(const RunReport& r);
 /// The human-readable table.
 void PrintTable(const RunReport& r, std::FILE* out);
-/// The --check rule: every reply right, nothing lost, the server healthy and its counters sane.
+/// The --check rule: every reply right (or behind the publisher, a few), nothing lost, the server
+/// healthy and its counters sane.
+/// At most this fraction of requests may be "behind publisher" (Counts::behind) in a passing run:
+/// a few mean a starved publisher, many mean the run measured little.
+inline constexpr double kMaxBehindFraction = 0.05;
 bool Passed(const RunReport& r);
 
 }  // namespace framegraph::load

@@ -274,6 +274,12 @@ void KillAllTracked() {
 
 int WorkerMain(const Options& given) {
   const Options o = given.worker_flooder ? FlooderClientOptions(given) : given;
+  if (given.worker_flooder && given.flooder.nice > 0) {
+    // Before any thread starts: Linux applies a nice value per thread, and threads inherit it.
+    if (::setpriority(PRIO_PROCESS, 0, given.flooder.nice) != 0) {
+      std::fprintf(stderr, "framegraph-load: flooder: setpriority(%d) failed; it runs at nice 0\n", given.flooder.nice);
+    }
+  }
   WorkerChannel channel;
   std::vector<std::unique_ptr<Client>> clients;
   std::vector<std::unique_ptr<ClientRunner>> runners;
@@ -394,6 +400,8 @@ int Run(Options o) {
   if (o.flooder.enabled) {
     FairnessReport f;
     f.flooder = o.flooder;
+    // In threads mode the flooder shares the process (and its DDS threads): it runs at nice 0.
+    if (o.client_mode == ClientMode::kThreads) f.flooder.nice = 0;
     f.phase_s = o.duration_s;
     f.unloaded = Summarise(outcome.normal_by_phase[0]);
     f.loaded = Summarise(outcome.normal_by_phase[1]);

@@ -80,7 +80,7 @@ std::string EncodeResult(const ClientResult& r) {
   body.append(kMagic, sizeof kMagic);
   const Counts& c = r.counts;
   for (std::uint64_t v : {c.requests, c.ops, c.ok, c.wrong, c.errors, c.timeouts, c.foreign, c.late, c.throttled,
-                          c.connect_failures}) {
+                          c.connect_failures, c.behind}) {
     Put(&body, v);
   }
   Put(&body, c.first_send_ns);
@@ -107,7 +107,7 @@ bool DecodeResult(std::string_view bytes, ClientResult* out) {
   ClientResult r;
   Counts& c = r.counts;
   for (std::uint64_t* v : {&c.requests, &c.ops, &c.ok, &c.wrong, &c.errors, &c.timeouts, &c.foreign, &c.late,
-                           &c.throttled, &c.connect_failures}) {
+                           &c.throttled, &c.connect_failures, &c.behind}) {
     if (!in.Get(v)) return false;
   }
   if (!in.Get(&c.first_send_ns) || !in.Get(&c.last_reply_ns)) return false;
