@@ -1,5 +1,9 @@
 #include "framegraph/transport/server_channel.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -74,6 +78,7 @@ ServerChannel::ServerChannel(dds_entity_t participant, Options options, RequestH
   request_topic_ = CreateTopic(participant, &framegraph_wire_Request_desc, kRequestTopic);
   reply_topic_ = CreateTopic(participant, &framegraph_wire_Reply_desc, kReplyTopic);
   owner_ = std::thread([this] { OwnerLoop(); });
+  decoder_ = std::thread([this] { DecoderLoop(); });
   try {
     {
       Listener listener(this);
@@ -101,6 +106,12 @@ ServerChannel::ServerChannel(dds_entity_t participant, Options options, RequestH
     }
     queue_cv_.notify_all();
     owner_.join();
+    {
+      std::lock_guard lock(decode_mutex_);
+      decoder_stopping_ = true;
+    }
+    decode_cv_.notify_all();
+    decoder_.join();
     throw;
   }
 }
@@ -109,6 +120,15 @@ ServerChannel::~ServerChannel() {
   // Readers first: dds_delete waits for a running listener, so none outlives what it uses.
   request_reader_.reset();
   subscription_reader_.reset();
+  // No listener adds to the decoder's queue now; what it still holds is dropped.
+  {
+    std::lock_guard lock(decode_mutex_);
+    decoder_stopping_ = true;
+  }
+  decode_cv_.notify_all();
+  if (decoder_.joinable()) decoder_.join();
+  for (const Deferred& d : deferred_) ddsi_serdata_unref(d.sample);
+  deferred_.clear();
   {
     std::lock_guard lock(queue_mutex_);
     stopping_ = true;
@@ -152,27 +172,101 @@ void ServerChannel::OnWriterMatched(dds_entity_t, dds_publication_matched_status
 }
 
 void ServerChannel::TakeRequests(dds_entity_t reader) {
-  TakeEachWithInfo<framegraph_wire_Request>(
-      reader,
-      [this](const framegraph_wire_Request& sample, const dds_sample_info_t& info) {
-        IncomingRequest request;
-        request.client = Guid128{sample.header.client_hi, sample.header.client_lo};
-        request.seq = sample.header.seq;
-        request.received = Clock::now();
-        request.declared_ops = sample.ops._length;
-        Prefix writer_prefix;
-        if (!WriterPrefix(info.publication_handle, &writer_prefix)) {
-          std::lock_guard lock(mutex_);
-          ++refused_;
-          return;
-        }
-        if (request.declared_ops >= 1 && request.declared_ops <= kMaxBatchOps) {
-          request.ops.reserve(request.declared_ops);
-          for (std::uint32_t i = 0; i < request.declared_ops; ++i) request.ops.push_back(FromWire(sample.ops._buffer[i]));
-        }
-        Admit(std::move(request), writer_prefix);
-      },
-      [](const dds_sample_info_t&) {});
+  // Serialized (dds_takecdr): deserialising is the big part of a big request's cost, and it is
+  // done here only for small ones (the class comment says why).
+  constexpr std::uint32_t kBatch = 16;
+  ddsi_serdata* samples[kBatch] = {};
+  dds_sample_info_t infos[kBatch];
+  for (;;) {
+    const dds_return_t n = dds_takecdr(reader, samples, kBatch, infos, DDS_ANY_STATE);
+    if (n <= 0) break;
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (infos[i].valid_data && Defer(samples[i], infos[i])) continue;
+      if (infos[i].valid_data) Guarded("request listener", [&] { Decode(samples[i], infos[i], Clock::now()); });
+      ddsi_serdata_unref(samples[i]);
+    }
+    if (static_cast<std::uint32_t>(n) < kBatch) break;
+  }
+}
+
+bool ServerChannel::Defer(ddsi_serdata* sample, const dds_sample_info_t& info) {
+  const std::size_t bytes = ddsi_serdata_size(sample);
+  {
+    std::lock_guard lock(decode_mutex_);
+    const bool behind_its_writer = deferred_by_writer_.contains(info.publication_handle);
+    if (bytes <= options_.inline_decode_bytes && !behind_its_writer) return false;
+    if (deferred_bytes_ + bytes <= options_.max_deferred_bytes) {
+      deferred_.push_back(Deferred{sample, info, bytes, Clock::now()});
+      deferred_bytes_ += bytes;
+      ++deferred_by_writer_[info.publication_handle];
+      decode_cv_.notify_one();
+      return true;
+    }
+  }
+  // Over the bound: refused, as a request over max_unverified_requests is (its client times out).
+  ddsi_serdata_unref(sample);
+  std::lock_guard lock(mutex_);
+  ++refused_;
+  return true;
+}
+
+void ServerChannel::Decode(ddsi_serdata* sample, const dds_sample_info_t& info, Clock::time_point received) {
+  // A fresh sample each time, its contents freed after: Cyclone's deserialiser would reuse the
+  // strings of a previous sample, which is unsafe when a union member changed type.
+  framegraph_wire_Request request{};
+  struct Free {
+    framegraph_wire_Request* p;
+    ~Free() { dds_sample_free(p, &framegraph_wire_Request_desc, DDS_FREE_CONTENTS); }
+  } const free_contents{&request};
+  if (!ddsi_serdata_to_sample(sample, &request, nullptr, nullptr)) {
+    std::lock_guard lock(mutex_);
+    ++refused_;
+    return;
+  }
+  HandleRequest(request, info, received);
+}
+
+void ServerChannel::DecoderLoop() {
+  if (options_.decoder_nice > 0) {
+    // Per thread on Linux: only this thread yields.
+    const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+    if (::setpriority(PRIO_PROCESS, tid, options_.decoder_nice) != 0) Logger()->debug("request decoder: setpriority failed");
+  }
+  std::unique_lock lock(decode_mutex_);
+  for (;;) {
+    decode_cv_.wait(lock, [this] { return decoder_stopping_ || !deferred_.empty(); });
+    if (decoder_stopping_) return;
+    const Deferred d = deferred_.front();
+    deferred_.pop_front();
+    deferred_bytes_ -= d.bytes;
+    lock.unlock();
+    Guarded("request decoder", [&] { Decode(d.sample, d.info, d.received); });
+    ddsi_serdata_unref(d.sample);
+    lock.lock();
+    // Only now, after the handler has it: the writer's next request may then be decoded inline.
+    auto it = deferred_by_writer_.find(d.info.publication_handle);
+    if (it != deferred_by_writer_.end() && --it->second == 0) deferred_by_writer_.erase(it);
+  }
+}
+
+void ServerChannel::HandleRequest(const framegraph_wire_Request& sample, const dds_sample_info_t& info,
+                                  Clock::time_point received) {
+  IncomingRequest request;
+  request.client = Guid128{sample.header.client_hi, sample.header.client_lo};
+  request.seq = sample.header.seq;
+  request.received = received;
+  request.declared_ops = sample.ops._length;
+  Prefix writer_prefix;
+  if (!WriterPrefix(info.publication_handle, &writer_prefix)) {
+    std::lock_guard lock(mutex_);
+    ++refused_;
+    return;
+  }
+  if (request.declared_ops >= 1 && request.declared_ops <= kMaxBatchOps) {
+    request.ops.reserve(request.declared_ops);
+    for (std::uint32_t i = 0; i < request.declared_ops; ++i) request.ops.push_back(FromWire(sample.ops._buffer[i]));
+  }
+  Admit(std::move(request), writer_prefix);
 }
 
 bool ServerChannel::WriterPrefix(dds_instance_handle_t publication, Prefix* prefix) {

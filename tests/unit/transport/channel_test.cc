@@ -31,6 +31,10 @@ struct EchoServer {
     channel = std::make_unique<ServerChannel>(
         participant.get(), options,
         [this](IncomingRequest&& request) {
+          {
+            std::lock_guard lock(mutex);
+            log.push_back(Handled{request.seq, request.declared_ops, std::this_thread::get_id()});
+          }
           handled.fetch_add(1);
           channel->Reply(request.client, request.seq, {});
         },
@@ -47,6 +51,13 @@ struct EchoServer {
   std::atomic<int> handled{0};
   std::mutex mutex;
   std::set<std::string> gone;
+  /// Every request handled, in the order the handler saw them, and the thread it ran on.
+  struct Handled {
+    std::uint64_t seq;
+    std::uint32_t ops;
+    std::thread::id thread;
+  };
+  std::vector<Handled> log;
 };
 
 /// A client channel on its own participant, recording the sequence numbers it got back.
@@ -66,6 +77,24 @@ struct EchoClient {
     while (!channel->TrySend(request)) std::this_thread::sleep_for(100us);
   }
   void Send(std::uint64_t seq) { Send(seq, channel->id()); }
+  /// A request of `n` convert ops (about 50 serialized bytes each; the echo server decodes but
+  /// does not run them).
+  void SendOps(std::uint64_t seq, std::uint32_t n) {
+    std::vector<framegraph_wire_Op> ops(n);
+    for (auto& op : ops) {
+      op._d = 7;  // convert
+      op._u.convert.euler_sequence = const_cast<char*>("");
+    }
+    framegraph_wire_Request request{};
+    request.header.client_hi = channel->id().hi;
+    request.header.client_lo = channel->id().lo;
+    request.header.seq = seq;
+    request.ops._buffer = ops.data();
+    request.ops._length = n;
+    request.ops._maximum = n;
+    request.ops._release = false;
+    while (!channel->TrySend(request)) std::this_thread::sleep_for(100us);
+  }
   std::size_t received() {
     std::lock_guard lock(mutex);
     return seqs.size();
@@ -187,6 +216,52 @@ TEST(ChannelTest, WildcardReplyReadersDoNotLockClientsOut) {
   for (auto& c : clients) ASSERT_TRUE(c->channel->WaitConnected(10s));
   for (auto& c : clients) c->Send(1);
   for (std::size_t i = 0; i < clients.size(); ++i) EXPECT_TRUE(clients[i]->WaitReplies(1, 10s)) << "client " << i;
+}
+
+// Big requests are decoded on the channel's decoder thread, not the receive thread, and a client's
+// small requests sent behind its big ones still reach the handler after them, in order.
+TEST(ChannelTest, BigRequestsAreDecodedOffTheReceiveThreadAndKeepTheirClientsOrder) {
+  EchoServer server;
+  EchoClient client;
+  ASSERT_TRUE(client.channel->WaitConnected(10s));
+  // A small request alone first: decoded on the receive thread.
+  client.Send(1);
+  ASSERT_TRUE(client.WaitReplies(1, 10s));
+  // Then big (512 ops, ~25 kB) and small (0 ops) requests interleaved, sent without waiting.
+  constexpr std::uint64_t kRequests = 40;
+  for (std::uint64_t s = 2; s <= kRequests; ++s) {
+    if (s % 2 == 0) {
+      client.SendOps(s, 512);
+    } else {
+      client.Send(s);
+    }
+  }
+  ASSERT_TRUE(client.WaitReplies(kRequests, 20s)) << client.received() << " replies";
+  std::lock_guard lock(server.mutex);
+  ASSERT_EQ(server.log.size(), kRequests);
+  std::set<std::thread::id> big_threads;
+  for (std::uint64_t s = 1; s <= kRequests; ++s) {
+    EXPECT_EQ(server.log[s - 1].seq, s) << "handled out of order";
+    if (server.log[s - 1].ops == 512) big_threads.insert(server.log[s - 1].thread);
+  }
+  ASSERT_EQ(big_threads.size(), 1u) << "every big request on the one decoder thread";
+  EXPECT_NE(*big_threads.begin(), server.log[0].thread) << "the lone small request was decoded inline";
+  EXPECT_EQ(server.channel->counters().refused_requests, 0u);
+}
+
+// The decoder's queue is bounded: a big request that does not fit is refused, not kept.
+TEST(ChannelTest, BigRequestsBeyondTheDecoderBoundAreRefused) {
+  ServerChannel::Options options;
+  options.max_deferred_bytes = 1000;  // below one 512-op request
+  EchoServer server(options);
+  EchoClient client;
+  ASSERT_TRUE(client.channel->WaitConnected(10s));
+  client.SendOps(1, 512);
+  client.Send(2);
+  ASSERT_TRUE(client.WaitReplies(1, 10s));
+  ASSERT_TRUE(Eventually([&] { return server.channel->counters().refused_requests == 1; }, 10s));
+  std::lock_guard lock(client.mutex);
+  EXPECT_EQ(client.seqs, (std::vector<std::uint64_t>{2}));
 }
 
 // A client's state goes when its reply reader does; a late reply to it is dropped, not a reason

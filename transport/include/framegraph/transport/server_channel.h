@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <dds/dds.h>
+#include <dds/ddsi/ddsi_serdata.h>
 
 #include "framegraph.h"
 #include "framegraph/core/result.h"
@@ -82,9 +83,19 @@ struct IncomingRequest {
 /// reader's instance handle, so any number of other readers in the partition, e.g. wildcard "*"
 /// tools, changes nothing).
 ///
+/// Big requests are decoded off the receive thread. Cyclone runs the request listener on its
+/// receive thread, the one thread that takes every packet of the participant; deserialising and
+/// decoding a 4096-op batch there took 2.7 ms, during which every other client's single lookup
+/// waited (a flooding client pushed the others' p99 to 4-5x). The listener takes requests in their
+/// serialized form (dds_takecdr); those over Options::inline_decode_bytes go, in arrival order, to
+/// the channel's decoder thread, which runs at a low priority (Options::decoder_nice) and hands
+/// them on exactly as the listener would. A writer's later requests follow its earlier ones
+/// through that queue while it has any there, so each client's requests still reach the handler
+/// in the order it sent them. The queue is bounded (Options::max_deferred_bytes).
+///
 /// Thread-safety: Reply() and the accessors may be called from any thread. The request handler
 /// runs on a Cyclone listener thread (or, for a request that waited for verification, on the
-/// owner thread). Non-copyable, non-movable (Cyclone holds pointers to it).
+/// owner thread; for a big request, on the decoder thread). Non-copyable, non-movable (Cyclone holds pointers to it).
 class ServerChannel {
  public:
   using Clock = std::chrono::steady_clock;
@@ -104,6 +115,15 @@ class ServerChannel {
     /// The subjects a requesting participant is recognised as (IncomingRequest::subject), once
     /// per client when it is verified. Null: none (every request's subject is nullptr).
     std::shared_ptr<const SubjectDirectory> subjects;
+    /// Requests of more serialized bytes than this (batches of about 100 lookups and more) are
+    /// decoded on the decoder thread; smaller ones on the receive thread, without a hand-off.
+    std::size_t inline_decode_bytes = 8 * 1024;
+    /// Serialized bytes waiting for the decoder thread at most; a request that would have to wait
+    /// beyond that is refused (counted in refused_requests; its client times out).
+    std::size_t max_deferred_bytes = std::size_t{64} << 20;
+    /// The decoder thread's nice value (0 to 19), as the server's workers: big requests yield the
+    /// CPU to the receive thread.
+    int decoder_nice = 10;
   };
 
   /// Called for each request of a verified client; the request is the handler's to keep.
@@ -164,6 +184,14 @@ class ServerChannel {
   static void OnSubscriptionData(dds_entity_t reader, void* arg);
   static void OnWriterMatched(dds_entity_t writer, dds_publication_matched_status_t status, void* arg);
   void TakeRequests(dds_entity_t reader);
+  /// Queues a serialized request for the decoder thread if it is big, or if its writer already
+  /// has requests queued there (order). Takes over the reference when it returns true; refuses
+  /// (and releases) one that does not fit in max_deferred_bytes.
+  bool Defer(ddsi_serdata* sample, const dds_sample_info_t& info);
+  /// Deserialises one request sample and hands it on (HandleRequest). Does not release it.
+  void Decode(ddsi_serdata* sample, const dds_sample_info_t& info, Clock::time_point received);
+  void HandleRequest(const framegraph_wire_Request& sample, const dds_sample_info_t& info, Clock::time_point received);
+  void DecoderLoop();
   void TakeSubscriptions(dds_entity_t reader);
   /// The GUID prefix of the writer of a request sample (cached by publication handle).
   bool WriterPrefix(dds_instance_handle_t publication, std::array<std::uint8_t, 12>* prefix);
@@ -222,6 +250,22 @@ class ServerChannel {
   Entity request_subscriber_;   // in this replica's ServerPartition
   Entity request_reader_;
   std::thread owner_;
+
+  /// A request waiting for the decoder thread: a reference to Cyclone's serialized sample.
+  struct Deferred {
+    ddsi_serdata* sample;
+    dds_sample_info_t info;
+    std::size_t bytes;
+    Clock::time_point received;  ///< when the listener took it
+  };
+  std::mutex decode_mutex_;  // guards the decoder's queue and its counts
+  std::condition_variable decode_cv_;
+  std::deque<Deferred> deferred_;
+  /// Per writer (publication handle): its requests in deferred_ or being decoded.
+  std::unordered_map<dds_instance_handle_t, std::size_t> deferred_by_writer_;
+  std::size_t deferred_bytes_ = 0;
+  bool decoder_stopping_ = false;
+  std::thread decoder_;
 };
 
 }  // namespace framegraph::transport
