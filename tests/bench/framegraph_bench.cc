@@ -170,9 +170,22 @@ struct SegmentReads {
 
   double At(framegraph::core::QueryTime t) const {
     if constexpr (kDirect) {
-      const auto r = view.Lookup("world", "f10", t);
-      if (!r || !r->ok()) std::abort();
-      return (*r)->X_target_source.translation().x();
+      // No answer (nullopt) is a read the writer kept tearing: the client retries it (ShmReader),
+      // and so does the bench, counting it. An answer that is an error is a bug.
+      for (int attempt = 0; attempt < 1000; ++attempt) {
+        const auto r = view.Lookup("world", "f10", t);
+        if (!r) {
+          refused.fetch_add(1, std::memory_order_relaxed);
+          continue;
+        }
+        if (!r->ok()) {
+          std::fprintf(stderr, "framegraph-bench: segment lookup failed: %s\n", r->error().message.c_str());
+          std::abort();
+        }
+        return (*r)->X_target_source.translation().x();
+      }
+      std::fprintf(stderr, "framegraph-bench: segment lookup refused 1000 times in a row\n");
+      std::abort();
     } else {
       framegraph::core::LookupRequest r;
       r.query.target = "world";
@@ -190,6 +203,7 @@ struct SegmentReads {
 
   framegraph::transport::ShmMapping mapping;
   framegraph::core::SegmentView view;
+  mutable std::atomic<std::int64_t> refused{0};  ///< torn reads retried (kDirect)
 };
 
 /// The graph mirrored into a POSIX shared-memory segment (what framegraphd --shm keeps), read
@@ -446,6 +460,9 @@ void LookupUnderWriter(benchmark::State& state, int readers) {
   // Load-independent contention measure: reader CPU time per lookup over all reader threads. If
   // readers do not contend, it stays flat from 1 to 2 readers.
   state.counters["reader_cpu_ns_per_lookup"] = static_cast<double>(cpu_total) / static_cast<double>(total);
+  if constexpr (requires { b->reads.refused; }) {
+    state.counters["torn_reads_retried"] = static_cast<double>(b->reads.refused.load());
+  }
 }
 
 void BM_Lookup_Chain10_Interpolated(benchmark::State& state) { LookupInterpolated<FramegraphBackend>(state); }
