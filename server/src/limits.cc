@@ -16,6 +16,9 @@ ServerLimits LimitsFrom(const config::ServerConfig& config) {
   if (config.has_stats_period_ms()) l.stats_period = std::chrono::milliseconds(config.stats_period_ms());
   if (config.has_worker_threads()) l.work.threads = config.worker_threads();
   if (config.has_worker_nice()) l.work.nice = config.worker_nice();
+  // The reply channel's decoder thread does the first part of the same queued work (decoding big
+  // requests), so it runs at the workers' priority.
+  l.channel.decoder_nice = l.work.nice;
   if (config.has_replica_discovery_ms()) l.catch_up.discovery = std::chrono::milliseconds(config.replica_discovery_ms());
   if (config.has_replica_catch_up_ms()) l.catch_up.max_wait = std::chrono::milliseconds(config.replica_catch_up_ms());
 

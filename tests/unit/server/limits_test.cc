@@ -46,11 +46,15 @@ TEST(LimitsConfigTest, DefaultsAndOverrides) {
   EXPECT_EQ(d.max_reply_bytes, 16u << 20);
   EXPECT_EQ(d.stats_period, std::chrono::milliseconds(1000));
   EXPECT_EQ(d.dispatch.future_stamp_tolerance, std::chrono::seconds(60));
+  EXPECT_EQ(d.work.nice, 10);
+  EXPECT_EQ(d.channel.decoder_nice, 10);
 
   const ServerLimits l = LimitsFrom(ParseConfig(
-      R"({"workerThreads": 3, "statsPeriodMs": 250, "limits": {"maxClients": 7, "maxPendingWaitsPerClient": 2,
+      R"({"workerThreads": 3, "workerNice": 17, "statsPeriodMs": 250, "limits": {"maxClients": 7, "maxPendingWaitsPerClient": 2,
           "maxQueuedOpsPerClient": 100, "maxReplyBytes": 65536, "futureStampToleranceS": 0}})"));
   EXPECT_EQ(l.work.threads, 3u);
+  EXPECT_EQ(l.work.nice, 17);
+  EXPECT_EQ(l.channel.decoder_nice, 17);  // the decoder does queued work's first part
   EXPECT_EQ(l.stats_period, std::chrono::milliseconds(250));
   EXPECT_EQ(l.channel.max_clients, 7u);
   EXPECT_EQ(l.dispatch.max_pending_waits_per_client, 2u);
