@@ -89,9 +89,13 @@ for round in $(seq 1 "$ROUNDS"); do
 done
 
 # ---- 3. in-process tf2 comparison -----------------------------------------------------------
-echo "bench: framegraph-bench --benchmark_min_time=0.3 --benchmark_format=json" >>"$LOG"
+# Repetitions in random order, and their medians: one pass of each benchmark after the other let a
+# noisy phase of the machine land on one side only (framegraph 1.8x one run, tf2's 4.1x the next).
+BENCH_ARGS=(--benchmark_min_time=0.2 --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true
+  --benchmark_report_aggregates_only=true --benchmark_format=json)
+echo "bench: framegraph-bench ${BENCH_ARGS[*]}" >>"$LOG"
 note bench
-timeout -k 5 180 "$BIN/framegraph-bench" --benchmark_min_time=0.3 --benchmark_format=json \
+timeout -k 5 180 "$BIN/framegraph-bench" "${BENCH_ARGS[@]}" \
   >"$RAW/bench.json" 2>"$RAW/bench.err" || note "bench exited $?"
 
 # ---- 4. per-client cost: 16 consumers while 1000 frames are published at 100 Hz --------------

@@ -150,7 +150,12 @@ bench = {}
 b = load("bench")
 if b:
     for x in b.get("benchmarks", []):
-        bench[x["name"]] = x
+        # With repetitions (compare.sh), the median of each; a single run's entry otherwise.
+        if x.get("run_type") == "aggregate":
+            if x.get("aggregate_name") == "median":
+                bench[x["run_name"]] = x
+        else:
+            bench.setdefault(x["name"], x)
 
 # ---- consumers ----------------------------------------------------------------------------
 cons_tf2 = lines("consumers_tf2")
