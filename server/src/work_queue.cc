@@ -1,10 +1,8 @@
 #include "framegraph/server/work_queue.h"
 
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
-
 #include <algorithm>
+
+#include "framegraph/transport/thread_priority.h"
 
 namespace framegraph::server {
 
@@ -93,11 +91,7 @@ std::size_t WorkQueue::queued_clients() const {
 }
 
 void WorkQueue::Work() {
-  if (options_.nice > 0) {
-    // Per thread on Linux (a thread is a task): only this worker yields.
-    const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
-    if (::setpriority(PRIO_PROCESS, tid, options_.nice) != 0) log_->debug("worker: setpriority failed");
-  }
+  if (!transport::SetThisThreadNice(options_.nice)) log_->debug("worker: setpriority failed");
   std::unique_lock lock(mutex_);
   for (;;) {
     cv_.wait(lock, [this] { return stopping_ || !ring_.empty(); });

@@ -42,25 +42,27 @@ core::Reply ErrorReply(core::ErrorCode code) {
 
 core::ServiceResult ResultOf(core::Reply reply) { return core::ServiceResult(std::move(reply)); }
 
+/// A lookup of target <- source at t_ns.
+Expectation LookupAt(int target, int source, std::int64_t t_ns) {
+  Expectation e;
+  e.kind = Expectation::kAt;
+  e.target = target;
+  e.source = source;
+  e.t_ns = t_ns;
+  return e;
+}
+
 // ---- Check ------------------------------------------------------------------------------------
 TEST(LoadCheckTest, ExactInterpolatedLookupIsOk) {
   const Trajectory traj(8, 4, kT0);
-  Expectation e;
-  e.kind = Expectation::kAt;
-  e.target = 1;
-  e.source = 6;
-  e.t_ns = kT0 + 123'456'789;
+  const Expectation e = LookupAt(1, 6, kT0 + 123'456'789);
   std::string why;
   EXPECT_EQ(Check(traj, kPeriod, e, LookupReplyOf(traj, 1, 6, e.t_ns), &why), Verdict::kOk) << why;
 }
 
 TEST(LoadCheckTest, WrongPoseStampOrTypeIsWrong) {
   const Trajectory traj(8, 4, kT0);
-  Expectation e;
-  e.kind = Expectation::kAt;
-  e.target = -1;
-  e.source = 3;
-  e.t_ns = kT0 + 500'000'000;
+  Expectation e = LookupAt(-1, 3, kT0 + 500'000'000);
   std::string why;
   // Another pair's pose.
   EXPECT_EQ(Check(traj, kPeriod, e, LookupReplyOf(traj, -1, 2, e.t_ns), &why), Verdict::kWrong);
@@ -111,11 +113,7 @@ core::Reply FutureReply(std::string_view latest) {
 
 TEST(LoadCheckTest, FutureExtrapolationIsBehindOnlyBeforeTheAskedTimeAndOnTheGrid) {
   const Trajectory traj(8, 4, kT0);
-  Expectation e;
-  e.kind = Expectation::kAt;
-  e.target = 1;
-  e.source = 6;
-  e.t_ns = kT0 + 123'456'789;
+  Expectation e = LookupAt(1, 6, kT0 + 123'456'789);
   std::string why;
   // kT0 = 1'700'000'000 s: 0.12 s is the publisher's 12th period, before the asked 0.123456789 s.
   EXPECT_EQ(Check(traj, kPeriod, e, FutureReply("1700000000.120000"), &why), Verdict::kBehind) << why;

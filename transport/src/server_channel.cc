@@ -1,9 +1,5 @@
 #include "framegraph/transport/server_channel.h"
 
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -11,6 +7,7 @@
 #include <string>
 
 #include "framegraph/transport/take.h"
+#include "framegraph/transport/thread_priority.h"
 #include "framegraph/transport/topics.h"
 #include "framegraph/transport/wire_mapping.h"
 
@@ -181,9 +178,12 @@ void ServerChannel::TakeRequests(dds_entity_t reader) {
     const dds_return_t n = dds_takecdr(reader, samples, kBatch, infos, DDS_ANY_STATE);
     if (n <= 0) break;
     for (dds_return_t i = 0; i < n; ++i) {
-      if (infos[i].valid_data && Defer(samples[i], infos[i])) continue;
-      if (infos[i].valid_data) Guarded("request listener", [&] { Decode(samples[i], infos[i], Clock::now()); });
-      ddsi_serdata_unref(samples[i]);
+      if (!infos[i].valid_data) {
+        ddsi_serdata_unref(samples[i]);
+      } else if (!Defer(samples[i], infos[i])) {  // Defer keeps (or releases) what it takes
+        Guarded("request listener", [&] { Decode(samples[i], infos[i], Clock::now()); });
+        ddsi_serdata_unref(samples[i]);
+      }
     }
     if (static_cast<std::uint32_t>(n) < kBatch) break;
   }
@@ -227,11 +227,7 @@ void ServerChannel::Decode(ddsi_serdata* sample, const dds_sample_info_t& info, 
 }
 
 void ServerChannel::DecoderLoop() {
-  if (options_.decoder_nice > 0) {
-    // Per thread on Linux: only this thread yields.
-    const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
-    if (::setpriority(PRIO_PROCESS, tid, options_.decoder_nice) != 0) Logger()->debug("request decoder: setpriority failed");
-  }
+  if (!SetThisThreadNice(options_.decoder_nice)) Logger()->debug("request decoder: setpriority failed");
   std::unique_lock lock(decode_mutex_);
   for (;;) {
     decode_cv_.wait(lock, [this] { return decoder_stopping_ || !deferred_.empty(); });
