@@ -116,6 +116,10 @@ struct CallEngine::Pending {
   transport::Guid128 slot{};
   bool holds_hedge_slot = false;
   transport::Guid128 hedge_slot{};
+  /// Guarded by mutex_: taken out of pending_ (answered or ended). Its places were given back
+  /// then, and none may be taken for it afterwards: a place taken by a thread that had not yet
+  /// seen the end would never be given back, and a replica's window would shrink for good.
+  bool ended = false;
   /// Every op is safe to repeat (lookups, can_transform, transform_point/pose, convert, frames,
   /// graph, stats, ping, and set: the same set twice is the set once). Stream create/delete are
   /// at-most-once. Slow calls are repeated only when their replica is known to be gone.
@@ -270,6 +274,7 @@ CallEngine::SendOutcome CallEngine::TrySend(Pending& p, core::Error* error, bool
       // The target and a place in its window together, under the lock: one uncontended lock per
       // call, the price of keeping every unanswered request in the writer's history.
       std::lock_guard lock(mutex_);
+      if (p.ended) return SendOutcome::kEnded;
       if (!p.has_target) {
         p.has_target = PickTargetLocked(nullptr, &p.target);
         if (!p.has_target) {
@@ -282,6 +287,7 @@ CallEngine::SendOutcome CallEngine::TrySend(Pending& p, core::Error* error, bool
         return SendOutcome::kWindowFull;
       }
       target = p.target;
+      if (options_.hedge) TakeHedgePlaceLocked(p);
     }
     transport::WireRequest wire(channel_->id(), p.seq, p.ops);
     p.sent_at_ns.store(Clock::now().time_since_epoch().count(), std::memory_order_relaxed);
@@ -291,6 +297,7 @@ CallEngine::SendOutcome CallEngine::TrySend(Pending& p, core::Error* error, bool
       // Its writer went with the replica (RefreshServers): once more, to whichever is left.
       {
         std::lock_guard lock(mutex_);
+        if (p.ended) return SendOutcome::kEnded;
         p.has_target = PickTargetLocked(&target, &p.target);
         if (p.has_target && !p.probe && !AcquireSlotLocked(p, p.target)) {
           ReleaseSlotsLocked(p);
@@ -298,12 +305,20 @@ CallEngine::SendOutcome CallEngine::TrySend(Pending& p, core::Error* error, bool
           return SendOutcome::kWindowFull;
         }
         target = p.target;
+        if (options_.hedge) TakeHedgePlaceLocked(p);
       }
       if (p.has_target) outcome = channel_->TrySend(target, wire.get());
     }
     if (outcome == Outcome::kSent) {
       p.sent.store(true, std::memory_order_relaxed);
-      if (options_.hedge) Hedge(p);
+      transport::Guid128 second;
+      bool hedge = false;
+      if (options_.hedge) {
+        std::lock_guard lock(mutex_);
+        hedge = p.holds_hedge_slot;  // false once the call has ended: its reply already came
+        second = p.hedge_slot;
+      }
+      if (hedge) Hedge(p, second);
       return SendOutcome::kSent;
     }
     not_sent();
@@ -336,6 +351,13 @@ bool CallEngine::AcquireSlotLocked(Pending& p, const transport::Guid128& server)
   p.holds_slot = true;
   p.slot = server;
   return true;
+}
+
+int CallEngine::places_held() const {
+  std::lock_guard lock(mutex_);
+  int n = 0;
+  for (const auto& entry : in_flight_) n += entry.second;
+  return n;
 }
 
 void CallEngine::ReleaseOneLocked(const transport::Guid128& server) {
@@ -395,27 +417,26 @@ void CallEngine::DrainWindow() {
   }
 }
 
-void CallEngine::Hedge(Pending& p) {
+void CallEngine::TakeHedgePlaceLocked(Pending& p) {
+  if (p.holds_hedge_slot) {  // from an earlier target (TrySend picked again): chosen afresh
+    p.holds_hedge_slot = false;
+    ReleaseOneLocked(p.hedge_slot);
+  }
   // Quick idempotent calls only: a set waits for the other replicas and a wait for its transform,
   // so for them a second copy buys nothing; probes are addressed to one replica on purpose.
-  if (p.probe || !p.repeatable || p.slow || p.attempts > 0) return;
-  transport::Guid128 second;
-  bool found = false;
-  {
-    std::lock_guard lock(mutex_);
-    for (const transport::Guid128& s : servers_) {
-      if (s != p.target && channel_->Connected(s)) {
-        // A full window there: no second copy (the call still has its first).
-        if (p.holds_hedge_slot || !TakePlaceLocked(s)) return;
-        p.holds_hedge_slot = true;
-        p.hedge_slot = s;
-        second = s;
-        found = true;
-        break;
-      }
+  if (p.ended || p.probe || !p.repeatable || p.slow || p.attempts > 0) return;
+  for (const transport::Guid128& s : servers_) {
+    if (s != p.target && channel_->Connected(s)) {
+      // A full window there: no second copy (the call still has its first).
+      if (!TakePlaceLocked(s)) return;
+      p.holds_hedge_slot = true;
+      p.hedge_slot = s;
+      return;
     }
   }
-  if (!found) return;
+}
+
+void CallEngine::Hedge(Pending& p, const transport::Guid128& second) {
   bool sent = false;
   try {
     transport::WireRequest wire(channel_->id(), p.seq, p.ops);
@@ -427,7 +448,7 @@ void CallEngine::Hedge(Pending& p) {
   }
   if (!sent) {
     std::lock_guard lock(mutex_);
-    if (p.holds_hedge_slot) {
+    if (p.holds_hedge_slot && p.hedge_slot == second) {
       p.holds_hedge_slot = false;
       ReleaseOneLocked(p.hedge_slot);
     }
@@ -449,6 +470,7 @@ CallEngine::SendOutcome CallEngine::SendOrRetry(const std::shared_ptr<Pending>& 
   switch (outcome) {
     case SendOutcome::kSent:
     case SendOutcome::kWindowFull:  // queued for the window
+    case SendOutcome::kEnded:
       break;
     case SendOutcome::kThrottled:
       QueueThrottled(p->seq);
@@ -519,6 +541,7 @@ std::shared_ptr<CallEngine::Pending> CallEngine::Take(std::uint64_t seq) {
   if (it == pending_.end()) return nullptr;
   std::shared_ptr<Pending> p = std::move(it->second);
   pending_.erase(it);
+  p->ended = true;
   ReleaseSlotsLocked(*p);  // answered or ended: its places in the windows go to waiting calls
   return p;
 }
@@ -687,7 +710,7 @@ bool CallEngine::Resend(const std::shared_ptr<Pending>& p, const transport::Guid
   std::vector<ServiceOp> ops;
   {
     std::lock_guard lock(mutex_);
-    if (!pending_.contains(p->seq)) return true;
+    if (p->ended) return true;
     if (!AcquireSlotLocked(*p, to)) {
       // The new replica's window is full: the call waits for a place there, and gives back the
       // one it held at the replica it leaves.

@@ -110,6 +110,9 @@ class CallEngine {
   std::uint64_t window_waits() const { return window_waits_.load(std::memory_order_relaxed); }
   /// The most calls in flight to one replica at once so far (at most kMaxCallsInFlightPerReplica).
   int max_in_flight() const { return max_in_flight_.load(std::memory_order_relaxed); }
+  /// Places held now in all replicas' windows: one per request written and not yet answered or
+  /// ended, a hedged copy counted on its own. 0 whenever no call is in flight.
+  int places_held() const;
   /// The replica calls go to now ({0,0}: none chosen yet).
   transport::Guid128 preferred_server() const;
   /// The replicas known (discovered) now whose request reader has matched this client's writer.
@@ -117,10 +120,15 @@ class CallEngine {
 
  private:
   struct Pending;
-  /// kWindowFull: not sent, and queued for the window (DrainWindow sends it).
-  enum class SendOutcome { kSent, kThrottled, kFailed, kWindowFull };
-  /// Options::hedge: `p`, just sent to its target, goes to one other connected replica too.
-  void Hedge(Pending& p);
+  /// kWindowFull: not sent, and queued for the window (DrainWindow sends it). kEnded: not sent,
+  /// because the call had already ended (its deadline, or Close) and holds no place any more.
+  enum class SendOutcome { kSent, kThrottled, kFailed, kWindowFull, kEnded };
+  /// Under mutex_, before `p`'s first copy is written (Options::hedge): a place in the window of
+  /// one other connected replica, for the second copy. Taken before the first write, so the reply
+  /// to that write, which may come before the writer has returned, finds it and gives it back.
+  void TakeHedgePlaceLocked(Pending& p);
+  /// Options::hedge: `p`, just sent to its target, goes to `second` too (its place taken above).
+  void Hedge(Pending& p, const transport::Guid128& second);
 
   /// The pending call for `ops`, or the results that answer it at once (refused before sending).
   std::shared_ptr<Pending> Prepare(std::vector<core::ServiceOp>& ops, Clock::time_point start,
@@ -218,7 +226,8 @@ class CallEngine {
   std::unordered_map<std::uint64_t, std::shared_ptr<Pending>> pending_;
   std::deque<std::uint64_t> unsent_;     // waiting for the probe, in call order
   std::deque<std::uint64_t> throttled_;  // refused by the throttled writer, retried in call order
-  /// Calls in flight (holding a place in the window) per replica; entries at 0 are erased.
+  /// Places held in replicas' windows (a call's request, a hedged copy) per replica; entries at 0
+  /// are erased, so this is empty whenever no call is in flight.
   std::unordered_map<transport::Guid128, int, transport::Guid128Hash> in_flight_;
   std::deque<std::uint64_t> window_waiting_;  // waiting for a place in a window, in call order
   bool drain_scheduled_ = false;              // DrainWindow is posted

@@ -312,6 +312,7 @@ std::uint64_t Client::mismatched_replies() const { return impl_->engine.mismatch
 std::uint64_t Client::throttled_sends() const { return impl_->engine.throttled_sends(); }
 std::uint64_t Client::failovers() const { return impl_->engine.failovers(); }
 std::uint64_t Client::hedged() const { return impl_->engine.hedged(); }
+int Client::requests_in_flight() const { return impl_->engine.places_held(); }
 std::uint64_t Client::shm_answered() const { return impl_->shm ? impl_->shm->answered() : 0; }
 std::uint64_t Client::shm_mappings() const { return impl_->shm ? impl_->shm->mappings() : 0; }
 std::string Client::shm_why_not() const { return impl_->shm ? impl_->shm->why_not() : "ClientOptions::via is dds"; }

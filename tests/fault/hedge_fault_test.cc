@@ -1,6 +1,8 @@
 // Hedged requests (ClientOptions::hedge): each quick idempotent call goes to two replicas and the
-// first reply wins. With it on, both replicas receive every call, and a SIGSTOPped replica costs
-// no failover delay (printed, not asserted); with it off, only one replica receives them. The
+// first reply wins. With it on, the other replica receives every call not already answered when
+// its first write returned, every call to a SIGSTOPped replica is hedged, and that costs no
+// failover delay (printed, not asserted); with it off, only one replica receives them. Either
+// way no answered call keeps a place in a replica's window. The
 // per-replica request counts come from each replica's /metrics, so reading them sends no request.
 // Bounded (ctest TIMEOUT 60), own domain, loopback only.
 #include <signal.h>
@@ -10,6 +12,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -81,15 +84,28 @@ TEST_P(HedgeTest, BothReplicasGetEachCallOnlyWhenHedging) {
   const long before0 = other.Requests(), before1 = preferred.Requests();
   const std::uint64_t hedged_before = c.hedged();
   const Calls normal = Lookups(c, kCalls);
-  const long got0 = other.Requests() - before0, got1 = preferred.Requests() - before1;
-  std::printf("hedge %s: %d lookups, %ld errors; requests received: preferred replica %ld, other %ld; %llu hedged\n",
-              hedge ? "on" : "off", kCalls, normal.errors, got1, got0,
-              static_cast<unsigned long long>(c.hedged() - hedged_before));
+  const auto hedged = static_cast<long>(c.hedged() - hedged_before);
+  // The first reply wins, so the slower replica may still have copies to take when the calls
+  // return: its count is read until it has them all (or 10 s have passed).
+  long got0 = 0, got1 = 0;
+  const long want0 = hedged;
+  for (const auto until = Clock::now() + 10s;;) {
+    got0 = other.Requests() - before0;
+    got1 = preferred.Requests() - before1;
+    if ((got0 >= want0 && got1 >= kCalls) || Clock::now() >= until) break;
+    std::this_thread::sleep_for(20ms);
+  }
+  std::printf("hedge %s: %d lookups, %ld errors; requests received: preferred replica %ld, other %ld; %ld hedged\n",
+              hedge ? "on" : "off", kCalls, normal.errors, got1, got0, hedged);
   EXPECT_EQ(normal.errors, 0);
+  EXPECT_EQ(c.requests_in_flight(), 0) << "answered calls kept places in a replica's window";
   EXPECT_GE(got1, kCalls);
   if (hedge) {
-    EXPECT_GE(got0, kCalls) << "the other replica did not get every call";
-    EXPECT_GE(c.hedged() - hedged_before, static_cast<std::uint64_t>(kCalls));
+    // A call whose reply came before its first write had returned needs no copy (and gets none),
+    // so not every call is hedged here; every copy sent reaches the other replica.
+    EXPECT_GT(hedged, 0);
+    EXPECT_LE(hedged, kCalls);
+    EXPECT_GE(got0, hedged) << "the other replica did not get every copy";
   } else {
     EXPECT_LE(got0, 5) << "the other replica got calls without hedging";
     EXPECT_EQ(c.hedged(), 0u);
@@ -104,6 +120,7 @@ TEST_P(HedgeTest, BothReplicasGetEachCallOnlyWhenHedging) {
   std::printf("hedge %s, preferred replica SIGSTOPped: 50 lookups, %ld errors, longest call %.2f ms, %llu failovers\n",
               hedge ? "on" : "off", stopped.errors, Ms(stopped.longest), static_cast<unsigned long long>(c.failovers() - failovers_before));
   EXPECT_EQ(stopped.errors, 0);
+  EXPECT_EQ(c.requests_in_flight(), 0);
   // Not asserted: that no call waited for a failover (a timing claim: on a loaded machine the
   // other replica too may take longer than failover_delay). Asserted: every call was hedged.
   if (hedge) {

@@ -12,7 +12,16 @@ namespace framegraph::transport {
 /// One replica's request writer, in the replica's request partition.
 struct ClientChannel::ServerWriter {
   Guid128 server;
-  // Declaration order is destruction order reversed: the writer goes before its publisher.
+  ClientChannel* channel = nullptr;
+  /// The writer's matched readers, kept by its publication-matched listener. Connected() reads
+  /// this rather than asking Cyclone: dds_get_publication_matched_status takes the writer's lock,
+  /// which a write holds while it delivers to a reader in this process, and that delivery can run
+  /// a server's listener, its inline reply, and the client's reply handler, which takes the call
+  /// engine's lock. The engine asks Connected() under that lock, so asking Cyclone deadlocked a
+  /// client and a server in one process (seen in CallEngineTest.HedgedCallsGiveBackEveryPlaceTheyTook).
+  std::atomic<std::int32_t> matched{0};
+  // Declaration order is destruction order reversed: the writer goes before its publisher, and
+  // both before the fields above, which its listener reads until dds_delete has returned.
   Entity publisher;
   Entity writer;
 };
@@ -118,9 +127,10 @@ Guid128 ClientChannel::ReplySource(dds_instance_handle_t writer) {
   return server;
 }
 
-void ClientChannel::OnRequestMatched(dds_entity_t /*writer*/, dds_publication_matched_status_t /*status*/,
-                                     void* arg) {
-  auto* self = static_cast<ClientChannel*>(arg);
+void ClientChannel::OnRequestMatched(dds_entity_t /*writer*/, dds_publication_matched_status_t status, void* arg) {
+  auto* w = static_cast<ServerWriter*>(arg);
+  w->matched.store(static_cast<std::int32_t>(status.current_count), std::memory_order_release);
+  ClientChannel* self = w->channel;
   try {
     if (self->on_matched_) self->on_matched_();
   } catch (const std::exception& e) {
@@ -210,13 +220,15 @@ std::vector<Guid128> ClientChannel::SyncServers() {
   for (const Discovered& d : fresh) {
     auto w = std::make_shared<ServerWriter>();
     w->server = d.server;
+    w->channel = this;
     try {
       w->publisher = Entity(dds_create_publisher(participant_, Qos().Partition(d.partition.c_str()).get(), nullptr),
                             "dds_create_publisher(request)");
-      Listener listener(this);
-      if (on_matched_) dds_lset_publication_matched_arg(listener.get(), &ClientChannel::OnRequestMatched, this, true);
+      // The listener is given the ServerWriter, which outlives the writer (see its fields).
+      Listener listener(w.get());
+      dds_lset_publication_matched_arg(listener.get(), &ClientChannel::OnRequestMatched, w.get(), true);
       w->writer = Entity(dds_create_writer(w->publisher.get(), request_topic_.get(), RequestWriterQos().get(),
-                                           on_matched_ ? listener.get() : nullptr),
+                                           listener.get()),
                          "dds_create_writer(request)");
     } catch (const std::exception& e) {
       Logger()->error("request writer for {}: {}", d.partition, e.what());
@@ -236,23 +248,17 @@ std::vector<Guid128> ClientChannel::Servers() const {
   return out;
 }
 
-namespace {
-bool WriterMatched(dds_entity_t writer) {
-  dds_publication_matched_status_t pub{};
-  if (dds_get_publication_matched_status(writer, &pub) < 0) return false;
-  return pub.current_count > 0;
-}
-}  // namespace
+bool ClientChannel::WriterMatched(const ServerWriter& w) { return w.matched.load(std::memory_order_acquire) > 0; }
 
 bool ClientChannel::Connected() const {
   std::shared_lock lock(writers_mutex_);
-  return std::any_of(writers_.begin(), writers_.end(), [](const auto& w) { return WriterMatched(w->writer.get()); });
+  return std::any_of(writers_.begin(), writers_.end(), [](const auto& w) { return WriterMatched(*w); });
 }
 
 bool ClientChannel::Connected(const Guid128& server) const {
   std::shared_lock lock(writers_mutex_);
   for (const auto& w : writers_) {
-    if (w->server == server) return WriterMatched(w->writer.get());
+    if (w->server == server) return WriterMatched(*w);
   }
   return false;
 }
@@ -287,7 +293,7 @@ bool ClientChannel::TrySend(const framegraph_wire_Request& request) {
   {
     std::shared_lock lock(writers_mutex_);
     for (const auto& w : writers_) {
-      if (WriterMatched(w->writer.get())) {
+      if (WriterMatched(*w)) {
         target = w->server;
         found = true;
         break;

@@ -375,6 +375,107 @@ TEST(CallEngineTest, CallsBeyondTheWindowWaitAndEveryOneIsAnswered) {
   EXPECT_GE(server.max_held(), static_cast<std::size_t>(transport::kRequestHistory / 2));
 }
 
+/// A replica that answers every other lookup at once, inside the listener (so, for a client in
+/// this process, before the client's write has returned: local delivery runs in the writer's
+/// thread) and the rest from its own thread 0.2 ms later (after the write has returned).
+class HalfDeferringServer {
+ public:
+  HalfDeferringServer() : participant_(static_cast<dds_domainid_t>(Domain())) {
+    channel_ = std::make_unique<transport::ServerChannel>(
+        participant_.get(), transport::ServerChannel::Options{},
+        [this](transport::IncomingRequest&& request) {
+          std::optional<std::vector<ServiceOp>> ops = OpsOrPong(*channel_, request);
+          if (!ops) return;
+          if (turn_.fetch_add(1) % 2 == 0) {
+            channel_->Reply(request.client, request.seq, Answers(ops->size()));
+            return;
+          }
+          std::lock_guard lock(mutex_);
+          held_.push_back(Held{request.client, request.seq, ops->size()});
+        },
+        [](const transport::Guid128&) {});
+    replier_ = std::thread([this] {
+      while (!stop_.load()) {
+        std::this_thread::sleep_for(200us);
+        std::vector<Held> now;
+        {
+          std::lock_guard lock(mutex_);
+          now.swap(held_);
+        }
+        for (const Held& h : now) channel_->Reply(h.client, h.seq, Answers(h.n));
+      }
+    });
+  }
+  ~HalfDeferringServer() {
+    stop_.store(true);
+    replier_.join();
+    channel_.reset();
+  }
+
+ private:
+  struct Held {
+    transport::Guid128 client;
+    std::uint64_t seq;
+    std::size_t n;
+  };
+  static std::vector<ServiceResult> Answers(std::size_t n) {
+    return std::vector<ServiceResult>(n, ServiceResult(core::Reply(SomeLookupReply())));
+  }
+  transport::Participant participant_;
+  std::atomic<unsigned> turn_{0};
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;
+  std::vector<Held> held_;
+  std::unique_ptr<transport::ServerChannel> channel_;
+  std::thread replier_;
+};
+
+// Hedged calls from several threads at once against two replicas, each answering some calls
+// before the client's first write has returned and some after: whatever places a call took in
+// the two windows are given back all the same. A place kept by an answered call never comes back,
+// and after 62 of them that replica can take no more calls (a CI run lost its hedges that way;
+// then every call that failed over to the replica waited out its deadline).
+TEST(CallEngineTest, HedgedCallsGiveBackEveryPlaceTheyTook) {
+  HalfDeferringServer a, b;
+  ClientOptions o = Options();
+  o.hedge = true;
+  Client client(o);
+  ASSERT_TRUE(client.WaitForServer(10s));
+  for (int i = 0; i < 500 && client.replicas().size() < 2; ++i) std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(client.replicas().size(), 2u);
+  constexpr int kThreads = 4, kCallsEach = 400;
+  std::atomic<int> errors{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&] {
+      for (int i = 0; i < kCallsEach; ++i) {
+        if (!client.Lookup("world", "base", core::kTimeZero, 5s).ok()) errors.fetch_add(1);
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  std::printf("%d hedged calls: %llu hedged, %d places still held\n", kThreads * kCallsEach,
+              static_cast<unsigned long long>(client.hedged()), client.requests_in_flight());
+  EXPECT_EQ(errors.load(), 0);
+  EXPECT_EQ(client.requests_in_flight(), 0) << "answered calls kept places in a replica's window";
+  EXPECT_GT(client.hedged(), 0u);
+  // Both windows are whole: a full window's worth of calls at once, twice over, all answered.
+  std::atomic<int> done{0}, failed{0};
+  for (int i = 0; i < 2 * transport::kRequestHistory; ++i) {
+    client.LookupAsync("world", "base", core::kTimeZero, 5s, [&](Client::StampedResult r) {
+      if (!r.ok()) failed.fetch_add(1);
+      done.fetch_add(1);
+    });
+  }
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (done.load() < 2 * transport::kRequestHistory && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(5ms);
+  }
+  EXPECT_EQ(done.load(), 2 * transport::kRequestHistory);
+  EXPECT_EQ(failed.load(), 0);
+  EXPECT_EQ(client.requests_in_flight(), 0);
+}
+
 // Calls waiting for the window (the server answers nothing here) still end at their own deadline,
 // with a timeout.
 TEST(CallEngineTest, CallsWaitingForTheWindowEndAtTheirDeadline) {

@@ -85,7 +85,8 @@ struct ClientOptions {
   /// Hedged requests (docs/reliability.md): each call that is safe to repeat and quick (not a
   /// set, not a wait) is sent to a second connected replica as well, with the same sequence
   /// number; the first reply wins and the other is counted late. A replica that stalls then
-  /// costs no failover_delay, at the price of every request's server CPU twice. Off by default;
+  /// costs no failover_delay, at the price of every request's server CPU twice (a call already
+  /// answered when its first write returns gets no copy). Off by default;
   /// with one replica it changes nothing.
   bool hedge = false;
   /// Read-only calls (lookup, can_transform, transform_point/pose, frames, the algebra, and
@@ -210,6 +211,9 @@ class Client {
   std::uint64_t failovers() const;
   /// Requests also sent to a second replica (ClientOptions::hedge).
   std::uint64_t hedged() const;
+  /// Requests written now and not yet answered or ended, over all replicas, a hedged copy counted
+  /// on its own (each holds a place in its replica's window of 62). 0 whenever no call is in flight.
+  int requests_in_flight() const;
   /// Calls answered from the shared-memory segment, and segments mapped (one per generation).
   std::uint64_t shm_answered() const;
   std::uint64_t shm_mappings() const;

@@ -95,6 +95,7 @@ class ClientChannel {
   static bool Filter(const void* sample, void* arg);
   static void OnReplyData(dds_entity_t reader, void* arg);
   static void OnRequestMatched(dds_entity_t writer, dds_publication_matched_status_t status, void* arg);
+  static bool WriterMatched(const ServerWriter& w);
   static void OnSubscriptionData(dds_entity_t reader, void* arg);
   void TakeSubscriptions(dds_entity_t reader);
   /// The replica that wrote the reply with publication handle `writer` (cached).
