@@ -6,7 +6,9 @@
 #include <mutex>
 #include <random>
 #include <set>
+#include <string>
 #include <thread>
+#include <variant>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -33,7 +35,13 @@ struct EchoServer {
         [this](IncomingRequest&& request) {
           {
             std::lock_guard lock(mutex);
-            log.push_back(Handled{request.seq, request.declared_ops, std::this_thread::get_id()});
+            std::string source;
+            if (!request.ops.empty() && request.ops.front()) {
+              if (const auto* r = std::get_if<core::Request>(&*request.ops.front())) {
+                if (const auto* lookup = std::get_if<core::LookupRequest>(r)) source = lookup->query.source;
+              }
+            }
+            log.push_back(Handled{request.seq, request.declared_ops, std::this_thread::get_id(), source});
           }
           handled.fetch_add(1);
           channel->Reply(request.client, request.seq, {});
@@ -56,6 +64,7 @@ struct EchoServer {
     std::uint64_t seq;
     std::uint32_t ops;
     std::thread::id thread;
+    std::string first_lookup_source;  // of the first op, when it is a lookup
   };
   std::vector<Handled> log;
 };
@@ -84,6 +93,24 @@ struct EchoClient {
     for (auto& op : ops) {
       op._d = 7;  // convert
       op._u.convert.euler_sequence = const_cast<char*>("");
+    }
+    framegraph_wire_Request request{};
+    request.header.client_hi = channel->id().hi;
+    request.header.client_lo = channel->id().lo;
+    request.header.seq = seq;
+    request.ops._buffer = ops.data();
+    request.ops._length = n;
+    request.ops._maximum = n;
+    request.ops._release = false;
+    while (!channel->TrySend(request)) std::this_thread::sleep_for(100us);
+  }
+  /// A request of `n` lookups of `source` in "world".
+  void SendLookups(std::uint64_t seq, std::uint32_t n, const char* source) {
+    std::vector<framegraph_wire_Op> ops(n);
+    for (auto& op : ops) {
+      op._d = 2;  // lookup
+      op._u.lookup.target = const_cast<char*>("world");
+      op._u.lookup.source = const_cast<char*>(source);
     }
     framegraph_wire_Request request{};
     request.header.client_hi = channel->id().hi;
@@ -247,6 +274,30 @@ TEST(ChannelTest, BigRequestsAreDecodedOffTheReceiveThreadAndKeepTheirClientsOrd
   ASSERT_EQ(big_threads.size(), 1u) << "every big request on the one decoder thread";
   EXPECT_NE(*big_threads.begin(), server.log[0].thread) << "the lone small request was decoded inline";
   EXPECT_EQ(server.channel->counters().refused_requests, 0u);
+}
+
+// Requests of a few lookups are read in place from their bytes (RequestView), as Cyclone writes
+// them on the wire; the handler gets the same ops. Others are deserialised by Cyclone.
+TEST(ChannelTest, LookupRequestsAreReadInPlaceAndOthersDeserialised) {
+  EchoServer server;
+  EchoClient client;
+  ASSERT_TRUE(client.channel->WaitConnected(10s));
+  client.SendLookups(1, 1, "base_link");
+  client.SendLookups(2, 3, "\xe5\x9c\xb0 map");
+  client.SendOps(3, 2);        // converts
+  client.SendLookups(4, 9, "arm");  // more ops than RequestView reads
+  ASSERT_TRUE(client.WaitReplies(4, 10s)) << client.received() << " replies";
+  EXPECT_EQ(server.channel->counters().read_in_place, 2u);
+  EXPECT_EQ(server.channel->counters().refused_requests, 0u);
+  std::lock_guard lock(server.mutex);
+  ASSERT_EQ(server.log.size(), 4u);
+  EXPECT_EQ(server.log[0].first_lookup_source, "base_link");
+  EXPECT_EQ(server.log[0].ops, 1u);
+  EXPECT_EQ(server.log[1].first_lookup_source, "\xe5\x9c\xb0 map");
+  EXPECT_EQ(server.log[1].ops, 3u);
+  EXPECT_EQ(server.log[2].ops, 2u);
+  EXPECT_EQ(server.log[3].first_lookup_source, "arm");
+  EXPECT_EQ(server.log[3].ops, 9u);
 }
 
 // The decoder's queue is bounded: a big request that does not fit is refused, not kept.

@@ -140,6 +140,7 @@ class ServerChannel {
     std::uint64_t refused_requests = 0;   ///< unverified and expired, over the cap, or undecodable
     std::uint64_t dropped_replies = 0;    ///< client gone, parked too long, or over the cap
     std::uint64_t evicted_clients = 0;
+    std::uint64_t read_in_place = 0;      ///< requests read from their bytes (RequestView), not deserialised
   };
 
   ServerChannel(dds_entity_t participant, Options options, RequestHandler on_request, ClientGoneHandler on_gone);
@@ -231,6 +232,7 @@ class ServerChannel {
   std::unordered_map<Guid128, std::size_t, Guid128Hash> parked_;
   std::unordered_map<dds_instance_handle_t, std::array<std::uint8_t, 12>> writer_prefixes_;
   std::uint64_t refused_ = 0;
+  std::atomic<std::uint64_t> read_in_place_{0};  // outside mutex_: counted on the request path
   std::uint64_t dropped_replies_ = 0;
   std::uint64_t evicted_ = 0;
   std::uint64_t parked_count_ = 0;
