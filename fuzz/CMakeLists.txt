@@ -27,6 +27,10 @@ framegraph_add_fuzzer(mcap_reader framegraph::recording)
 # ingest's mapping, and the server config.
 framegraph_add_fuzzer(json_lines framegraph::json framegraph::core)
 framegraph_add_fuzzer(request framegraph::server_lib framegraph::transport)
+# The in-place readers of lookup requests and their replies (transport/src/wire_view.h), against
+# Cyclone's checker and deserialiser.
+framegraph_add_fuzzer(wire_view framegraph::transport)
+target_include_directories(framegraph_fuzz_wire_view PRIVATE ${PROJECT_SOURCE_DIR}/transport/src)
 framegraph_add_fuzzer(transform_batch framegraph::server_lib framegraph::transport)
 framegraph_add_fuzzer(config framegraph::server_lib)
 # The shared-memory segment's reader over a mutated copy of a live segment (issue 15).

@@ -78,7 +78,7 @@ if(transport_test_sources)
   add_executable(framegraph_transport_test ${transport_test_sources})
   target_link_libraries(framegraph_transport_test PRIVATE framegraph::transport framegraph::testing GTest::gtest
                                                           GTest::gmock GTest::gtest_main)
-  # request_view_test.cc tests the transport's internal RequestView (transport/src).
+  # wire_view_test.cc tests the transport's internal RequestView and ReplyView (transport/src).
   target_include_directories(framegraph_transport_test PRIVATE ${PROJECT_SOURCE_DIR}/transport/src)
   framegraph_set_warnings(framegraph_transport_test)
   gtest_discover_tests(framegraph_transport_test PROPERTIES ENVIRONMENT "${framegraph_gtest_env}" LABELS unit DISCOVERY_TIMEOUT 60)

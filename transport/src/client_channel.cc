@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "framegraph/transport/take.h"
+#include "wire_view.h"
 #include "framegraph/transport/topics.h"
 
 namespace framegraph::transport {
@@ -78,23 +79,70 @@ ClientChannel::~ClientChannel() {
 void ClientChannel::OnReplyData(dds_entity_t reader, void* arg) {
   auto* self = static_cast<ClientChannel*>(arg);
   try {
-    TakeEachWithInfo<framegraph_wire_Reply>(
-        reader,
-        [self](const framegraph_wire_Reply& reply, const dds_sample_info_t& info) {
-          if (reply.client_hi != self->id_.hi || reply.client_lo != self->id_.lo) {
-            self->foreign_.fetch_add(1, std::memory_order_relaxed);
-            return;
-          }
-          self->replies_.fetch_add(1, std::memory_order_relaxed);
-          try {
-            self->on_reply_(reply, self->ReplySource(info.publication_handle));
-          } catch (const std::exception& e) {
-            Logger()->error("reply handler failed: {}", e.what());
-          }
-        },
-        [](const dds_sample_info_t&) {});
+    self->TakeReplies(reader);
+  } catch (const std::exception& e) {
+    Logger()->error("reply listener: {}", e.what());
   } catch (...) {
     Logger()->error("reply listener: unexpected exception");
+  }
+}
+
+void ClientChannel::TakeReplies(dds_entity_t reader) {
+  // Serialized (dds_takecdr), so that the usual reply is read in place (wire_view.h).
+  constexpr std::uint32_t kBatch = 16;
+  ddsi_serdata* samples[kBatch] = {};
+  dds_sample_info_t infos[kBatch];
+  for (;;) {
+    const dds_return_t n = dds_takecdr(reader, samples, kBatch, infos, DDS_ANY_STATE);
+    if (n <= 0) break;
+    struct Release {  // every serdata, even if a handler throws
+      ddsi_serdata** samples;
+      dds_return_t n;
+      ~Release() {
+        for (dds_return_t i = 0; i < n; ++i) ddsi_serdata_unref(samples[i]);
+      }
+    } const release{samples, n};
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (infos[i].valid_data) DecodeReply(samples[i], infos[i]);
+    }
+    if (static_cast<std::uint32_t>(n) < kBatch) break;
+  }
+}
+
+void ClientChannel::DecodeReply(ddsi_serdata* sample, const dds_sample_info_t& info) {
+  {
+    const SerializedBytes bytes(sample);
+    ReplyView view;
+    if (view.Read(bytes.data(), bytes.size())) {
+      read_in_place_.fetch_add(1, std::memory_order_relaxed);
+      Deliver(view.reply(), info);
+      return;
+    }
+  }
+  // Any other reply: deserialised into a fresh sample (never one a previous reply used: its
+  // union members may have had other types), its contents freed after.
+  framegraph_wire_Reply reply{};
+  struct Free {
+    framegraph_wire_Reply* p;
+    ~Free() { dds_sample_free(p, &framegraph_wire_Reply_desc, DDS_FREE_CONTENTS); }
+  } const free_contents{&reply};
+  if (!ddsi_serdata_to_sample(sample, &reply, nullptr, nullptr)) {
+    Logger()->warn("a reply could not be deserialised; dropped");
+    return;
+  }
+  Deliver(reply, info);
+}
+
+void ClientChannel::Deliver(const framegraph_wire_Reply& reply, const dds_sample_info_t& info) {
+  if (reply.client_hi != id_.hi || reply.client_lo != id_.lo) {
+    foreign_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  replies_.fetch_add(1, std::memory_order_relaxed);
+  try {
+    on_reply_(reply, ReplySource(info.publication_handle));
+  } catch (const std::exception& e) {
+    Logger()->error("reply handler failed: {}", e.what());
   }
 }
 

@@ -10,7 +10,7 @@
 #include "framegraph/transport/thread_priority.h"
 #include "framegraph/transport/topics.h"
 #include "framegraph/transport/wire_mapping.h"
-#include "request_view.h"
+#include "wire_view.h"
 
 namespace framegraph::transport {
 namespace {
@@ -213,21 +213,13 @@ bool ServerChannel::Defer(ddsi_serdata* sample, const dds_sample_info_t& info) {
 
 void ServerChannel::Decode(ddsi_serdata* sample, const dds_sample_info_t& info, Clock::time_point received) {
   {
-    // Lookups and can_transforms straight from the bytes (request_view.h); the rest below.
-    ddsrt_iovec_t ref{};
-    const std::size_t size = ddsi_serdata_size(sample);
-    if (ddsi_serdata_to_ser_ref(sample, 0, size, &ref) != nullptr) {
-      struct Unref {
-        ddsi_serdata* sample;
-        const ddsrt_iovec_t* ref;
-        ~Unref() { ddsi_serdata_to_ser_unref(sample, ref); }
-      } const unref{sample, &ref};
-      RequestView view;
-      if (view.Read(static_cast<const unsigned char*>(ref.iov_base), ref.iov_len)) {
-        read_in_place_.fetch_add(1, std::memory_order_relaxed);
-        HandleRequest(view.request(), info, received);
-        return;
-      }
+    // Lookups and can_transforms straight from the bytes (wire_view.h); the rest below.
+    const SerializedBytes bytes(sample);
+    RequestView view;
+    if (view.Read(bytes.data(), bytes.size())) {
+      read_in_place_.fetch_add(1, std::memory_order_relaxed);
+      HandleRequest(view.request(), info, received);
+      return;
     }
   }
   // A fresh sample each time, its contents freed after: Cyclone's deserialiser would reuse the

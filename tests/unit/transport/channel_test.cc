@@ -288,6 +288,8 @@ TEST(ChannelTest, LookupRequestsAreReadInPlaceAndOthersDeserialised) {
   client.SendLookups(4, 9, "arm");  // more ops than RequestView reads
   ASSERT_TRUE(client.WaitReplies(4, 10s)) << client.received() << " replies";
   EXPECT_EQ(server.channel->counters().read_in_place, 2u);
+  // The echo replies (no results) are read in place by the client.
+  EXPECT_EQ(client.channel->replies_read_in_place(), 4u);
   EXPECT_EQ(server.channel->counters().refused_requests, 0u);
   std::lock_guard lock(server.mutex);
   ASSERT_EQ(server.log.size(), 4u);

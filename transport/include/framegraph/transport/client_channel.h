@@ -84,6 +84,8 @@ class ClientChannel {
 
   /// Replies taken that were addressed to another client, and dropped.
   std::uint64_t foreign_replies() const { return foreign_.load(std::memory_order_relaxed); }
+  /// Replies read from their bytes (ReplyView, transport/src/wire_view.h), not deserialised.
+  std::uint64_t replies_read_in_place() const { return read_in_place_.load(std::memory_order_relaxed); }
   std::uint64_t replies() const { return replies_.load(std::memory_order_relaxed); }
 
  private:
@@ -94,6 +96,9 @@ class ClientChannel {
   };
 
   static void OnReplyData(dds_entity_t reader, void* arg);
+  void TakeReplies(dds_entity_t reader);
+  void DecodeReply(ddsi_serdata* sample, const dds_sample_info_t& info);
+  void Deliver(const framegraph_wire_Reply& reply, const dds_sample_info_t& info);
   static void OnRequestMatched(dds_entity_t writer, dds_publication_matched_status_t status, void* arg);
   static bool WriterMatched(const ServerWriter& w);
   static void OnSubscriptionData(dds_entity_t reader, void* arg);
@@ -107,6 +112,7 @@ class ClientChannel {
   dds_entity_t participant_;
   Guid128 id_;
   std::atomic<std::uint64_t> foreign_{0};
+  std::atomic<std::uint64_t> read_in_place_{0};
   std::atomic<std::uint64_t> replies_{0};
 
   std::mutex discovered_mutex_;  // discovered_

@@ -1,4 +1,4 @@
-#include "request_view.h"
+#include "wire_view.h"
 
 #include <bit>
 #include <cstring>
@@ -9,6 +9,13 @@ namespace {
 // Op's discriminators for the two kinds read here (idl/framegraph.idl).
 constexpr std::uint32_t kLookupOp = 2;
 constexpr std::uint32_t kCanTransformOp = 3;
+// ResultBody's (transport::ResultShape): with a member, and without one (no case in the union).
+constexpr std::uint32_t kErrorResult = 0;
+constexpr std::uint32_t kSetResult = 1;
+constexpr std::uint32_t kLookupResult = 2;
+constexpr std::uint32_t kCanTransformResult = 3;
+constexpr std::uint32_t kStreamResult = 10;
+constexpr std::uint32_t kPongResult = 11;
 
 /// Plain CDR (XCDR1) reading: each primitive at a multiple of its size from the start of the data,
 /// strings as a uint32 length counting the terminating NUL, then the bytes. Every read is bounded
@@ -44,6 +51,23 @@ class CdrCursor {
   std::size_t pos_ = 0;
 };
 
+/// The encapsulation header: identifier CDR_LE (0x0001, big-endian on the wire), 2 option bytes.
+bool PlainLittleEndianCdr(const unsigned char* ser, std::size_t size) {
+  if constexpr (std::endian::native != std::endian::little) return false;
+  return size >= 4 && ser[0] == 0x00 && ser[1] == 0x01;
+}
+
+bool ReadError(CdrCursor& in, framegraph_wire_ErrorInfo* e) {
+  return in.Read(&e->code) && in.String(&e->message) && in.Read(&e->extrapolation);
+}
+
+bool ReadDoubles(CdrCursor& in, double* a, double* b, double* c) { return in.Read(a) && in.Read(b) && in.Read(c); }
+
+bool ReadTransform(CdrCursor& in, framegraph_wire_Transform3* t) {
+  return ReadDoubles(in, &t->translation.x, &t->translation.y, &t->translation.z) && in.Read(&t->rotation.w) &&
+         ReadDoubles(in, &t->rotation.x, &t->rotation.y, &t->rotation.z);
+}
+
 bool ReadQuery(CdrCursor& in, framegraph_wire_QueryArgs* q, framegraph_wire_TimeTravelArgs* travel) {
   std::uint32_t travels = 0;
   if (!in.String(&q->target) || !in.String(&q->source) || !in.Time(&q->time) || !in.Read(&travels)) return false;
@@ -58,9 +82,7 @@ bool ReadQuery(CdrCursor& in, framegraph_wire_QueryArgs* q, framegraph_wire_Time
 }  // namespace
 
 bool RequestView::Read(const unsigned char* ser, std::size_t size) {
-  // The encapsulation header: identifier CDR_LE (0x0001, big-endian on the wire), 2 option bytes.
-  if constexpr (std::endian::native != std::endian::little) return false;
-  if (size < 4 || ser[0] != 0x00 || ser[1] != 0x01) return false;
+  if (ser == nullptr || !PlainLittleEndianCdr(ser, size)) return false;
   CdrCursor in(ser + 4, size - 4);
   framegraph_wire_RequestHeader header{};
   std::uint32_t n = 0;
@@ -84,6 +106,50 @@ bool RequestView::Read(const unsigned char* ser, std::size_t size) {
   request_.ops._length = n;
   request_.ops._buffer = ops_.data();
   request_.ops._release = false;
+  return true;
+}
+
+bool ReplyView::Read(const unsigned char* ser, std::size_t size) {
+  if (ser == nullptr || !PlainLittleEndianCdr(ser, size)) return false;
+  CdrCursor in(ser + 4, size - 4);
+  std::uint32_t n = 0;
+  if (!in.Read(&reply_.client_hi) || !in.Read(&reply_.client_lo) || !in.Read(&reply_.seq) || !in.Read(&n)) {
+    return false;
+  }
+  if (n > kMaxResults) return false;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    framegraph_wire_ResultBody& r = results_[i];
+    if (!in.Read(&r._d)) return false;
+    switch (r._d) {
+      case kErrorResult:
+        if (!ReadError(in, &r._u.error)) return false;
+        break;
+      case kLookupResult:
+        if (!in.Time(&r._u.lookup.stamp) || !ReadTransform(in, &r._u.lookup.transform)) return false;
+        break;
+      case kCanTransformResult: {
+        std::uint32_t reasons = 0;
+        if (!in.Read(&reasons) || reasons > 1) return false;  // sequence<ErrorInfo, 1>
+        auto& seq = r._u.can_transform.reason;
+        seq._maximum = reasons;
+        seq._length = reasons;
+        seq._buffer = reasons == 1 ? &reasons_[i] : nullptr;
+        seq._release = false;
+        if (reasons == 1 && !ReadError(in, &reasons_[i])) return false;
+        break;
+      }
+      case kSetResult:
+      case kStreamResult:
+      case kPongResult:
+        break;  // no member in the union
+      default:
+        return false;
+    }
+  }
+  reply_.results._maximum = n;
+  reply_.results._length = n;
+  reply_.results._buffer = results_.data();
+  reply_.results._release = false;
   return true;
 }
 
