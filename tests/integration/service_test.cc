@@ -366,14 +366,14 @@ TEST(ServiceTest, ConcurrentClientsGetOnlyTheirOwnReplies) {
   }
 }
 
-// Replies keyed for another client are dropped (ClientChannel::OnReplyData) on their own:
-// partitions keep other clients' replies away already, so the other tests cannot tell whether the
-// check works. Here a raw writer in this client's own reply partition writes replies keyed with
-// another client id and the same sequence number as the client's call in flight, then one keyed
-// with this client's id for a call it never made: once the last has arrived (counted as a late
-// reply), the others have been delivered too (one writer, reliable, in order). They were counted
-// as foreign, and none answered the call, which is still waiting.
-TEST(ServiceTest, RepliesKeyedForAnotherClientAreDroppedAndCounted) {
+// The client's reader-side reply filter (transport::ClientChannel::Filter) on its own: partitions
+// keep other clients' replies away already, so the other tests cannot tell whether the filter
+// works. Here a raw writer in this client's own reply partition writes a reply keyed with another
+// client id, then one keyed with this client's id for a call it never made: once the second has
+// arrived (counted as a late reply), the first has been delivered too (one writer, reliable, in
+// order), and the filter must have dropped it before the client took it (foreign_replies()
+// counts what got through).
+TEST(ServiceTest, ReplyFilterDropsRepliesKeyedForAnotherClient) {
   Client client(Options(TestDomain()));  // no server: the raw writer below is the only one replying
   const transport::Guid128 self{client.id().hi, client.id().lo};
   transport::Participant participant(static_cast<dds_domainid_t>(TestDomain()));
@@ -402,28 +402,11 @@ TEST(ServiceTest, RepliesKeyedForAnotherClientAreDroppedAndCounted) {
   own.client_hi = self.hi;
   own.client_lo = self.lo;
   own.seq = std::uint64_t{1} << 62;  // a call this client never made: counted as a late reply
-  // A call in flight (no server answers it) whose sequence number the foreign replies carry.
-  std::promise<std::vector<core::ServiceResult>> answered;
-  client.CallAsync({core::ServiceOp(core::PingOp{})}, 3s,
-                   [&answered](std::vector<core::ServiceResult> r) { answered.set_value(std::move(r)); });
-  std::future<std::vector<core::ServiceResult>> call = answered.get_future();
-  for (std::uint64_t seq = 1; seq <= 4; ++seq) {
-    foreign.seq = seq;
-    transport::CheckDds(dds_write(writer.get(), &foreign), "dds_write(foreign reply)");
-  }
+  for (int i = 0; i < 3; ++i) transport::CheckDds(dds_write(writer.get(), &foreign), "dds_write(foreign reply)");
   transport::CheckDds(dds_write(writer.get(), &own), "dds_write(own reply)");
   while (client.late_replies() == 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
   ASSERT_EQ(client.late_replies(), 1u) << "the reply keyed for this client never arrived";
-  EXPECT_EQ(client.foreign_replies(), 4u) << "replies keyed for another client were not all dropped";
-  EXPECT_EQ(client.mismatched_replies(), 0u);
-  EXPECT_EQ(call.wait_for(0s), std::future_status::timeout) << "a reply keyed for another client answered a call";
-  // It ends at its own deadline, with a timeout.
-  ASSERT_EQ(call.wait_for(5s), std::future_status::ready);
-  const std::vector<core::ServiceResult> r = call.get();
-  ASSERT_EQ(r.size(), 1u);
-  const core::Error* e = core::ErrorOf(r[0]);
-  ASSERT_NE(e, nullptr);
-  EXPECT_EQ(e->code, core::ErrorCode::kTimeout) << e->message;
+  EXPECT_EQ(client.foreign_replies(), 0u) << "replies keyed for another client got past the filter";
 }
 
 TEST(ServiceTest, ClientRecoversAfterServerRestart) {

@@ -38,12 +38,14 @@ ClientChannel::ClientChannel(dds_entity_t participant, ReplyHandler on_reply, Ha
       on_servers_(std::move(on_servers)),
       participant_(participant) {
   request_topic_ = CreateTopic(participant, &framegraph_wire_Request_desc, kRequestTopic);
-  // No reader-side content filter on replies: Cyclone's sample filter deserialises every reply
-  // into a scratch sample and frees it again before the take deserialises it once more, 3,600
-  // instructions per reply (callgrind, framegraph-service-bench), a tenth of the client's share
-  // of a round trip. It kept nothing out that OnReplyData does not: the reply partition is this
-  // participant's own, and a reply keyed for another reader is dropped there and counted.
+  // A topic entity of our own for the reply reader: Cyclone's filter is per topic entity and
+  // must be set before the reader exists.
   reply_topic_ = CreateTopic(participant, &framegraph_wire_Reply_desc, kReplyTopic);
+  dds_topic_filter filter{};
+  filter.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
+  filter.f.sample_arg = &ClientChannel::Filter;
+  filter.arg = this;
+  CheckDds(dds_set_topic_filter_extended(reply_topic_.get(), &filter), "dds_set_topic_filter_extended");
 
   // The reply reader lives in this participant's reply partition (ServerChannel's comment). A
   // reader's GUID prefix is its participant's, so the partition named from the participant is
@@ -53,11 +55,14 @@ ClientChannel::ClientChannel(dds_entity_t participant, ReplyHandler on_reply, Ha
                        "dds_create_subscriber(reply)");
   Listener listener(this);
   dds_lset_data_available_arg(listener.get(), &ClientChannel::OnReplyData, this, true);
-  // The id is the reader's GUID, known only once it exists; no reply to us can exist before our
-  // first request, so none is taken before id_ is set.
+  // The id is the reader's GUID, known only once it exists. Until filter_* are set the filter
+  // accepts nothing (no reply is keyed {0,0}), and no reply to us can exist before our first
+  // request anyway.
   reply_reader_ = Entity(dds_create_reader(subscriber_.get(), reply_topic_.get(), ReplyReaderQos().get(), listener.get()),
                          "dds_create_reader(reply)");
   id_ = EntityGuid(reply_reader_.get());
+  filter_lo_.store(id_.lo, std::memory_order_relaxed);
+  filter_hi_.store(id_.hi, std::memory_order_release);
 
   Listener discovery(this);
   dds_lset_data_available_arg(discovery.get(), &ClientChannel::OnSubscriptionData, this, true);
@@ -74,6 +79,13 @@ ClientChannel::~ClientChannel() {
   reply_reader_.reset();
   std::unique_lock lock(writers_mutex_);
   writers_.clear();
+}
+
+bool ClientChannel::Filter(const void* sample, void* arg) {
+  const auto* self = static_cast<const ClientChannel*>(arg);
+  const auto* reply = static_cast<const framegraph_wire_Reply*>(sample);
+  return reply->client_hi == self->filter_hi_.load(std::memory_order_acquire) &&
+         reply->client_lo == self->filter_lo_.load(std::memory_order_relaxed);
 }
 
 void ClientChannel::OnReplyData(dds_entity_t reader, void* arg) {

@@ -199,8 +199,7 @@ class Client {
 
   /// This client's id on the wire.
   ClientId id() const;
-  /// Replies taken that were addressed to another client (sharing this client's reply partition,
-  /// or forged), and dropped: they answer none of this client's calls.
+  /// Replies taken that were addressed to another client: 0 thanks to the reader-side filter.
   std::uint64_t foreign_replies() const;
   /// Replies that arrived after their call had ended (timed out).
   std::uint64_t late_replies() const;

@@ -21,9 +21,8 @@ namespace framegraph::transport {
 
 /// Client side: one request writer per server replica, each in that replica's request partition
 /// (ServerPartition in topics.h), and a reply reader in the client's own reply partition (see
-/// ServerChannel in server_channel.h); a reply keyed with another client's id (a reader of the same
-/// participant, or a forgery) is dropped when taken and counted. The client id is the reply
-/// reader's GUID.
+/// ServerChannel in server_channel.h), whose topic also carries a filter that accepts only replies
+/// keyed with this client's id. The client id is the reply reader's GUID.
 ///
 /// Replicas. The channel watches the builtin DCPSSubscription topic for request readers in a
 /// partition "framegraph.server.<prefix>" whose prefix is their own participant's; each one is a
@@ -82,7 +81,7 @@ class ClientChannel {
   /// throttled or with no connected replica.
   bool TrySend(const framegraph_wire_Request& request);
 
-  /// Replies taken that were addressed to another client, and dropped.
+  /// Replies taken that were addressed to another client (the filter makes this 0).
   std::uint64_t foreign_replies() const { return foreign_.load(std::memory_order_relaxed); }
   /// Replies read from their bytes (ReplyView, transport/src/wire_view.h), not deserialised.
   std::uint64_t replies_read_in_place() const { return read_in_place_.load(std::memory_order_relaxed); }
@@ -95,6 +94,7 @@ class ClientChannel {
     std::string partition;
   };
 
+  static bool Filter(const void* sample, void* arg);
   static void OnReplyData(dds_entity_t reader, void* arg);
   void TakeReplies(dds_entity_t reader);
   void DecodeReply(ddsi_serdata* sample, const dds_sample_info_t& info);
@@ -111,6 +111,8 @@ class ClientChannel {
   Handler on_servers_;
   dds_entity_t participant_;
   Guid128 id_;
+  std::atomic<std::uint64_t> filter_hi_{0};
+  std::atomic<std::uint64_t> filter_lo_{0};
   std::atomic<std::uint64_t> foreign_{0};
   std::atomic<std::uint64_t> read_in_place_{0};
   std::atomic<std::uint64_t> replies_{0};
