@@ -39,7 +39,11 @@ ClientChannel::ClientChannel(dds_entity_t participant, ReplyHandler on_reply, Ha
       participant_(participant) {
   request_topic_ = CreateTopic(participant, &framegraph_wire_Request_desc, kRequestTopic);
   // A topic entity of our own for the reply reader: Cyclone's filter is per topic entity and
-  // must be set before the reader exists.
+  // must be set before the reader exists. The filter costs ~3,600 instructions per reply (Cyclone
+  // deserialises each sample once more to run it) and is kept: replies for the other clients of
+  // this client's bucket partition, and replies with made-up keys, never enter the reader's cache,
+  // where each key would stay an instance for as long as its writer lives. Removed for a day
+  // (2026-12-18), it let cost.sh's load clients take 153,270 replies of a bucket-mate.
   reply_topic_ = CreateTopic(participant, &framegraph_wire_Reply_desc, kReplyTopic);
   dds_topic_filter filter{};
   filter.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
