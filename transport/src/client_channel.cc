@@ -135,18 +135,10 @@ void ClientChannel::DecodeReply(ddsi_serdata* sample, const dds_sample_info_t& i
       return;
     }
   }
-  // Any other reply: deserialised into a fresh sample (never one a previous reply used: its
-  // union members may have had other types), its contents freed after.
-  framegraph_wire_Reply reply{};
-  struct Free {
-    framegraph_wire_Reply* p;
-    ~Free() { dds_sample_free(p, &framegraph_wire_Reply_desc, DDS_FREE_CONTENTS); }
-  } const free_contents{&reply};
-  if (!ddsi_serdata_to_sample(sample, &reply, nullptr, nullptr)) {
+  if (!WithDeserialized<framegraph_wire_Reply>(sample, framegraph_wire_Reply_desc,
+                                               [&](const framegraph_wire_Reply& reply) { Deliver(reply, info); })) {
     Logger()->warn("a reply could not be deserialised; dropped");
-    return;
   }
-  Deliver(reply, info);
 }
 
 void ClientChannel::Deliver(const framegraph_wire_Reply& reply, const dds_sample_info_t& info) {

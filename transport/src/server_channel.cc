@@ -222,19 +222,12 @@ void ServerChannel::Decode(ddsi_serdata* sample, const dds_sample_info_t& info, 
       return;
     }
   }
-  // A fresh sample each time, its contents freed after: Cyclone's deserialiser would reuse the
-  // strings of a previous sample, which is unsafe when a union member changed type.
-  framegraph_wire_Request request{};
-  struct Free {
-    framegraph_wire_Request* p;
-    ~Free() { dds_sample_free(p, &framegraph_wire_Request_desc, DDS_FREE_CONTENTS); }
-  } const free_contents{&request};
-  if (!ddsi_serdata_to_sample(sample, &request, nullptr, nullptr)) {
+  if (!WithDeserialized<framegraph_wire_Request>(
+          sample, framegraph_wire_Request_desc,
+          [&](const framegraph_wire_Request& request) { HandleRequest(request, info, received); })) {
     std::lock_guard lock(mutex_);
     ++refused_;
-    return;
   }
-  HandleRequest(request, info, received);
 }
 
 void ServerChannel::DecoderLoop() {

@@ -42,6 +42,23 @@ class SerializedBytes {
   ddsrt_iovec_t ref_{};
 };
 
+/// Cyclone's way, for what the views do not read: `sample` deserialised into a fresh Sample (never
+/// one a previous sample used: Cyclone's deserialiser would reuse its strings, unsafe when a union
+/// member changed type), handed to `use`, its contents freed after, even if `use` throws. False,
+/// and `use` not called, if Cyclone refuses the bytes.
+template <class Sample, class Use>
+bool WithDeserialized(ddsi_serdata* sample, const dds_topic_descriptor_t& desc, Use&& use) {
+  Sample deserialized{};
+  struct Free {
+    Sample* p;
+    const dds_topic_descriptor_t* desc;
+    ~Free() { dds_sample_free(p, desc, DDS_FREE_CONTENTS); }
+  } const free_contents{&deserialized, &desc};
+  if (!ddsi_serdata_to_sample(sample, &deserialized, nullptr, nullptr)) return false;
+  use(static_cast<const Sample&>(deserialized));
+  return true;
+}
+
 class RequestView {
  public:
   /// Requests of more ops go through Cyclone's deserialiser (batches are not latency-bound).

@@ -86,6 +86,19 @@ struct EchoClient {
     while (!channel->TrySend(request)) std::this_thread::sleep_for(100us);
   }
   void Send(std::uint64_t seq) { Send(seq, channel->id()); }
+  /// A request of `ops`, as this client.
+  void SendOpsOf(std::uint64_t seq, std::vector<framegraph_wire_Op>& ops) {
+    framegraph_wire_Request request{};
+    request.header.client_hi = channel->id().hi;
+    request.header.client_lo = channel->id().lo;
+    request.header.seq = seq;
+    const auto n = static_cast<std::uint32_t>(ops.size());
+    request.ops._buffer = ops.data();
+    request.ops._length = n;
+    request.ops._maximum = n;
+    request.ops._release = false;
+    while (!channel->TrySend(request)) std::this_thread::sleep_for(100us);
+  }
   /// A request of `n` convert ops (about 50 serialized bytes each; the echo server decodes but
   /// does not run them).
   void SendOps(std::uint64_t seq, std::uint32_t n) {
@@ -94,15 +107,7 @@ struct EchoClient {
       op._d = 7;  // convert
       op._u.convert.euler_sequence = const_cast<char*>("");
     }
-    framegraph_wire_Request request{};
-    request.header.client_hi = channel->id().hi;
-    request.header.client_lo = channel->id().lo;
-    request.header.seq = seq;
-    request.ops._buffer = ops.data();
-    request.ops._length = n;
-    request.ops._maximum = n;
-    request.ops._release = false;
-    while (!channel->TrySend(request)) std::this_thread::sleep_for(100us);
+    SendOpsOf(seq, ops);
   }
   /// A request of `n` lookups of `source` in "world".
   void SendLookups(std::uint64_t seq, std::uint32_t n, const char* source) {
@@ -112,15 +117,7 @@ struct EchoClient {
       op._u.lookup.target = const_cast<char*>("world");
       op._u.lookup.source = const_cast<char*>(source);
     }
-    framegraph_wire_Request request{};
-    request.header.client_hi = channel->id().hi;
-    request.header.client_lo = channel->id().lo;
-    request.header.seq = seq;
-    request.ops._buffer = ops.data();
-    request.ops._length = n;
-    request.ops._maximum = n;
-    request.ops._release = false;
-    while (!channel->TrySend(request)) std::this_thread::sleep_for(100us);
+    SendOpsOf(seq, ops);
   }
   std::size_t received() {
     std::lock_guard lock(mutex);
