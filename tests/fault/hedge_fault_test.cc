@@ -66,12 +66,14 @@ TEST_P(HedgeTest, BothReplicasGetEachCallOnlyWhenHedging) {
   o.hedge = hedge;
   Client c(o);
   ASSERT_TRUE(c.WaitForServer(10s));
-  // Both replicas have the static and c knows both. One good lookup is not enough: with hedging
-  // the first reply wins, and a replica that has not yet ingested the static answers "does not
-  // exist" as fast as the other answers the transform.
-  for (int i = 0; i < 250 && !(c.replicas().size() == 2 && Lookups(c, 20).errors == 0); ++i) {
+  // Both replicas have the static (read from each one's /status.json: with hedging the first
+  // reply wins, and one that has not yet ingested it answers "does not exist" as fast as the other
+  // answers the transform) and c knows both.
+  const std::vector<std::string> frames = {"world", "base"};
+  for (int i = 0; i < 250 && !(r0.HasFrames(frames) && r1.HasFrames(frames) && c.replicas().size() == 2); ++i) {
     std::this_thread::sleep_for(20ms);
   }
+  ASSERT_TRUE(r0.HasFrames(frames) && r1.HasFrames(frames)) << "a replica never got the static";
   ASSERT_EQ(c.replicas().size(), 2u);
   const Calls warm = Lookups(c, 20);
   ASSERT_EQ(warm.errors, 0);
