@@ -188,7 +188,7 @@ int main(int argc, char** argv) {
     const auto t0 = Clock::now();
     auto r = client.Call({framegraph::core::ServiceOp(framegraph::core::PingOp{})}, std::chrono::seconds(1));
     us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
-    errors += (r.size() == 1 && !std::holds_alternative<framegraph::core::Error>(framegraph::core::AsReply(r[0]))) ? 0 : 1;
+    errors += (r.size() == 1 && std::holds_alternative<framegraph::core::PongResult>(r[0])) ? 0 : 1;
   }
   Report("ping (sync)", us, std::chrono::duration<double>(Clock::now() - start_p).count());
 
