@@ -39,15 +39,24 @@ ClientChannel::ClientChannel(dds_entity_t participant, ReplyHandler on_reply, Ha
       participant_(participant) {
   request_topic_ = CreateTopic(participant, &framegraph_wire_Request_desc, kRequestTopic);
   // A topic entity of our own for the reply reader: Cyclone's filter is per topic entity and
-  // must be set before the reader exists. The filter costs ~3,600 instructions per reply (Cyclone
-  // deserialises each sample once more to run it) and is kept: replies for the other clients of
-  // this client's bucket partition, and replies with made-up keys, never enter the reader's cache,
-  // where each key would stay an instance for as long as its writer lives. Removed for a day
-  // (2026-12-18), it let cost.sh's load clients take 153,270 replies of a bucket-mate.
+  // must be set before the reader exists. The filter keeps the replies for the other clients of
+  // this client's bucket partition, and replies with made-up keys, out of the reader's cache,
+  // where each key would stay an instance for as long as its writer lives. Without it (2026-12-18,
+  // for a day) cost.sh's load clients took 153,270 replies of a bucket-mate.
+  //
+  // It judges a reply by its instance handle, not its content. A content filter made Cyclone
+  // deserialise every reply once more into a scratch sample (~3,600 instructions per reply, an
+  // eighth of the client's round trip); the sample info comes with the handle that Cyclone's
+  // key map gave the reply's key, for free. A handle names one key for as long as any entity of
+  // this process holds the key, and is never given to another key (Cyclone's handles are unique
+  // 64-bit ids). Our reply instance holds our key while any server's writer is registered on it,
+  // so our handle, once known, is accepted at the cost of one comparison; any other handle (another
+  // key's, or ours made anew after all its writers went) is checked against what the key map holds
+  // for our key (MatchesOurKey).
   reply_topic_ = CreateTopic(participant, &framegraph_wire_Reply_desc, kReplyTopic);
   dds_topic_filter filter{};
-  filter.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
-  filter.f.sample_arg = &ClientChannel::Filter;
+  filter.mode = DDS_TOPIC_FILTER_SAMPLEINFO_ARG;
+  filter.f.sampleinfo_arg = &ClientChannel::Filter;
   filter.arg = this;
   CheckDds(dds_set_topic_filter_extended(reply_topic_.get(), &filter), "dds_set_topic_filter_extended");
 
@@ -57,16 +66,27 @@ ClientChannel::ClientChannel(dds_entity_t participant, ReplyHandler on_reply, Ha
   const std::string partition = ReplyPartition(EntityGuid(participant));
   subscriber_ = Entity(dds_create_subscriber(participant, Qos().Partition(partition.c_str()).get(), nullptr),
                        "dds_create_subscriber(reply)");
+  // The entity through which the filter asks the key map for our key's handle
+  // (dds_lookup_instance needs a reader or writer of the type, and locks it). Not the reply reader
+  // itself: the filter runs under that reader's cache lock, and a take holds the reader's lock
+  // while it waits for the cache lock, so locking the reply reader there could deadlock. No
+  // thread ever holds this reader's lock while waiting for anything, and nothing is written in
+  // its partition; a wildcard writer's samples pass the same filter, and KEEP_LAST 1 bounds them.
+  key_subscriber_ = Entity(dds_create_subscriber(participant, Qos().Partition(kReplyKeyPartition).get(), nullptr),
+                           "dds_create_subscriber(reply key)");
+  key_reader_ = Entity(dds_create_reader(key_subscriber_.get(), reply_topic_.get(),
+                                         std::move(Qos().BestEffort().Volatile().KeepLast(1)).get(), nullptr),
+                       "dds_create_reader(reply key)");
   Listener listener(this);
   dds_lset_data_available_arg(listener.get(), &ClientChannel::OnReplyData, this, true);
-  // The id is the reader's GUID, known only once it exists. Until filter_* are set the filter
-  // accepts nothing (no reply is keyed {0,0}), and no reply to us can exist before our first
-  // request anyway.
+  // The id is the reader's GUID, known only once it exists. Until key_ready_ is set the filter
+  // accepts nothing, and no reply to us can exist before our first request anyway.
   reply_reader_ = Entity(dds_create_reader(subscriber_.get(), reply_topic_.get(), ReplyReaderQos().get(), listener.get()),
                          "dds_create_reader(reply)");
   id_ = EntityGuid(reply_reader_.get());
-  filter_lo_.store(id_.lo, std::memory_order_relaxed);
-  filter_hi_.store(id_.hi, std::memory_order_release);
+  key_sample_.client_hi = id_.hi;
+  key_sample_.client_lo = id_.lo;
+  key_ready_.store(true, std::memory_order_release);
 
   Listener discovery(this);
   dds_lset_data_available_arg(discovery.get(), &ClientChannel::OnSubscriptionData, this, true);
@@ -81,15 +101,31 @@ ClientChannel::~ClientChannel() {
   // Readers first: dds_delete waits for a running listener, so none outlives what it uses.
   subscription_reader_.reset();
   reply_reader_.reset();
+  key_reader_.reset();  // after the reply reader: its filter uses this one
   std::unique_lock lock(writers_mutex_);
   writers_.clear();
 }
 
-bool ClientChannel::Filter(const void* sample, void* arg) {
-  const auto* self = static_cast<const ClientChannel*>(arg);
-  const auto* reply = static_cast<const framegraph_wire_Reply*>(sample);
-  return reply->client_hi == self->filter_hi_.load(std::memory_order_acquire) &&
-         reply->client_lo == self->filter_lo_.load(std::memory_order_relaxed);
+bool ClientChannel::Filter(const dds_sample_info_t* info, void* arg) {
+  auto* self = static_cast<ClientChannel*>(arg);
+  const dds_instance_handle_t handle = info->instance_handle;
+  if (handle == DDS_HANDLE_NIL || !self->key_ready_.load(std::memory_order_acquire)) return false;
+  if (handle == self->own_instance_.load(std::memory_order_relaxed)) return true;
+  if (self->MatchesOurKey(handle)) {
+    self->own_instance_.store(handle, std::memory_order_relaxed);
+    return true;
+  }
+  // Another key. Its handle is not worth remembering: the key map forgets a key that no entity of
+  // ours holds, so a refused key gets a new handle with each reply (one lookup each, ~1,000
+  // instructions against the content filter's ~3,600).
+  self->refused_.fetch_add(1, std::memory_order_relaxed);
+  return false;
+}
+
+bool ClientChannel::MatchesOurKey(dds_instance_handle_t handle) const {
+  // Cyclone gave the arriving reply's key a handle in its key map before calling the filter, so if
+  // the reply is ours, our key has that handle now.
+  return dds_lookup_instance(key_reader_.get(), &key_sample_) == handle;
 }
 
 void ClientChannel::OnReplyData(dds_entity_t reader, void* arg) {

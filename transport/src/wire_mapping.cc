@@ -160,8 +160,8 @@ void BorrowOne(Sequence& seq, Element* element) {
   seq._buffer = element;
   seq._release = false;
 }
-template <typename Sequence, typename Element>
-void BorrowAll(Sequence& seq, std::vector<Element>& elements) {
+template <typename Sequence, typename Elements>
+void BorrowAll(Sequence& seq, Elements& elements) {  // a std::vector or a PinnedBuffer
   seq._length = seq._maximum = static_cast<std::uint32_t>(elements.size());
   seq._buffer = elements.data();
   seq._release = false;
@@ -706,12 +706,9 @@ core::Result<core::ServiceOp> FromWire(const framegraph_wire_Op& op) {
 }
 
 WireRequest::WireRequest(const Guid128& client, std::uint64_t seq, std::span<const core::ServiceOp> ops) {
-  ops_.reserve(ops.size());
-  // Reserved up front: ops_ point into these, so they must never reallocate.
-  time_travel_.reserve(ops.size());
+  ops_.Reserve(ops.size());
   for (const core::ServiceOp& sop : ops) {
-    framegraph_wire_Op& op = ops_.emplace_back();
-    op = framegraph_wire_Op{};
+    framegraph_wire_Op& op = ops_.Add();
     op._d = static_cast<std::uint32_t>(KindOf(sop));
     auto& op_union = op._u;
     const auto fill_query = [this](const core::TransformQuery& q, framegraph_wire_QueryArgs& args) {
@@ -720,7 +717,8 @@ WireRequest::WireRequest(const Guid128& client, std::uint64_t seq, std::span<con
       args.time = T(q.time);
       framegraph_wire_TimeTravelArgs* travel = nullptr;
       if (q.time_travel) {
-        travel = &time_travel_.emplace_back();
+        if (!time_travel_.reserved()) time_travel_.Reserve(ops_.capacity());  // at most one per op
+        travel = &time_travel_.Add();
         travel->source_time = T(q.time_travel->source_time);
         travel->fixed_frame = Borrow(q.time_travel->fixed);
       }
@@ -803,8 +801,8 @@ WireRequest::WireRequest(const Guid128& client, std::uint64_t seq, std::span<con
         Reps(u.mean.rotations, r.rotations);
         framegraph_wire_MeanWeights* weights = nullptr;
         if (r.weights) {
-          weights = &self.weights_.emplace_back();
-          *weights = framegraph_wire_MeanWeights{};
+          if (!self.weights_.reserved()) self.weights_.Reserve(self.ops_.capacity());  // at most one per op
+          weights = &self.weights_.Add();
           Numbers(weights->values, *r.weights);
         }
         BorrowOne(u.mean.weights, weights);
@@ -983,13 +981,9 @@ std::size_t WireSize(const core::ServiceResult& result) {
 }
 
 WireReply::WireReply(const Guid128& client, std::uint64_t seq, std::span<const core::ServiceResult> results) {
-  results_.reserve(results.size());
-  // Reserved up front: results_ point into these, so they must never reallocate.
-  reasons_.reserve(results.size());
-  frames_.reserve(results.size());
+  results_.Reserve(results.size());
   for (const core::ServiceResult& res : results) {
-    framegraph_wire_ResultBody& body = results_.emplace_back();
-    body = framegraph_wire_ResultBody{};
+    framegraph_wire_ResultBody& body = results_.Add();
     body._d = static_cast<std::uint32_t>(ShapeOf(res));
     struct Fill {
       WireReply& self;
@@ -1002,7 +996,11 @@ WireReply::WireReply(const Guid128& client, std::uint64_t seq, std::span<const c
       }
       void operator()(const core::CanTransformReply& c) const {
         framegraph_wire_ErrorInfo* reason = nullptr;
-        if (c.reason) reason = &self.reasons_.emplace_back(ErrorToWire(*c.reason));
+        if (c.reason) {
+          if (!self.reasons_.reserved()) self.reasons_.Reserve(self.results_.capacity());  // at most one per result
+          reason = &self.reasons_.Add();
+          *reason = ErrorToWire(*c.reason);
+        }
         BorrowOne(body._u.can_transform.reason, reason);
       }
       void operator()(const core::TransformPointReply& p) const {

@@ -356,5 +356,91 @@ TEST(ChannelTest, ClientStateIsCappedByEvictingIdleClients) {
   EXPECT_GE(server.channel->counters().evicted_clients, 3u);
 }
 
+
+/// A raw reply writer in `partition`, as a server (or a forger) would have.
+struct RawReplyWriter {
+  explicit RawReplyWriter(const std::string& partition) : participant(Domain()) {
+    topic = CreateTopic(participant.get(), &framegraph_wire_Reply_desc, kReplyTopic);
+    publisher = Entity(dds_create_publisher(participant.get(), Qos().Partition(partition.c_str()).get(), nullptr),
+                       "dds_create_publisher(reply)");
+    Open();
+  }
+  void Open() {
+    writer = Entity(dds_create_writer(publisher.get(), topic.get(), ReplyWriterQos().get(), nullptr),
+                    "dds_create_writer(reply)");
+  }
+  bool WaitMatched(std::chrono::seconds timeout) const {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    dds_publication_matched_status_t matched{};
+    while (dds_get_publication_matched_status(writer.get(), &matched) >= 0 && matched.current_count == 0) {
+      if (std::chrono::steady_clock::now() > deadline) return false;
+      std::this_thread::sleep_for(5ms);
+    }
+    return true;
+  }
+  void Write(Guid128 key, std::uint64_t seq) const {
+    framegraph_wire_Reply reply{};
+    reply.client_hi = key.hi;
+    reply.client_lo = key.lo;
+    reply.seq = seq;
+    CheckDds(dds_write(writer.get(), &reply), "dds_write(reply)");
+  }
+  Participant participant;
+  Entity topic;
+  Entity publisher;
+  Entity writer;
+};
+
+// The reply filter judges by instance handle (ClientChannel's constructor): replies keyed for
+// others are kept out of the cache (none is ever taken), and its own replies pass again after its
+// instance was made anew (all of its writers gone: a server restart), when Cyclone gives its key
+// a new handle.
+TEST(ChannelTest, ReplyFilterRefusesOtherKeysByHandleAndPassesItsOwnAfterARestart) {
+  EchoClient client;
+  const Guid128 self = client.channel->id();
+  RawReplyWriter raw(ReplyPartition(self));
+  ASSERT_TRUE(raw.WaitMatched(10s));
+
+  // Made-up keys in this client's partition (ReplyPartition hashes the GUID prefix only, so keys
+  // that differ in the entity id land here), then a reply of its own to know they have all arrived.
+  constexpr int kMadeUp = 300;
+  for (int i = 1; i <= kMadeUp; ++i) raw.Write({self.hi, self.lo ^ static_cast<std::uint64_t>(i)}, 1);
+  raw.Write(self, 7);
+  ASSERT_TRUE(client.WaitReplies(1, 10s)) << "its own reply was refused";
+  EXPECT_EQ(client.channel->foreign_replies(), 0u) << "another key's reply entered the reader's cache";
+  EXPECT_EQ(client.channel->replies_refused(), static_cast<std::uint64_t>(kMadeUp));
+
+  // One bucket-mate replying many times: each refused (its key gets a new handle each time, as
+  // nothing in the client holds it), none taken.
+  const Guid128 mate{self.hi, self.lo ^ 0x4000};
+  for (int i = 0; i < 50; ++i) raw.Write(mate, static_cast<std::uint64_t>(i));
+  raw.Write(self, 8);
+  ASSERT_TRUE(client.WaitReplies(2, 10s));
+  EXPECT_EQ(client.channel->replies_refused(), static_cast<std::uint64_t>(kMadeUp) + 50);
+  EXPECT_EQ(client.channel->foreign_replies(), 0u);
+
+  // Its writer goes: the client's instance loses its last writer and, once taken, goes too, and
+  // with it Cyclone's handle for the key (nothing else in this process holds the key: the
+  // client's key reader never has an instance). A new writer's reply gets a new handle.
+  framegraph_wire_Reply key{};
+  key.client_hi = self.hi;
+  key.client_lo = self.lo;
+  const dds_instance_handle_t before = dds_lookup_instance(raw.writer.get(), &key);
+  ASSERT_NE(before, DDS_HANDLE_NIL);
+  raw.writer.reset();
+  raw.Open();
+  ASSERT_TRUE(raw.WaitMatched(10s));
+  const auto deadline = std::chrono::steady_clock::now() + 10s;
+  while (dds_lookup_instance(raw.writer.get(), &key) != DDS_HANDLE_NIL && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(5ms);
+  }
+  ASSERT_EQ(dds_lookup_instance(raw.writer.get(), &key), DDS_HANDLE_NIL) << "the client's instance outlived its writer";
+  raw.Write(self, 9);
+  EXPECT_TRUE(client.WaitReplies(3, 10s)) << "its own reply was refused under its key's new handle";
+  const dds_instance_handle_t after = dds_lookup_instance(raw.writer.get(), &key);
+  EXPECT_NE(after, before) << "the key kept its handle, so this did not test learning it anew";
+  EXPECT_EQ(client.channel->foreign_replies(), 0u);
+}
+
 }  // namespace
 }  // namespace framegraph::transport

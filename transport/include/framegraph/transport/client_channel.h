@@ -85,6 +85,9 @@ class ClientChannel {
   std::uint64_t foreign_replies() const { return foreign_.load(std::memory_order_relaxed); }
   /// Replies read from their bytes (ReplyView, transport/src/wire_view.h), not deserialised.
   std::uint64_t replies_read_in_place() const { return read_in_place_.load(std::memory_order_relaxed); }
+  /// Replies the reply topic's filter kept out of the reader's cache (keyed for another client,
+  /// or for a made-up one).
+  std::uint64_t replies_refused() const { return refused_.load(std::memory_order_relaxed); }
   std::uint64_t replies() const { return replies_.load(std::memory_order_relaxed); }
 
  private:
@@ -94,7 +97,10 @@ class ClientChannel {
     std::string partition;
   };
 
-  static bool Filter(const void* sample, void* arg);
+  /// The reply topic's filter (the constructor says why it judges by instance handle).
+  static bool Filter(const dds_sample_info_t* info, void* arg);
+  /// Whether `handle` is the one Cyclone's key map holds for our key now.
+  bool MatchesOurKey(dds_instance_handle_t handle) const;
   static void OnReplyData(dds_entity_t reader, void* arg);
   void TakeReplies(dds_entity_t reader);
   void DecodeReply(ddsi_serdata* sample, const dds_sample_info_t& info);
@@ -111,8 +117,11 @@ class ClientChannel {
   Handler on_servers_;
   dds_entity_t participant_;
   Guid128 id_;
-  std::atomic<std::uint64_t> filter_hi_{0};
-  std::atomic<std::uint64_t> filter_lo_{0};
+  // The filter's state. key_sample_ is written once, before key_ready_ is set.
+  framegraph_wire_Reply key_sample_{};
+  std::atomic<bool> key_ready_{false};
+  std::atomic<dds_instance_handle_t> own_instance_{DDS_HANDLE_NIL};
+  std::atomic<std::uint64_t> refused_{0};
   std::atomic<std::uint64_t> foreign_{0};
   std::atomic<std::uint64_t> read_in_place_{0};
   std::atomic<std::uint64_t> replies_{0};
@@ -129,6 +138,8 @@ class ClientChannel {
   Entity request_topic_;
   Entity reply_topic_;
   Entity subscriber_;
+  Entity key_subscriber_;
+  Entity key_reader_;  // declared before reply_reader_: destroyed after it (its filter uses it)
   Entity reply_reader_;
   Entity subscription_reader_;  // builtin DCPSSubscription
 };

@@ -81,6 +81,9 @@ Qos StatsReaderQos();
 /// reply writers in its life, and a reply reaches the other clients of its bucket only (with 16
 /// clients, rarely any), whose reader-side filter drops it unread.
 inline constexpr std::uint32_t kReplyBuckets = 256;
+/// The partition of each client's key reader (ClientChannel: the entity through which its reply
+/// filter asks Cyclone for its key's instance handle). No server writes into it.
+inline constexpr const char* kReplyKeyPartition = "framegraph.reply.key";
 /// FNV-1a (32 bit) of the 12-byte GUID prefix (client_hi's 8 bytes, then client_lo's upper 4, each
 /// most significant first), modulo kReplyBuckets.
 std::uint32_t ReplyBucket(const Guid128& client);

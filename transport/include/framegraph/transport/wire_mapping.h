@@ -12,9 +12,9 @@
 // beyond uint32 milliseconds) is refused by CheckWireLimits before anything is built, with
 // kInvalidArgument naming the field; builders assume it passed, and never wrap or cut a value.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
-#include <deque>
 #include <span>
 #include <string>
 #include <string_view>
@@ -113,6 +113,42 @@ core::Status CheckWireLimits(std::span<const core::ServiceOp> ops);
 /// Unknown kinds and malformed values are kInvalidArgument naming them.
 core::Result<core::ServiceOp> FromWire(const framegraph_wire_Op& op);
 
+/// Room for the wire elements that a wire struct points at. Its capacity is fixed before the first
+/// Add, so an element never moves once placed; up to kInline sit in the object itself. A request's
+/// usual single op, or a reply's single result, then costs no allocation: with a std::vector and
+/// five std::deque (each of which allocates twice even when empty) a one-lookup WireRequest made
+/// 12 malloc/free pairs, ~2,400 of a round trip's instructions (tests/load/perf_notes.md).
+template <typename T>
+class PinnedBuffer {
+ public:
+  static constexpr std::size_t kInline = 8;
+  PinnedBuffer() = default;
+  PinnedBuffer(const PinnedBuffer&) = delete;  // the wire struct points into it: never copied or moved
+  PinnedBuffer& operator=(const PinnedBuffer&) = delete;
+  /// Room for `capacity` elements in all; once, before the first Add.
+  void Reserve(std::size_t capacity) {
+    capacity_ = capacity;
+    if (capacity > kInline) heap_.reserve(capacity);
+  }
+  /// A zeroed element at the end. Precondition: fewer than the reserved capacity were added.
+  T& Add() {
+    T* slot = capacity_ > kInline ? &heap_.emplace_back() : &inline_[size_];
+    ++size_;
+    *slot = T{};
+    return *slot;
+  }
+  bool reserved() const { return capacity_ != 0; }
+  std::size_t capacity() const { return capacity_; }
+  std::size_t size() const { return size_; }
+  T* data() { return capacity_ > kInline ? heap_.data() : inline_.data(); }
+
+ private:
+  std::array<T, kInline> inline_;  // left uninitialised: Add zeroes what it hands out
+  std::vector<T> heap_;
+  std::size_t capacity_ = 0;
+  std::size_t size_ = 0;
+};
+
 /// A wire Request pointing into `ops`. Keep `ops` alive and unchanged while it is used.
 /// Precondition: CheckWireLimits(ops) passed.
 class WireRequest {
@@ -123,15 +159,15 @@ class WireRequest {
   const framegraph_wire_Request& get() const { return request_; }
 
  private:
-  std::vector<framegraph_wire_Op> ops_;
-  std::vector<framegraph_wire_TimeTravelArgs> time_travel_;  // the ops' optional time travel
-  // The algebra's lists, one wire buffer per list: a deque never moves its elements, and a moved
-  // vector keeps its buffer, so the sequences pointing into these stay valid.
-  std::deque<std::vector<framegraph_wire_RotationRep>> reps_;
-  std::deque<std::vector<framegraph_wire_Vec3>> vectors_;
-  std::deque<std::vector<double>> numbers_;
-  std::deque<std::vector<framegraph_wire_RepPose>> poses_;
-  std::deque<framegraph_wire_MeanWeights> weights_;
+  PinnedBuffer<framegraph_wire_Op> ops_;
+  PinnedBuffer<framegraph_wire_TimeTravelArgs> time_travel_;  // the ops' optional time travel
+  // The algebra's lists, one wire buffer per list. The outer vectors may grow: a moved vector keeps
+  // its buffer, so the sequences pointing into the inner ones stay valid.
+  std::vector<std::vector<framegraph_wire_RotationRep>> reps_;
+  std::vector<std::vector<framegraph_wire_Vec3>> vectors_;
+  std::vector<std::vector<double>> numbers_;
+  std::vector<std::vector<framegraph_wire_RepPose>> poses_;
+  PinnedBuffer<framegraph_wire_MeanWeights> weights_;
   framegraph_wire_Request request_{};
 };
 
@@ -174,12 +210,13 @@ class WireReply {
   const framegraph_wire_Reply& get() const { return reply_; }
 
  private:
-  std::vector<framegraph_wire_ResultBody> results_;
-  std::vector<framegraph_wire_ErrorInfo> reasons_;  // can_transform's optional reason
+  PinnedBuffer<framegraph_wire_ResultBody> results_;
+  PinnedBuffer<framegraph_wire_ErrorInfo> reasons_;  // can_transform's optional reason
+  // One wire buffer per list; as in WireRequest, the outer vectors may grow.
   std::vector<std::vector<framegraph_wire_FrameEntry>> frames_;
-  std::deque<std::vector<framegraph_wire_ConvertResult>> rotations_;  // slerp
-  std::deque<std::vector<framegraph_wire_Vec3>> vectors_;             // apply
-  std::deque<std::vector<framegraph_wire_PoseRepResult>> poses_;      // interpolate
+  std::vector<std::vector<framegraph_wire_ConvertResult>> rotations_;  // slerp
+  std::vector<std::vector<framegraph_wire_Vec3>> vectors_;             // apply
+  std::vector<std::vector<framegraph_wire_PoseRepResult>> poses_;      // interpolate
   framegraph_wire_Reply reply_{};
 };
 
