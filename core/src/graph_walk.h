@@ -351,8 +351,9 @@ class GraphWalker {
   class Latest {
    public:
     FRAMEGRAPH_HOT_INLINE LinkStep Source(const FrameT& f) {
-      Uninitialized<NewestRead> storage;
-      NewestRead& r = storage.get();
+      // A plain local, not Uninitialized: g++ then keeps its fields in registers (the default
+      // member initialisers are dead stores it drops), not a copy in memory per link.
+      NewestRead r;
       f.ReadNewest(&r);  // writes every field when it finds a sample, else only parent = kNoFrame
       if (r.parent == kNoFrame) return {LinkStep::kTop, kNoFrame};
       src_stamps_.push_back(LinkStamp{r.stamp_ns, r.is_static});
@@ -367,8 +368,7 @@ class GraphWalker {
       return {LinkStep::kUp, r.parent};
     }
     FRAMEGRAPH_HOT_INLINE LinkStep Target(const FrameT& f) {
-      Uninitialized<NewestRead> storage;
-      NewestRead& r = storage.get();
+      NewestRead r;  // as in Source
       f.ReadNewest(&r);
       if (r.parent == kNoFrame) return {LinkStep::kTop, kNoFrame};
       tgt_stamps_.push_back(LinkStamp{r.stamp_ns, r.is_static});

@@ -204,7 +204,10 @@ FRAMEGRAPH_HOT_INLINE LinkRead FinishLinkRead(const LinkAttempt& at, std::int64_
     return r;
   }
   const double f = static_cast<double>(StampSpan(t_ns, a.stamp_ns)) / static_cast<double>(StampSpan(b.stamp_ns, a.stamp_ns));
-  for (int i = 0; i < 3; ++i) r.X_PC.p[i] = a.v[i] + f * (b.v[i] - a.v[i]);
+  // Unrolled by hand: g++ -O2 keeps this loop rolled.
+  r.X_PC.p[0] = a.v[0] + f * (b.v[0] - a.v[0]);
+  r.X_PC.p[1] = a.v[1] + f * (b.v[1] - a.v[1]);
+  r.X_PC.p[2] = a.v[2] + f * (b.v[2] - a.v[2]);
   SlerpWith(a.segment(), a.q(), b.q(), f, r.X_PC.q);
   return r;
 }
@@ -287,8 +290,8 @@ FRAMEGRAPH_HOT_INLINE void Frame::ReadNewest(NewestRead* out) const {
     if (out->parent != kNoFrame) {
       out->stamp_ns = newest_stamp_ns_.load(std::memory_order_relaxed);
       out->is_static = kind_.load(std::memory_order_relaxed) == CacheKind::kStatic;
-      for (int i = 0; i < 3; ++i) out->X_PC.p[i] = newest_pose_[i].load(std::memory_order_relaxed);
-      for (int i = 0; i < 4; ++i) out->X_PC.q[i] = newest_pose_[3 + i].load(std::memory_order_relaxed);
+      LoadRelaxed<3>(newest_pose_, out->X_PC.p);
+      LoadRelaxed<4>(newest_pose_ + 3, out->X_PC.q);
     }
     AcquireFence();
     if (seq_.load(std::memory_order_relaxed) == s1) return;

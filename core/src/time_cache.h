@@ -12,9 +12,11 @@
 // Writer protocol: seq += 1 (odd), release fence, relaxed stores, seq += 1 (even, release).
 
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "epoch.h"
 #include "framegraph/core/assert.h"
@@ -32,6 +34,18 @@ namespace framegraph::core::internal {
 inline constexpr int kSampleValues = 8;
 inline constexpr int kPoseValues = 7;  ///< v[0, 7): p(3), q wxyz(4)
 inline constexpr int kSegmentValue = 7;
+
+/// dst[i] = src[i] (relaxed loads) for i < N, unrolled. g++ -O2 leaves some of these short loops
+/// of atomic loads rolled (five instructions per value, against two unrolled), and they run on
+/// every link of every walk: a 10-link interpolated lookup spent 800 instructions in two of them.
+template <std::size_t... I>
+FRAMEGRAPH_HOT_INLINE void LoadRelaxedEach(const std::atomic<double>* src, double* dst, std::index_sequence<I...>) {
+  ((dst[I] = src[I].load(std::memory_order_relaxed)), ...);
+}
+template <std::size_t N>
+FRAMEGRAPH_HOT_INLINE void LoadRelaxed(const std::atomic<double>* src, double* dst) {
+  LoadRelaxedEach(src, dst, std::make_index_sequence<N>{});
+}
 
 /// A plain copy of one sample.
 struct Sample {
@@ -53,11 +67,11 @@ struct SampleSlot {
   FRAMEGRAPH_HOT_INLINE void Load(Sample& s) const {
     s.stamp_ns = stamp_ns.load(std::memory_order_relaxed);
     s.parent = parent.load(std::memory_order_relaxed);
-    for (int i = 0; i < kSampleValues; ++i) s.v[i] = v[i].load(std::memory_order_relaxed);
+    LoadRelaxed<kSampleValues>(v, s.v);
   }
   FRAMEGRAPH_HOT_INLINE void LoadPose(Pose* out) const {
-    for (int i = 0; i < 3; ++i) out->p[i] = v[i].load(std::memory_order_relaxed);
-    for (int i = 0; i < 4; ++i) out->q[i] = v[3 + i].load(std::memory_order_relaxed);
+    LoadRelaxed<3>(v, out->p);
+    LoadRelaxed<4>(v + 3, out->q);
   }
   void Store(const Sample& s) {
     stamp_ns.store(s.stamp_ns, std::memory_order_relaxed);
