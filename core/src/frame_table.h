@@ -101,7 +101,7 @@ class FrameTable {
     if (chunk == nullptr) return nullptr;
     return chunk[id & (kChunkSize - 1)].load(std::memory_order_acquire);
   }
-  const Frame* Find(std::string_view name) const {
+  FRAMEGRAPH_HOT_INLINE const Frame* Find(std::string_view name) const {
     const std::uint64_t h = HashName(name);
     const NameTable* t = names_.load(std::memory_order_acquire);
     for (std::uint64_t i = h & t->mask;; i = (i + 1) & t->mask) {

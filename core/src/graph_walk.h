@@ -80,6 +80,21 @@ class StackVector {
     ++size_;
     return slot;
   }
+  /// Append(), also giving the element before the new one (nullptr if there is none): for a
+  /// running product, one size check per link instead of a second one in operator[]. Both are
+  /// valid until the next push_back/Append.
+  FRAMEGRAPH_HOT_INLINE T* Append(const T** previous) {
+    if (size_ < N) {
+      T* slot = inline_data() + size_;
+      *previous = size_ == 0 ? nullptr : slot - 1;
+      ++size_;
+      return slot;
+    }
+    T* slot = &overflow_.emplace_back();
+    *previous = size_ == N ? inline_data() + (N - 1) : slot - 1;  // the overflow is contiguous
+    ++size_;
+    return slot;
+  }
   void pop_back() {
     FRAMEGRAPH_ASSERT(size_ > 0);
     if (size_ > N) overflow_.pop_back();
@@ -294,50 +309,58 @@ class GraphWalker {
       const LinkRead r = f.template ReadAt<kCompose>(t_ns_);
       if (r.status != LinkRead::Status::kOk) return Fail(r, &source_failure_);
       if constexpr (kCompose) {
-        Pose* X_next = X_S_up_to_.Append();
-        const std::size_t n = X_S_up_to_.size();
-        *X_next = n == 1 ? r.X_PC : internal::Compose(r.X_PC, X_S_up_to_[n - 2]);
+        const Pose* X_prev;
+        Pose* X_next = X_S_up_to_.Append(&X_prev);
+        *X_next = X_prev == nullptr ? r.X_PC : internal::Compose(r.X_PC, *X_prev);
       }
       return {LinkStep::kUp, r.parent};
     }
     FRAMEGRAPH_HOT_INLINE LinkStep Target(const FrameT& f) {
       const LinkRead r = f.template ReadAt<kCompose>(t_ns_);
       if (r.status != LinkRead::Status::kOk) return Fail(r, &target_failure_);
-      if constexpr (kCompose) X_T_ = target_links_++ == 0 ? r.X_PC : internal::Compose(r.X_PC, X_T_);
+      if constexpr (kCompose) {
+        Pose& X_T = X_T_.get();
+        X_T = target_links_++ == 0 ? r.X_PC : internal::Compose(r.X_PC, X_T);
+      }
       return {LinkStep::kUp, r.parent};
     }
     void TargetIsAncestor() {
-      if constexpr (kCompose) X_TS_ = X_S_up_to_[X_S_up_to_.size() - 1];  // target != source: >= 1 link
+      if constexpr (kCompose) X_TS_.get() = X_S_up_to_[X_S_up_to_.size() - 1];  // target != source: >= 1 link
     }
     void Meet(std::size_t k) {
       if constexpr (kCompose) {
         // X_TS = X_TC * X_CS with C = chain[k]; X_CS is the identity when C is the source.
-        X_TS_ = k == 0 ? internal::Inverse(X_T_) : internal::Compose(internal::Inverse(X_T_), X_S_up_to_[k - 1]);
+        // target_links_ >= 1 here: the target is not on the source's chain.
+        const Pose X_TC = internal::Inverse(X_T_.get());
+        X_TS_.get() = k == 0 ? X_TC : internal::Compose(X_TC, X_S_up_to_[k - 1]);
       }
     }
     WalkFailure SourceFailure(const FrameT& target, const FrameT& source) const {
-      return ExtrapolationError(source_failure_, t_ns_, target, source);
+      return ExtrapolationError(source_failure_.get(), t_ns_, target, source);
     }
     WalkFailure TargetFailure(const FrameT& target, const FrameT& source) const {
-      return ExtrapolationError(target_failure_, t_ns_, target, source);
+      return ExtrapolationError(target_failure_.get(), t_ns_, target, source);
     }
 
-    const Pose& X_TS() const { return X_TS_; }
+    /// After a successful walk (TargetIsAncestor or Meet wrote it).
+    const Pose& X_TS() const { return X_TS_.get(); }
 
    private:
-    static LinkStep Fail(const LinkRead& r, ReadFailure* failure) {
+    static LinkStep Fail(const LinkRead& r, Uninitialized<ReadFailure>* failure) {
       if (r.status == LinkRead::Status::kNoCache) return {LinkStep::kTop, kNoFrame};
-      *failure = ReadFailure{r.status, r.oldest_ns, r.newest_ns};
+      failure->get() = ReadFailure{r.status, r.oldest_ns, r.newest_ns};
       return {LinkStep::kFailed, kNoFrame};
     }
 
+    // Written before they are read (Uninitialized, as the walk's stack vectors: a default Pose is
+    // 7 stores, and a walk constructs its accumulator on every lookup).
     const std::int64_t t_ns_;
-    StackVector<Pose, kInlineDepth> X_S_up_to_;  ///< [k - 1]: X_{chain[k]}_S
-    Pose X_T_;
+    StackVector<Pose, kCompose ? kInlineDepth : 1> X_S_up_to_;  ///< [k - 1]: X_{chain[k]}_S
+    Uninitialized<Pose> X_T_;  ///< once target_links_ > 0
     std::size_t target_links_ = 0;
-    Pose X_TS_;
-    ReadFailure source_failure_;
-    ReadFailure target_failure_;
+    Uninitialized<Pose> X_TS_;
+    Uninitialized<ReadFailure> source_failure_;  ///< after Source gave kFailed
+    Uninitialized<ReadFailure> target_failure_;  ///< after Target gave kFailed
   };
 
   /// Reads every link's newest sample: tf2's getLatestCommonTime. With kCompose it also composes
@@ -356,14 +379,17 @@ class GraphWalker {
       NewestRead r;
       f.ReadNewest(&r);  // writes every field when it finds a sample, else only parent = kNoFrame
       if (r.parent == kNoFrame) return {LinkStep::kTop, kNoFrame};
-      src_stamps_.push_back(LinkStamp{r.stamp_ns, r.is_static});
       // The running range of the source side's dynamic stamps: when the target turns out to be
       // on the source's chain (the common case) the path is exactly these links.
       if (!r.is_static) src_range_.Add(r.stamp_ns);
       if constexpr (kCompose) {
-        Pose* X_next = X_S_up_to_.Append();
-        const std::size_t n = X_S_up_to_.size();
-        *X_next = n == 1 ? r.X_PC : internal::Compose(r.X_PC, X_S_up_to_[n - 2]);
+        // The stamp and the running product in one element: one size check per link, not two.
+        const SourceStep* prev;
+        SourceStep* step = src_.Append(&prev);
+        step->link = LinkStamp{r.stamp_ns, r.is_static};
+        step->X_S = prev == nullptr ? r.X_PC : internal::Compose(r.X_PC, prev->X_S);
+      } else {
+        src_.push_back(LinkStamp{r.stamp_ns, r.is_static});
       }
       return {LinkStep::kUp, r.parent};
     }
@@ -372,11 +398,14 @@ class GraphWalker {
       f.ReadNewest(&r);
       if (r.parent == kNoFrame) return {LinkStep::kTop, kNoFrame};
       tgt_stamps_.push_back(LinkStamp{r.stamp_ns, r.is_static});
-      if constexpr (kCompose) X_T_ = tgt_stamps_.size() == 1 ? r.X_PC : internal::Compose(r.X_PC, X_T_);
+      if constexpr (kCompose) {
+        Pose& X_T = X_T_.get();
+        X_T = tgt_stamps_.size() == 1 ? r.X_PC : internal::Compose(r.X_PC, X_T);
+      }
       return {LinkStep::kUp, r.parent};
     }
     void TargetIsAncestor() {
-      used_src_ = src_stamps_.size();
+      used_src_ = src_.size();
       used_tgt_ = 0;
       range_ = src_range_;
     }
@@ -385,7 +414,8 @@ class GraphWalker {
       used_tgt_ = tgt_stamps_.size();
       range_ = StampRange{};
       for (std::size_t i = 0; i < used_src_; ++i) {
-        if (!src_stamps_[i].is_static) range_.Add(src_stamps_[i].stamp_ns);
+        const LinkStamp& link = StampOf(src_[i]);
+        if (!link.is_static) range_.Add(link.stamp_ns);
       }
       for (std::size_t i = 0; i < used_tgt_; ++i) {
         if (!tgt_stamps_[i].is_static) range_.Add(tgt_stamps_[i].stamp_ns);
@@ -408,11 +438,11 @@ class GraphWalker {
     /// (target != source, so the path has at least one link).
     Pose ComposeNewest() const {
       static_assert(kCompose);
-      // X_{chain[k]}_S is X_S_up_to_[k - 1]; X_T_ is X_{top of the target's links}_T.
-      if (used_tgt_ == 0) return X_S_up_to_[used_src_ - 1];
-      const Pose X_TC = internal::Inverse(X_T_);
+      // X_{chain[k]}_S is src_[k - 1].X_S; X_T_ is X_{top of the target's links}_T.
+      if (used_tgt_ == 0) return src_[used_src_ - 1].X_S;
+      const Pose X_TC = internal::Inverse(X_T_.get());
       if (used_src_ == 0) return X_TC;
-      return internal::Compose(X_TC, X_S_up_to_[used_src_ - 1]);
+      return internal::Compose(X_TC, src_[used_src_ - 1].X_S);
     }
 
    private:
@@ -431,16 +461,28 @@ class GraphWalker {
       std::int64_t stamp_ns;
       bool is_static;
     };
+    /// Source link i (of chain[i]) with kCompose: its stamp and X_S, X_{chain[i + 1]}_S.
+    struct ComposedStep {
+      LinkStamp link;
+      Pose X_S;
+    };
+    using SourceStep = std::conditional_t<kCompose, ComposedStep, LinkStamp>;
+    static const LinkStamp& StampOf(const SourceStep& step) {
+      if constexpr (kCompose) {
+        return step.link;
+      } else {
+        return step;
+      }
+    }
 
     static WalkFailure Unreachable() {
       FRAMEGRAPH_ASSERT(false);  // reading a newest sample never fails
       return {};
     }
 
-    StackVector<LinkStamp, kInlineDepth> src_stamps_;  ///< [i]: link of chain[i]
+    StackVector<SourceStep, kInlineDepth> src_;  ///< [i]: link of chain[i]
     StackVector<LinkStamp, kInlineDepth> tgt_stamps_;
-    StackVector<Pose, kCompose ? kInlineDepth : 1> X_S_up_to_;  ///< [k - 1]: X_{chain[k]}_S
-    Pose X_T_;
+    Uninitialized<Pose> X_T_;  ///< once tgt_stamps_ is not empty (a default Pose is 7 stores per walk)
     std::size_t used_src_ = 0;
     std::size_t used_tgt_ = 0;
     StampRange src_range_;  ///< over every source link read so far
@@ -494,25 +536,28 @@ class GraphWalker {
 
   // ---------------------------------------------------------------- readers: entry points
 
-  /// lookupTransform's validateFrameId.
-  FramePtr ValidateForLookup(std::string_view name, const char* arg, Error* err) const {
+  /// lookupTransform's validateFrameId. The fast path is inline, its texts out of line
+  /// (LookupNameError): a lookup validates two names.
+  FRAMEGRAPH_HOT_INLINE FramePtr ValidateForLookup(std::string_view name, const char* arg, Error* err) const {
+    if (!name.empty() && name.front() != '/') {
+      FramePtr f = table_.Find(name);
+      if (f != nullptr) return f;
+    }
+    *err = LookupNameError(name, arg);
+    return nullptr;
+  }
+  /// Why ValidateForLookup refused `name`: empty, a leading '/', or unknown (checked in that order).
+  [[gnu::cold, gnu::noinline]] static Error LookupNameError(std::string_view name, const char* arg) {
     if (name.empty()) {
-      *err = InvalidArgument(std::string("Invalid argument \"\" passed to lookupTransform argument ") + arg +
+      return InvalidArgument(std::string("Invalid argument \"\" passed to lookupTransform argument ") + arg +
                              " - in tf2 frame_ids cannot be empty");
-      return nullptr;
     }
     if (name.front() == '/') {
-      *err = InvalidArgument("Invalid argument " + QuotedName(name) + " passed to lookupTransform argument " + arg +
+      return InvalidArgument("Invalid argument " + QuotedName(name) + " passed to lookupTransform argument " + arg +
                              " - in tf2 frame_ids cannot start with a '/'");
-      return nullptr;
     }
-    FramePtr f = table_.Find(name);
-    if (f == nullptr) {
-      *err = Error{ErrorCode::kLookup,
-                   QuotedName(name) + " passed to lookupTransform argument " + arg + " does not exist. ",
-                   ExtrapolationKind::kNone};
-    }
-    return f;
+    return Error{ErrorCode::kLookup, QuotedName(name) + " passed to lookupTransform argument " + arg + " does not exist. ",
+                 ExtrapolationKind::kNone};
   }
 
   /// canTransform's id check (ROS 2 texts).
@@ -550,16 +595,15 @@ class GraphWalker {
       }
       return out;
     }
-    Error err;
-    FramePtr tf = ValidateForLookup(target, "target_frame", &err);
-    if (tf == nullptr) return err;
-    FramePtr sf = ValidateForLookup(source, "source_frame", &err);
-    if (sf == nullptr) return err;
+    WalkFailure fail;  // its error is the validation's too: one Error (a std::string) per lookup
+    FramePtr tf = ValidateForLookup(target, "target_frame", &fail.error);
+    if (tf == nullptr) return std::move(fail.error);
+    FramePtr sf = ValidateForLookup(source, "source_frame", &fail.error);
+    if (sf == nullptr) return std::move(fail.error);
     std::int64_t t = 0;
-    Pose X_TS;
-    WalkFailure fail;
-    if (!WalkAt<true>(*tf, *sf, time, &t, &X_TS, &fail)) return std::move(fail.error);
-    return StampedTransform{FromNanoseconds(t), ToRigid(X_TS)};
+    Uninitialized<Pose> X_TS;  // WalkAt writes it when it succeeds
+    if (!WalkAt<true>(*tf, *sf, time, &t, &X_TS.get(), &fail)) return std::move(fail.error);
+    return StampedTransform{FromNanoseconds(t), ToRigid(X_TS.get())};
   }
 
   Status CanTransformFrames(const FrameT& target, const FrameT& source, QueryTime time, WalkFailure* fail) const {

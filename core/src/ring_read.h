@@ -50,17 +50,22 @@ template <typename Ring>
 FRAMEGRAPH_HOT_INLINE std::uint32_t FindBracket(const Ring& b, std::uint32_t head, std::uint32_t count, std::int64_t t, std::int64_t oldest,
                           std::int64_t newest) {
   const std::uint32_t last = count - 2;
-  // Unsigned spans: t - oldest and newest - oldest are positive here, and may exceed int64 only in
-  // a corrupt ring.
-  const double g = static_cast<double>(static_cast<std::uint64_t>(t) - static_cast<std::uint64_t>(oldest)) /
-                   static_cast<double>(static_cast<std::uint64_t>(newest) - static_cast<std::uint64_t>(oldest)) *
-                   static_cast<double>(count - 1);
-  std::uint32_t i = 0;
-  if (g >= static_cast<double>(last)) {
-    i = last;
-  } else if (g > 0) {
-    i = static_cast<std::uint32_t>(g);
+  // Unsigned spans: t - oldest and newest - oldest are positive here (0 < offset < span), and may
+  // exceed int64 only in a corrupt ring. The guess is offset * (count - 1) / span in integers: a
+  // third of the instructions of the same guess in doubles (two conversions, a division, a
+  // multiplication, a conversion back, range checks). If the product overflows (spans of weeks
+  // over long rings), the guess is the spacing's: offset / (span / (count - 1)).
+  const std::uint64_t offset = static_cast<std::uint64_t>(t) - static_cast<std::uint64_t>(oldest);
+  const std::uint64_t span = static_cast<std::uint64_t>(newest) - static_cast<std::uint64_t>(oldest);
+  std::uint64_t scaled = 0;
+  std::uint64_t g = 0;
+  if (!__builtin_mul_overflow(offset, std::uint64_t{count - 1}, &scaled)) {
+    g = scaled / span;
+  } else {
+    const std::uint64_t spacing = span / (count - 1);
+    g = spacing == 0 ? last : offset / spacing;
   }
+  std::uint32_t i = g >= last ? last : static_cast<std::uint32_t>(g);
   for (int k = 0; k < 4; ++k) {
     if (StampAt(b, head, i) > t) {
       if (i == 0) break;
@@ -112,6 +117,7 @@ class Uninitialized {
   Uninitialized(const Uninitialized&) = delete;
   Uninitialized& operator=(const Uninitialized&) = delete;
   T& get() { return *std::launder(reinterpret_cast<T*>(bytes_)); }
+  const T& get() const { return *std::launder(reinterpret_cast<const T*>(bytes_)); }
 
  private:
   alignas(T) unsigned char bytes_[sizeof(T)];
