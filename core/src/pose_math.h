@@ -5,6 +5,10 @@
 
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "hot_path.h"
 
 namespace framegraph::core::internal {
@@ -26,7 +30,8 @@ FRAMEGRAPH_HOT_INLINE void Rotate(const double* q, const double* v, double* out)
   out[2] = v[2] + q[0] * tz + (q[1] * ty - q[2] * tx);
 }
 
-FRAMEGRAPH_HOT_INLINE void QuatMul(const double* a, const double* b, double* out) {
+/// out = a * b (Hamilton), each component summed left to right as written here.
+FRAMEGRAPH_HOT_INLINE void QuatMulScalar(const double* a, const double* b, double* out) {
   const double w = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
   const double x = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
   const double y = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
@@ -35,6 +40,40 @@ FRAMEGRAPH_HOT_INLINE void QuatMul(const double* a, const double* b, double* out
   out[1] = x;
   out[2] = y;
   out[3] = z;
+}
+
+/// QuatMulScalar with two components per SSE2 instruction, bit for bit: the same products, summed
+/// in the same order, where x - a·b is computed as x + a·(-b) (IEEE subtraction is addition of the
+/// negation, and a·(-b) = -(a·b) exactly). A walk composes once per link, and the baseline x86-64
+/// target has no 3-operand or fused forms: this is 14 fewer instructions per product.
+FRAMEGRAPH_HOT_INLINE void QuatMul(const double* a, const double* b, double* out) {
+#if defined(__SSE2__)
+  const __m128d b01 = _mm_loadu_pd(b);
+  const __m128d b23 = _mm_loadu_pd(b + 2);
+  const __m128d b10 = _mm_shuffle_pd(b01, b01, 1);
+  const __m128d b32 = _mm_shuffle_pd(b23, b23, 1);
+  const __m128d neg_lo = _mm_set_pd(0.0, -0.0);  // flips the sign of lane 0 (w, y)
+  const __m128d neg_hi = _mm_set_pd(-0.0, 0.0);  // of lane 1 (x, z)
+  const __m128d neg_both = _mm_set1_pd(-0.0);
+  const __m128d a0 = _mm_set1_pd(a[0]);
+  const __m128d a1 = _mm_set1_pd(a[1]);
+  const __m128d a2 = _mm_set1_pd(a[2]);
+  const __m128d a3 = _mm_set1_pd(a[3]);
+  // (w, x) = a0 (b0, b1) + a1 (-b1, b0) + a2 (-b2, b3) + a3 (-b3, -b2)
+  __m128d wx = _mm_mul_pd(a0, b01);
+  wx = _mm_add_pd(wx, _mm_mul_pd(a1, _mm_xor_pd(b10, neg_lo)));
+  wx = _mm_add_pd(wx, _mm_mul_pd(a2, _mm_xor_pd(b23, neg_lo)));
+  wx = _mm_add_pd(wx, _mm_mul_pd(a3, _mm_xor_pd(b32, neg_both)));
+  // (y, z) = a0 (b2, b3) + a1 (-b3, b2) + a2 (b0, -b1) + a3 (b1, b0)
+  __m128d yz = _mm_mul_pd(a0, b23);
+  yz = _mm_add_pd(yz, _mm_mul_pd(a1, _mm_xor_pd(b32, neg_lo)));
+  yz = _mm_add_pd(yz, _mm_mul_pd(a2, _mm_xor_pd(b01, neg_hi)));
+  yz = _mm_add_pd(yz, _mm_mul_pd(a3, b10));
+  _mm_storeu_pd(out, wx);
+  _mm_storeu_pd(out + 2, yz);
+#else
+  QuatMulScalar(a, b, out);
+#endif
 }
 
 /// X_AC = X_AB * X_BC.
