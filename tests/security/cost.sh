@@ -6,8 +6,11 @@
 #     framegraph's);
 #   - framegraph: framegraphd (identity server) and one blocking client
 #     (framegraph-service-bench, identity admin: its setup sets transforms) doing K lookups, p50,
-#     p99 and lookups/s; then framegraph-load with 4 callback clients, 4 requests in flight each
-#     (identity publisher: it publishes what it looks up), for throughput.
+#     p99 and lookups/s; then one callback client with one request in flight, each completion
+#     sending the next (framegraph-load --api callback --pipeline 1, identity publisher): the
+#     structure of ddsperf's listener-mode ping, where the blocking client pays one wake-up of its
+#     caller per lookup more; then framegraph-load with 4 callback clients, 4 requests in flight
+#     each (identity publisher: it publishes what it looks up), for throughput.
 # Security off and on alternate within each round (the order flips every round), and the figures
 # are medians over the rounds: the machine is shared and noisy, so only ratios measured side by
 # side mean anything.
@@ -16,7 +19,7 @@
 #
 # --protection (default ENCRYPT) is make-pki.sh's: SIGN or NONE measure the cheaper governances.
 # Needs a build (framegraphd, framegraph-service-bench, framegraph-load) and ddsperf
-# (cyclonedds-tools). About (20 + 3 S) s per round and mode.
+# (cyclonedds-tools). About (20 + 4 S) s per round and mode.
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 rounds=3
@@ -78,7 +81,8 @@ ddsperf_run() {
   echo "$p50 $p99 $cnt"
 }
 
-# framegraph MODE: prints "lookup_p50 lookup_p99 lookups_per_s load_rps load_p50 load_p99".
+# framegraph MODE: prints "lookup_p50 lookup_p99 lookups_per_s load_rps load_p50 load_p99 chain_p50
+# chain_p99" (chain: the one callback client).
 framegraph_run() {
   local mode=$1 server_args=()
   [[ $mode == on ]] && server_args=(--cyclone-config "$work/pki/server/cyclonedds.xml")
@@ -86,20 +90,15 @@ framegraph_run() {
     >"$work/server.log" 2>&1 &
   local server=$!
   PIDS+=("$server")
-  # The bench's exit status also counts its ping phase, which this script does not use and which
-  # main's bench counts as errors throughout (a pong is not a core reply): exactly K errors are
-  # those; any other count means failed lookups. framegraph-load --check below asserts correct
-  # replies under the same configuration.
+  # The bench fails on any failed call (framegraph-load --check below also asserts correct replies
+  # under the same configuration).
   CYCLONEDDS_URI=$(uri "$mode" admin) timeout 240 "$bin/framegraph-service-bench" --domain "$D" --requests "$requests" \
-    --fresh 0 >"$work/bench.txt" 2>&1 || true
-  grep -q '^lookup (sync)' "$work/bench.txt" || { cat "$work/bench.txt" "$work/server.log" >&2; echo "cost.sh: bench ($mode) failed" >&2; exit 1; }
-  local bench_errors
-  bench_errors=$(awk '/^errors:/ {print $2}' "$work/bench.txt")
-  if [[ -n $bench_errors && $bench_errors != "$requests" ]]; then
-    cat "$work/bench.txt" >&2
-    echo "cost.sh: bench ($mode): $bench_errors errors, more than its miscounted ping phase ($requests)" >&2
-    exit 1
-  fi
+    --fresh 0 >"$work/bench.txt" 2>&1 ||
+    { cat "$work/bench.txt" "$work/server.log" >&2; echo "cost.sh: bench ($mode) failed" >&2; exit 1; }
+  CYCLONEDDS_URI=$(uri "$mode" publisher) timeout 240 "$bin/framegraph-load" --server connect --domain "$D" --clients 1 \
+    --client-mode threads --api callback --pipeline 1 --mix lookup --frames 10 --publish-hz 50 --duration "$seconds" \
+    --timeout-ms 10000 --check >"$work/chain.txt" 2>&1 ||
+    { cat "$work/chain.txt" >&2; echo "cost.sh: framegraph-load, 1 callback client ($mode) failed" >&2; exit 1; }
   CYCLONEDDS_URI=$(uri "$mode" publisher) timeout 240 "$bin/framegraph-load" --server connect --domain "$D" --clients 4 \
     --client-mode threads --api callback --pipeline 4 --mix lookup --frames 10 --publish-hz 50 --duration "$seconds" \
     --timeout-ms 10000 --check >"$work/load.txt" 2>&1 ||
@@ -112,11 +111,13 @@ framegraph_run() {
   p50=$(sed -E 's/.* p50=([0-9.]+).*/\1/' <<<"$line")
   p99=$(sed -E 's/.* p99=([0-9.]+).*/\1/' <<<"$line")
   rps=$(sed -E 's/.*\(([0-9.]+) req\/s\).*/\1/' <<<"$line")
-  local load_rps load_p50 load_p99
+  local load_rps load_p50 load_p99 chain_p50 chain_p99
   load_rps=$(awk '/^  throughput/ {print $2}' "$work/load.txt")
   load_p50=$(awk '/^  latency us/ {print $4}' "$work/load.txt")
   load_p99=$(awk '/^  latency us/ {print $8}' "$work/load.txt")
-  echo "$p50 $p99 $rps $load_rps $load_p50 $load_p99"
+  chain_p50=$(awk '/^  latency us/ {print $4}' "$work/chain.txt")
+  chain_p99=$(awk '/^  latency us/ {print $8}' "$work/chain.txt")
+  echo "$p50 $p99 $rps $load_rps $load_p50 $load_p99 $chain_p50 $chain_p99"
 }
 
 echo "cost.sh: $rounds rounds, $requests lookups per run, ${seconds} s ddsperf and load per run, protection $protection"
@@ -130,7 +131,7 @@ for ((r = 1; r <= rounds; r++)); do
     fg=$(framegraph_run "$mode")
     echo "$mode $dp $fg" >>"$work/results"
     # shellcheck disable=SC2086 # $dp and $fg are the numbers, one word each
-    printf '  round %d %-3s ddsperf rtt p50 %6.1f p99 %6.1f us %6.0f rt/s | lookup p50 %6.1f p99 %6.1f us %6.0f/s | load %7.0f req/s p50 %6.1f p99 %7.1f us\n' \
+    printf '  round %d %-3s ddsperf rtt p50 %6.1f p99 %6.1f us %6.0f rt/s | lookup p50 %6.1f p99 %6.1f us %6.0f/s | load %7.0f req/s p50 %6.1f p99 %7.1f us | chain p50 %6.1f p99 %6.1f us\n' \
       "$r" "$mode" $dp $fg
   done
 done
@@ -155,6 +156,8 @@ row "lookups/s (1 blocking client)" 6
 row "load req/s (4x4 in flight)" 7
 row "load p50" 8
 row "load p99" 9
+row "lookup p50 (1 callback chain)" 10
+row "lookup p99 (1 callback chain)" 11
 # The ratio to the floor two ways: of the medians, and the median of each round's own ratio (its
 # ddsperf and its lookups ran seconds apart, so a noisy moment weighs on both alike).
 for mode in off on; do
@@ -162,4 +165,8 @@ for mode in off on; do
   printf '  security %-3s: lookup p50 / ddsperf round trip p50 = %.2fx (median of the rounds'"'"' own ratios %.2fx), p99 / p99 = %.2fx\n' \
     "$mode" "$(awk -v a="$(col "$mode" 4)" -v b="$(col "$mode" 1)" 'BEGIN {print a / b}')" "$per_round" \
     "$(awk -v a="$(col "$mode" 5)" -v b="$(col "$mode" 2)" 'BEGIN {print a / b}')"
+  per_round=$(awk -v m="$mode" '$1 == m {print $11 / $2}' "$work/results" | median)
+  printf '  security %-3s: callback chain p50 / ddsperf round trip p50 = %.2fx (median of the rounds'"'"' own ratios %.2fx), p99 / p99 = %.2fx\n' \
+    "$mode" "$(awk -v a="$(col "$mode" 10)" -v b="$(col "$mode" 1)" 'BEGIN {print a / b}')" "$per_round" \
+    "$(awk -v a="$(col "$mode" 11)" -v b="$(col "$mode" 2)" 'BEGIN {print a / b}')"
 done
