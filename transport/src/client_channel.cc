@@ -116,8 +116,8 @@ bool ClientChannel::Filter(const dds_sample_info_t* info, void* arg) {
     return true;
   }
   // Another key. Its handle is not worth remembering: the key map forgets a key that no entity of
-  // ours holds, so a refused key gets a new handle with each reply (one lookup each, ~1,000
-  // instructions against the content filter's ~3,600).
+  // ours holds, so a refused key gets a new handle with each reply (one key-map lookup each: a
+  // key-only serialisation and a hash lookup, not the content filter's whole deserialisation).
   self->refused_.fetch_add(1, std::memory_order_relaxed);
   return false;
 }
