@@ -717,8 +717,7 @@ WireRequest::WireRequest(const Guid128& client, std::uint64_t seq, std::span<con
       args.time = T(q.time);
       framegraph_wire_TimeTravelArgs* travel = nullptr;
       if (q.time_travel) {
-        if (!time_travel_.reserved()) time_travel_.Reserve(ops_.capacity());  // at most one per op
-        travel = &time_travel_.Add();
+        travel = &time_travel_.AddReserving(ops_.capacity());  // at most one per op
         travel->source_time = T(q.time_travel->source_time);
         travel->fixed_frame = Borrow(q.time_travel->fixed);
       }
@@ -801,8 +800,7 @@ WireRequest::WireRequest(const Guid128& client, std::uint64_t seq, std::span<con
         Reps(u.mean.rotations, r.rotations);
         framegraph_wire_MeanWeights* weights = nullptr;
         if (r.weights) {
-          if (!self.weights_.reserved()) self.weights_.Reserve(self.ops_.capacity());  // at most one per op
-          weights = &self.weights_.Add();
+          weights = &self.weights_.AddReserving(self.ops_.capacity());  // at most one per op
           Numbers(weights->values, *r.weights);
         }
         BorrowOne(u.mean.weights, weights);
@@ -997,8 +995,7 @@ WireReply::WireReply(const Guid128& client, std::uint64_t seq, std::span<const c
       void operator()(const core::CanTransformReply& c) const {
         framegraph_wire_ErrorInfo* reason = nullptr;
         if (c.reason) {
-          if (!self.reasons_.reserved()) self.reasons_.Reserve(self.results_.capacity());  // at most one per result
-          reason = &self.reasons_.Add();
+          reason = &self.reasons_.AddReserving(self.results_.capacity());  // at most one per result
           *reason = ErrorToWire(*c.reason);
         }
         BorrowOne(body._u.can_transform.reason, reason);

@@ -137,7 +137,12 @@ class PinnedBuffer {
     *slot = T{};
     return *slot;
   }
-  bool reserved() const { return capacity_ != 0; }
+  /// Add, for a buffer that is often left empty: the first call reserves `capacity` (so a large
+  /// request without such elements reserves nothing).
+  T& AddReserving(std::size_t capacity) {
+    if (capacity_ == 0) Reserve(capacity);
+    return Add();
+  }
   std::size_t capacity() const { return capacity_; }
   std::size_t size() const { return size_; }
   T* data() { return capacity_ > kInline ? heap_.data() : inline_.data(); }
