@@ -1,7 +1,8 @@
 #!/bin/bash
 # Side-by-side performance report in ONE run (ratios are only fair within one run on this noisy
 # 2-core VM): framegraph-load at 1/4/16/64 clients for lookup and mixed; rounds of the raw Cyclone
-# DDS round trip (ddsperf ping/pong) and five client models at 1/16/64 clients; the in-process
+# DDS round trip (ddsperf ping/pong), one client built as ddsperf's ping is (callbacks, one in
+# flight), and five client models at 1/16/64 clients; the in-process
 # tf2 comparison (framegraph-bench); the per-client cost of 16 consumers (tf2 model vs framegraph
 # model); the 100k transforms/s ingest test; scale and memory probes. Raw results go to $RAW
 # (JSON lines); tests/load/report.py turns them into docs/performance.md with gnuplot PNGs.
@@ -10,8 +11,9 @@
 #   DURATION=3 ROUNDS=1 tests/load/compare.sh # shorter runs, one round of the client models
 #
 # Every participant is loopback-only (tests/load/loopback.xml, multicast off). Every run is
-# bounded by its own --duration and by `timeout`; the whole script takes about 13 min (746-749 s
-# measured with the defaults: DURATION=5, ROUNDS=5, MODEL_DURATION=3).
+# bounded by its own --duration and by `timeout`; the whole script takes about 13-14 min (795 s
+# measured with the defaults, DURATION=5, ROUNDS=5, MODEL_DURATION=3, before the callback-chain
+# run was added to each round).
 set -u
 cd "$(dirname "$0")/../.."
 ROOT=$PWD
@@ -79,6 +81,12 @@ for round in $(seq 1 "$ROUNDS"); do
   PONG=$!
   timeout -k 5 60 ddsperf -i "$DOM_DDSPERF" -D $((MD + 1)) ping >"$RAW/ddsperf_ping_r$round.txt" 2>&1
   kill $PONG 2>/dev/null; wait $PONG 2>/dev/null
+  # One client built as ddsperf's ping is: each reply's completion, on Cyclone's receive thread,
+  # sends the next request (callback API, one in flight). The blocking client's figure (model
+  # "processes" below) is the judged one; this one shows what the hand-off from the receive
+  # thread to a blocked caller adds to it.
+  run "load_lookup_1_chain_r$round" "$BIN/framegraph-load" --server spawn --domain "$DOM_LOAD" --clients 1 \
+    --api callback --pipeline 1 --mix lookup --frames 100 --publish-hz 100 --duration "$MD" --json
   for model in processes threads pipelined threads_pipelined pinned; do
     for n in 1 16 64; do
       # shellcheck disable=SC2046  # model_args is a list of options

@@ -251,6 +251,19 @@ if one and dds["p50"]:
                      f"<= {limit:g}x", lambda r: r <= limit,
                      f"medians {one[k]:.1f} vs {dds[k]:.1f} us (ddsperf prints {dds['printed_' + k]:.1f}, "
                      f"half its round trip)")
+# The same single client built as ddsperf's ping is (each completion sends the next request from
+# Cyclone's receive thread): its ratio shows how much of the blocking client's is the hand-off to
+# the blocked caller, which ddsperf's listener-mode ping does not have. Reported beside the
+# blocking client's, never instead of it.
+chain_rounds = [load(f"load_lookup_1_chain_r{k}") for k in ROUND_IDS]
+chain = summarise(chain_rounds)
+if chain and dds["p50"]:
+    for k, limit in (("p50", 1.3), ("p99", 3.0)):
+        ratio_target(f"1-client lookup {k}, callback chain (one in flight, ddsperf's structure) / ddsperf round-trip {k}",
+                     per_round(lambda i: lat(chain_rounds[i], k) / dds_by_round[i][k]),
+                     f"<= {limit:g}x", lambda r: r <= limit,
+                     f"medians {chain[k]:.1f} vs {dds[k]:.1f} us; not the judged 1-client figure (the blocking "
+                     f"client's, above): the difference is the blocking call's hand-off")
 # "The 1-client throughput" is one client with one request in flight: a ping-pong pair, like
 # ddsperf's. In each round the best single blocking client (whichever blocking model made it) is
 # the baseline for every model's 16 clients, so a model with a slow single client is not
@@ -383,6 +396,13 @@ for suffix, label in MODELS:
         w(f"| {label} | {n} | {r['rps']:,.0f} | {spread(r)} | {fmt(r['p50'])} | {fmt(r['p99'])} | "
           f"{fmt(r['busy'], 2)} | {fmt(r['cpu'])} | {r['wrong']} / {r['errors']} / {r['timeouts']} |")
 w("")
+if chain:
+    w(f"The single client built as ddsperf's ping is (callback API, one request in flight: each completion sends the "
+      f"next request from Cyclone's receive thread), in the same rounds: {chain['rps']:,.0f} req/s (per round "
+      f"{spread(chain)}), p50 {fmt(chain['p50'])} us, p99 {fmt(chain['p99'])} us, {fmt(chain['busy'], 2)} busy cores, "
+      f"wrong / errors / timeouts {chain['wrong']} / {chain['errors']} / {chain['timeouts']}. The blocking client "
+      f"(processes, 1 client, above) answers the same lookups through one more hand-off: the reply lands on the "
+      f"receive thread and the caller's thread sends the next request.\n")
 r = load("load_batch_4")
 if r:
     w(f"Batches (one run, processes, blocking calls, 4 clients, 16 lookups per request): {r['throughput_rps']:,.0f} "
