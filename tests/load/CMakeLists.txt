@@ -23,6 +23,11 @@ add_executable(framegraph-scale scale_main.cc)
 target_link_libraries(framegraph-scale PRIVATE framegraph::core)
 framegraph_set_warnings(framegraph-scale)
 
+# The kernel's UDP round trip on loopback, the floor under ddsperf's (tests/load/placement.sh).
+add_executable(framegraph-udp-floor udp_floor.cc)
+target_link_libraries(framegraph-udp-floor PRIVATE Threads::Threads)
+framegraph_set_warnings(framegraph-udp-floor)
+
 # tf2::BufferCore (ROS 1) through the C++17 wrapper (cmake/FramegraphTf2.cmake), when it was found.
 if(TARGET framegraph_bench_tf2)
   target_link_libraries(framegraph-tf2-listener PRIVATE framegraph_bench_tf2)
@@ -57,6 +62,15 @@ add_test(NAME load.flooder_phases_checked
                  --timeout-ms 10000 --check)
 set_tests_properties(load.flooder_phases_checked PROPERTIES LABELS load TIMEOUT 90
                      ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/loopback.xml")
+
+# The UDP floor probe measures and reports (never judges) a time; these check that it runs,
+# prints its JSON, and refuses bad options with exit 2.
+add_test(NAME load.udp_floor_runs COMMAND framegraph-udp-floor --round-trips 2000 --bytes 64)
+set_tests_properties(load.udp_floor_runs PROPERTIES LABELS load TIMEOUT 60
+                     PASS_REGULAR_EXPRESSION "\"round_trips\": 1800, \"bytes\": 64, .*\"rt_p50_us\": [0-9]")
+add_test(NAME load.udp_floor_refuses_bad_options COMMAND framegraph-udp-floor --bytes 0)
+set_tests_properties(load.udp_floor_refuses_bad_options PROPERTIES LABELS load TIMEOUT 30
+                     PASS_REGULAR_EXPRESSION "--bytes needs an integer in \\[1, 1400\\], got '0'")
 
 # Unit tests of the load tool's pieces (no DDS): the checker, the counter arithmetic, the worker
 # handshake's encoding, the options and the report's keys.
