@@ -28,6 +28,11 @@ add_executable(framegraph-udp-floor udp_floor.cc)
 target_link_libraries(framegraph-udp-floor PRIVATE Threads::Threads)
 framegraph_set_warnings(framegraph-udp-floor)
 
+# What one cache line costs to move between two CPUs (tests/load/placement.sh).
+add_executable(framegraph-cache-bounce cache_bounce.cc)
+target_link_libraries(framegraph-cache-bounce PRIVATE Threads::Threads)
+framegraph_set_warnings(framegraph-cache-bounce)
+
 # tf2::BufferCore (ROS 1) through the C++17 wrapper (cmake/FramegraphTf2.cmake), when it was found.
 if(TARGET framegraph_bench_tf2)
   target_link_libraries(framegraph-tf2-listener PRIVATE framegraph_bench_tf2)
@@ -71,6 +76,13 @@ set_tests_properties(load.udp_floor_runs PROPERTIES LABELS load TIMEOUT 60
 add_test(NAME load.udp_floor_refuses_bad_options COMMAND framegraph-udp-floor --bytes 0)
 set_tests_properties(load.udp_floor_refuses_bad_options PROPERTIES LABELS load TIMEOUT 30
                      PASS_REGULAR_EXPRESSION "--bytes needs an integer in \\[1, 1400\\], got '0'")
+
+add_test(NAME load.cache_bounce_runs COMMAND framegraph-cache-bounce --turns 2000)
+set_tests_properties(load.cache_bounce_runs PROPERTIES LABELS load TIMEOUT 60
+                     PASS_REGULAR_EXPRESSION "\"turns\": 2000, \"round_trip_ns\": [0-9]+, \"one_way_ns\": [0-9]")
+add_test(NAME load.cache_bounce_refuses_bad_options COMMAND framegraph-cache-bounce --cpus 0,0)
+set_tests_properties(load.cache_bounce_refuses_bad_options PROPERTIES LABELS load TIMEOUT 30
+                     PASS_REGULAR_EXPRESSION "--cpus needs two different CPUs")
 
 # Unit tests of the load tool's pieces (no DDS): the checker, the counter arithmetic, the worker
 # handshake's encoding, the options and the report's keys.

@@ -5,7 +5,8 @@
 # every thread free to run on any CPU ("free") and with every thread of both ends on CPU 0
 # ("one cpu"). On one CPU no hop wakes another (idle) CPU, so the figure there is the work of a
 # round trip, user and kernel, plus the context switches; "free" adds the wake-ups of the other
-# CPU. Interleaved rounds; prints each configuration's round-trip p50 per round and the median.
+# CPU. Interleaved rounds; prints each configuration's round-trip p50 per round and the median,
+# and what one cache line costs to move between CPU 0 and 1 (framegraph-cache-bounce).
 #
 #   tests/load/placement.sh [BUILD] [--rounds N] [--seconds S]
 #
@@ -28,7 +29,7 @@ while [[ $# -gt 0 ]]; do
     *) build=$1; shift ;;
   esac
 done
-for b in framegraph-load framegraph-udp-floor framegraphd; do
+for b in framegraph-load framegraph-udp-floor framegraph-cache-bounce framegraphd; do
   [[ -x $build/bin/$b ]] || { echo "placement.sh: $build/bin/$b not found" >&2; exit 2; }
 done
 command -v ddsperf >/dev/null || { echo "placement.sh: ddsperf is not installed (cyclonedds-tools)" >&2; exit 2; }
@@ -77,8 +78,11 @@ configs=("UDP floor|udp -" "UDP floor|udp 0" "ddsperf|dds -" "ddsperf|dds 0"
          "framegraph callback, 1 in flight|fg - --api callback --pipeline 1"
          "framegraph callback, 1 in flight|fg 0 --api callback --pipeline 1")
 declare -A results
+bounce=""
 for r in $(seq 1 "$rounds"); do
   echo "round $r of $rounds" >&2
+  timeout -k 5 60 "$build/bin/framegraph-cache-bounce" --cpus 0,1 >"$out/bounce.json"
+  bounce+="$(json_field "$out/bounce.json" "['one_way_ns']") "
   for i in "${!configs[@]}"; do
     read -r -a cmd <<<"${configs[$i]#*|}"
     results[$i]+="$("${cmd[@]}") "
@@ -93,3 +97,4 @@ for i in "${!configs[@]}"; do
   median=$(python3 -c "import statistics,sys; v=[float(x) for x in sys.argv[1:] if x!='nan']; print(f'{statistics.median(v):.1f}' if v else 'nan')" ${results[$i]})
   printf "%-36s %-8s %-10s %s\n" "${configs[$i]%%|*}" "$where" "$median" "${results[$i]}"
 done
+echo "one cache line, CPU 0 to CPU 1 (ns, one way, per round): $bounce"
