@@ -11,9 +11,8 @@
 #   DURATION=3 ROUNDS=1 tests/load/compare.sh # shorter runs, one round of the client models
 #
 # Every participant is loopback-only (tests/load/loopback.xml, multicast off). Every run is
-# bounded by its own --duration and by `timeout`; the whole script takes about 13-14 min (795 s
-# measured with the defaults, DURATION=5, ROUNDS=5, MODEL_DURATION=3, before the callback-chain
-# run was added to each round).
+# bounded by its own --duration and by `timeout`; the whole script takes about 14 min (847-849 s
+# measured with the defaults: DURATION=5, ROUNDS=5, MODEL_DURATION=3).
 set -u
 cd "$(dirname "$0")/../.."
 ROOT=$PWD
