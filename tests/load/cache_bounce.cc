@@ -8,42 +8,22 @@
 // call's state, Cyclone's receive thread on the other CPU writes the reply into it), and each
 // cache line that crosses costs this much. tests/load/placement.sh prints it beside the round
 // trips, and tests/load/perf_notes.md reads them together.
-#include <pthread.h>
-#include <sched.h>
-
 #include <algorithm>
 #include <atomic>
-#include <charconv>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <thread>
 
+#include "args.h"
+#include "pin_thread.h"
+
 namespace {
 
 [[noreturn]] void Fail(const std::string& what) { throw std::runtime_error(what); }
-
-int ParseInt(std::string_view flag, std::string_view text, int lo, int hi) {
-  int v = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi) {
-    Fail(std::string(flag) + " needs an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" +
-         std::string(text) + "'");
-  }
-  return v;
-}
-
-void Pin(int cpu) {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  CPU_SET(static_cast<std::size_t>(cpu), &set);
-  if (const int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set); rc != 0) {
-    Fail("pthread_setaffinity_np(" + std::to_string(cpu) + "): " + std::strerror(rc));
-  }
-}
 
 struct alignas(64) Line {
   std::atomic<int> turn{0};
@@ -51,34 +31,32 @@ struct alignas(64) Line {
 
 int Run(int argc, char** argv) {
   const int cpus = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  int a = 0, b = cpus > 1 ? 1 : 0, turns = 200000;
   for (int i = 1; i < argc; ++i) {
-    const std::string_view flag = argv[i];
-    if (flag == "-h" || flag == "--help") {
+    if (std::string_view(argv[i]) == "-h" || std::string_view(argv[i]) == "--help") {
       std::puts("framegraph-cache-bounce [--cpus A,B] [--turns N]\n"
                 "One cache line written in turns by threads on CPUs A and B; one JSON object on stdout.");
       return 0;
     }
-    if (i + 1 >= argc) Fail(std::string(flag) + " needs a value (see --help)");
-    const std::string_view value = argv[++i];
-    if (flag == "--cpus") {
-      const auto comma = value.find(',');
-      if (comma == std::string_view::npos) Fail("--cpus needs two CPUs, A,B, got '" + std::string(value) + "'");
-      a = ParseInt("--cpus", value.substr(0, comma), 0, cpus - 1);
-      b = ParseInt("--cpus", value.substr(comma + 1), 0, cpus - 1);
-    } else if (flag == "--turns") {
-      turns = ParseInt(flag, value, 1000, 100'000'000);
-    } else {
-      Fail("unknown option '" + std::string(flag) + "' (see --help)");
-    }
   }
+  framegraph::load::Args args(argc, argv, 1);
+  const int turns = args.Int("turns", 200000, 1000, 100'000'000);
+  const std::string pair = args.Str("cpus", cpus > 1 ? "0,1" : "0,0");
+  if (const std::string error = args.Error(); !error.empty()) Fail(error + " (see --help)");
+  const auto comma = pair.find(',');
+  if (comma == std::string::npos) Fail("--cpus needs two CPUs, A,B, got '" + pair + "'");
+  const auto cpu = [cpus](std::string_view text) {
+    const std::optional<int> v = framegraph::load::IntIn(text, 0, cpus - 1);
+    if (!v) Fail(framegraph::load::IntInComplaint("cpus", text, 0, cpus - 1));
+    return *v;
+  };
+  const int a = cpu(std::string_view(pair).substr(0, comma)), b = cpu(std::string_view(pair).substr(comma + 1));
   if (a == b) Fail("--cpus needs two different CPUs (this machine has " + std::to_string(cpus) + ")");
-  Pin(a);  // before the other thread starts: a failure here leaves nothing running
+  framegraph::load::PinThisThread(a);  // before the other thread starts: a failure here leaves nothing running
   Line line;
   std::string other_error;
   std::thread other([&] {
     try {
-      Pin(b);
+      framegraph::load::PinThisThread(b);
       for (int i = 0; i < turns; ++i) {
         while (line.turn.load(std::memory_order_acquire) != 2 * i + 1) {
         }

@@ -11,14 +11,11 @@
 // beside ddsperf and framegraph under the same CPU placements.
 #include <arpa/inet.h>
 #include <netinet/in.h>
-#include <pthread.h>
-#include <sched.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
-#include <charconv>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -29,6 +26,9 @@
 #include <string_view>
 #include <thread>
 #include <vector>
+
+#include "args.h"
+#include "pin_thread.h"
 
 namespace {
 
@@ -43,51 +43,27 @@ struct Options {
 
 [[noreturn]] void Fail(const std::string& what) { throw std::runtime_error(what); }
 
-int ParseInt(std::string_view flag, std::string_view text, int lo, int hi) {
-  int v = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi) {
-    Fail(std::string(flag) + " needs an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" +
-         std::string(text) + "'");
-  }
-  return v;
-}
-
 Options Parse(int argc, char** argv) {
-  Options o;
-  const int cpus = static_cast<int>(std::thread::hardware_concurrency());
   for (int i = 1; i < argc; ++i) {
-    const std::string_view flag = argv[i];
-    if (flag == "-h" || flag == "--help") {
+    if (std::string_view(argv[i]) == "-h" || std::string_view(argv[i]) == "--help") {
       std::puts("framegraph-udp-floor [--round-trips N] [--bytes B] [--ping-cpu C] [--pong-cpu C]\n"
                 "UDP round trips over 127.0.0.1 between two threads; one JSON object on stdout.");
       std::exit(0);
     }
-    if (i + 1 >= argc) Fail(std::string(flag) + " needs a value (see --help)");
-    const std::string_view value = argv[++i];
-    if (flag == "--round-trips") {
-      o.round_trips = ParseInt(flag, value, 100, 10'000'000);
-    } else if (flag == "--bytes") {
-      o.bytes = ParseInt(flag, value, 1, 1400);
-    } else if (flag == "--ping-cpu") {
-      o.ping_cpu = ParseInt(flag, value, 0, std::max(cpus, 1) - 1);
-    } else if (flag == "--pong-cpu") {
-      o.pong_cpu = ParseInt(flag, value, 0, std::max(cpus, 1) - 1);
-    } else {
-      Fail("unknown option '" + std::string(flag) + "' (see --help)");
-    }
   }
+  const int last_cpu = std::max(static_cast<int>(std::thread::hardware_concurrency()), 1) - 1;
+  framegraph::load::Args args(argc, argv, 1);
+  Options o;
+  o.round_trips = args.Int("round-trips", o.round_trips, 100, 10'000'000);
+  o.bytes = args.Int("bytes", o.bytes, 1, 1400);
+  o.ping_cpu = args.Int("ping-cpu", o.ping_cpu, 0, last_cpu);
+  o.pong_cpu = args.Int("pong-cpu", o.pong_cpu, 0, last_cpu);
+  if (const std::string error = args.Error(); !error.empty()) Fail(error + " (see --help)");
   return o;
 }
 
 void Pin(int cpu) {
-  if (cpu < 0) return;
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  CPU_SET(static_cast<std::size_t>(cpu), &set);
-  if (const int rc = pthread_setaffinity_np(pthread_self(), sizeof set, &set); rc != 0) {
-    Fail("pthread_setaffinity_np(" + std::to_string(cpu) + "): " + std::strerror(rc));
-  }
+  if (cpu >= 0) framegraph::load::PinThisThread(cpu);
 }
 
 /// A UDP socket bound to 127.0.0.1 on a port the kernel picks (two runs never collide).
