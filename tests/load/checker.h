@@ -33,7 +33,7 @@ struct Counts {
   // yet: clients ask at times derived from the wall clock, and a starved publisher (two suites
   // building at once on two cores) can fall further behind than the 0.5 s margin. The reply is
   // then right: Check() accepts it only when the latest data it names is a published stamp
-  // before the asked time. Passed() allows a few (kMaxBehindFraction).
+  // before the asked time. Passed() allows up to half the requests (kMaxBehindFraction).
   std::uint64_t behind = 0;
   std::uint64_t connect_failures = 0;
   std::int64_t first_send_ns = 0;  // steady clock; 0 = nothing sent

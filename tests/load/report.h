@@ -79,9 +79,13 @@ nlohmann::ordered_json ToJson(const RunReport& r);
 void PrintTable(const RunReport& r, std::FILE* out);
 /// The --check rule: every reply right (or behind the publisher, a few), nothing lost, the server
 /// healthy and its counters sane.
-/// At most this fraction of requests may be "behind publisher" (Counts::behind) in a passing run:
-/// a few mean a starved publisher, many mean the run measured little.
-inline constexpr double kMaxBehindFraction = 0.05;
+/// At most this fraction of requests may be "behind publisher" (Counts::behind) in a passing run.
+/// Each one is a checked answer (the latest data it names is a published stamp before the asked
+/// time), and lost transforms are caught by the server's account, not by this rule; the cap only
+/// keeps a run from passing that checked few values. Half, not a few percent: two suites side by
+/// side on 2 cores starve the publisher past the clients' 0.5 s margin for seconds at a time
+/// (load.pipelined_callback_clients: 86 of 967 requests behind, nothing wrong, on 2026-12-18).
+inline constexpr double kMaxBehindFraction = 0.5;
 bool Passed(const RunReport& r);
 
 }  // namespace framegraph::load
