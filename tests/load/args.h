@@ -1,8 +1,8 @@
 #pragma once
 
 // A minimal "--name value" parser for the small load-test probes (framegraph-tf2-listener,
-// framegraph-scale, framegraph-udp-floor, framegraph-cache-bounce). CLI11's headers trip GCC 12's -Wnull-dereference in these translation
-// units, and warnings are errors in project code.
+// framegraph-scale, framegraph-udp-floor, framegraph-cache-bounce). CLI11's headers trip GCC 12's
+// -Wnull-dereference in these translation units, and warnings are errors in project code.
 #include <charconv>
 #include <cstdio>
 #include <cstdlib>

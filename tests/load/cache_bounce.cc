@@ -53,6 +53,9 @@ int Run(int argc, char** argv) {
   if (a == b) Fail("--cpus needs two different CPUs (this machine has " + std::to_string(cpus) + ")");
   framegraph::load::PinThisThread(a);  // before the other thread starts: a failure here leaves nothing running
   Line line;
+  // Its own flag, not a value of the turn counter: the main thread's next store would overwrite
+  // a failure written there before it, and then wait forever for a thread that has gone.
+  std::atomic<bool> other_failed{false};
   std::string other_error;
   std::thread other([&] {
     try {
@@ -64,17 +67,14 @@ int Run(int argc, char** argv) {
       }
     } catch (const std::exception& e) {
       other_error = e.what();
-      line.turn.store(-1, std::memory_order_release);
+      other_failed.store(true, std::memory_order_release);
     }
   });
   const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < turns; ++i) {
+  for (int i = 0; i < turns && !other_failed.load(std::memory_order_acquire); ++i) {
     line.turn.store(2 * i + 1, std::memory_order_release);
-    int seen = 0;
-    while ((seen = line.turn.load(std::memory_order_acquire)) != 2 * i + 2) {
-      if (seen < 0) break;
+    while (line.turn.load(std::memory_order_acquire) != 2 * i + 2 && !other_failed.load(std::memory_order_acquire)) {
     }
-    if (seen < 0) break;
   }
   const auto t1 = std::chrono::steady_clock::now();
   other.join();

@@ -77,7 +77,7 @@ struct RunReport {
 nlohmann::ordered_json ToJson(const RunReport& r);
 /// The human-readable table.
 void PrintTable(const RunReport& r, std::FILE* out);
-/// The --check rule: every reply right (or behind the publisher, a few), nothing lost, the server
+/// The --check rule: every reply right (or behind the publisher, up to half), nothing lost, the server
 /// healthy and its counters sane.
 /// At most this fraction of requests may be "behind publisher" (Counts::behind) in a passing run.
 /// Each one is a checked answer (the latest data it names is a published stamp before the asked
