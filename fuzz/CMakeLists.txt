@@ -31,6 +31,10 @@ framegraph_add_fuzzer(request framegraph::server_lib framegraph::transport)
 # Cyclone's checker and deserialiser.
 framegraph_add_fuzzer(wire_view framegraph::transport)
 target_include_directories(framegraph_fuzz_wire_view PRIVATE ${PROJECT_SOURCE_DIR}/transport/src)
+# The request reader's raw samples (transport/src/raw_sample_type.h): the bytes as a peer sent
+# them, header included, checked as Cyclone checks them, then read.
+framegraph_add_fuzzer(raw_sample framegraph::transport)
+target_include_directories(framegraph_fuzz_raw_sample PRIVATE ${PROJECT_SOURCE_DIR}/transport/src)
 framegraph_add_fuzzer(transform_batch framegraph::server_lib framegraph::transport)
 framegraph_add_fuzzer(config framegraph::server_lib)
 # The shared-memory segment's reader over a mutated copy of a live segment (issue 15).

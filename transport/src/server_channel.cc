@@ -10,6 +10,7 @@
 #include "framegraph/transport/thread_priority.h"
 #include "framegraph/transport/topics.h"
 #include "framegraph/transport/wire_mapping.h"
+#include "raw_sample_type.h"
 #include "wire_view.h"
 
 namespace framegraph::transport {
@@ -73,7 +74,10 @@ struct ServerChannel::ClientState {
 ServerChannel::ServerChannel(dds_entity_t participant, Options options, RequestHandler on_request,
                              ClientGoneHandler on_gone)
     : options_(options), on_request_(std::move(on_request)), on_gone_(std::move(on_gone)), participant_(participant) {
-  request_topic_ = CreateTopic(participant, &framegraph_wire_Request_desc, kRequestTopic);
+  // Requests arrive raw (raw_sample_type.h): Cyclone's receive thread only gathers their bytes,
+  // and Decode() checks them, inline for small requests, on the decoder thread for big ones.
+  request_topic_ = Entity(CreateRawSampleTopic(participant, framegraph_wire_Request_desc, kRequestTopic),
+                          "dds_create_topic_sertype(request)");
   reply_topic_ = CreateTopic(participant, &framegraph_wire_Reply_desc, kReplyTopic);
   owner_ = std::thread([this] { OwnerLoop(); });
   decoder_ = std::thread([this] { DecoderLoop(); });
@@ -212,6 +216,12 @@ bool ServerChannel::Defer(ddsi_serdata* sample, const dds_sample_info_t& info) {
 }
 
 void ServerChannel::Decode(ddsi_serdata* sample, const dds_sample_info_t& info, Clock::time_point received) {
+  // The check Cyclone's own sertype would have made on arrival, made here, on this thread.
+  if (IsRawSample(sample) && !ValidateRawSample(sample)) {
+    std::lock_guard lock(mutex_);
+    ++refused_;
+    return;
+  }
   {
     // Lookups and can_transforms straight from the bytes (wire_view.h); the rest below.
     const SerializedBytes bytes(sample);

@@ -93,6 +93,13 @@ struct IncomingRequest {
 /// through that queue while it has any there, so each client's requests still reach the handler
 /// in the order it sent them. The queue is bounded (Options::max_deferred_bytes).
 ///
+/// Nor are they checked there. Cyclone's own sertype checks every sample's bytes on the receive
+/// thread as it arrives, which for a 4096-op request was most of what remained of its cost there.
+/// The request topic's reader therefore uses a raw sample type (src/raw_sample_type.h): the
+/// receive thread only gathers the bytes, and the same check is made when the request is decoded,
+/// inline for small ones, on the decoder thread for big ones. A request that fails it is refused
+/// (counted in Counters::refused_requests), as Cyclone would have dropped it.
+///
 /// Thread-safety: Reply() and the accessors may be called from any thread. The request handler
 /// runs on a Cyclone listener thread (or, for a request that waited for verification, on the
 /// owner thread; for a big request, on the decoder thread). Non-copyable, non-movable (Cyclone holds pointers to it).

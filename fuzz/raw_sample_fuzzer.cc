@@ -1,0 +1,65 @@
+// libFuzzer target: the request reader's raw samples (transport/src/raw_sample_type.h), the bytes
+// of a request exactly as a peer sent them, encapsulation header included. Any bytes: making the
+// sample, checking it (ValidateRawSample) and reading a checked one must never touch memory
+// outside it. A sample the check passes must deserialize, the check must pass it again unchanged,
+// and where the in-place reader (RequestView) reads it too, both readings must agree.
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include <dds/dds.h>
+#include <dds/ddsi/ddsi_serdata.h>
+
+#include "framegraph.h"
+#include "raw_sample_type.h"
+#include "wire_view.h"
+
+namespace {
+
+void Check(bool ok) {
+  if (!ok) std::abort();  // a finding
+}
+
+std::vector<unsigned char> Bytes(ddsi_serdata* d) {
+  std::vector<unsigned char> out(ddsi_serdata_size(d));
+  ddsi_serdata_to_ser(d, 0, out.size(), out.data());
+  return out;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  static const framegraph::transport::RawSampleTypeForTesting type(framegraph_wire_Request_desc);
+  ddsi_serdata* d = type.Sample(data, size);
+  Check(d != nullptr);
+  Check(ddsi_serdata_size(d) == size && Bytes(d) == std::vector<unsigned char>(data, data + size));
+  framegraph_wire_Request out{};
+  if (!framegraph::transport::ValidateRawSample(d)) {
+    Check(!ddsi_serdata_to_sample(d, &out, nullptr, nullptr));  // unchecked bytes are never read
+    ddsi_serdata_unref(d);
+    return 0;
+  }
+  const std::vector<unsigned char> checked = Bytes(d);
+  Check(framegraph::transport::ValidateRawSample(d) && Bytes(d) == checked);
+  Check(ddsi_serdata_to_sample(d, &out, nullptr, nullptr));
+  framegraph::transport::RequestView view;
+  if (view.Read(checked.data(), checked.size())) {
+    const framegraph_wire_Request& r = view.request();
+    Check(r.header.client_hi == out.header.client_hi && r.header.client_lo == out.header.client_lo &&
+          r.header.seq == out.header.seq && r.ops._length == out.ops._length);
+    for (std::uint32_t i = 0; i < r.ops._length; ++i) {
+      const framegraph_wire_Op& a = r.ops._buffer[i];
+      const framegraph_wire_Op& b = out.ops._buffer[i];
+      Check(a._d == b._d);
+      const framegraph_wire_QueryArgs& qa = a._d == 2 ? a._u.lookup : a._u.can_transform;
+      const framegraph_wire_QueryArgs& qb = b._d == 2 ? b._u.lookup : b._u.can_transform;
+      Check(std::strcmp(qa.target, qb.target) == 0 && std::strcmp(qa.source, qb.source) == 0 &&
+            qa.time.sec == qb.time.sec && qa.time.nanosec == qb.time.nanosec);
+    }
+  }
+  dds_sample_free(&out, &framegraph_wire_Request_desc, DDS_FREE_CONTENTS);
+  ddsi_serdata_unref(d);
+  return 0;
+}
