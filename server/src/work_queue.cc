@@ -137,6 +137,16 @@ void WorkQueue::Work() {
       after.in_ring = true;
       ring_.push_back(client);
     }
+    // Between steps, the CPU goes to whatever else is runnable. The lower priority alone does not
+    // do that promptly: the kernel lets a running task finish its time slice (milliseconds)
+    // before a woken one (a normal client, the receive thread) gets the CPU, and the loaded p99
+    // of the fairness run was those waits. A step is at most `quantum` ops, so yielding after
+    // each one bounds the wait to about one step. With nothing else runnable it costs a system
+    // call per step. After the accounting, not before: the step's reply is already sent, and
+    // its client's next request must not find this one still counted against its cap.
+    lock.unlock();
+    std::this_thread::yield();
+    lock.lock();
   }
 }
 

@@ -34,8 +34,10 @@ struct ClientIdHash {
 /// a client may queue is capped (ops per client and in total), which also bounds the memory a
 /// burst can take.
 ///
-/// Workers run at a lower CPU priority (Options::nice): queued work then yields the CPU to the
-/// single requests answered on the receive thread.
+/// Workers run at a lower CPU priority (Options::nice) and yield the CPU after every step: queued
+/// work then gives way, within about one step, to the single requests answered on the receive
+/// thread and to the clients waiting for them (a lower priority alone lets a step's thread keep
+/// the CPU for the rest of its time slice, milliseconds).
 ///
 /// Thread-safety: every method may be called from any thread. A step runs without the queue's
 /// lock held. Non-copyable.
