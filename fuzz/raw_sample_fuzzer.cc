@@ -6,7 +6,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
-#include <cstring>
 #include <vector>
 
 #include <dds/dds.h>
@@ -14,6 +13,7 @@
 
 #include "framegraph.h"
 #include "raw_sample_type.h"
+#include "same_request.h"
 #include "wire_view.h"
 
 namespace {
@@ -45,20 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Check(framegraph::transport::ValidateRawSample(d) && Bytes(d) == checked);
   Check(ddsi_serdata_to_sample(d, &out, nullptr, nullptr));
   framegraph::transport::RequestView view;
-  if (view.Read(checked.data(), checked.size())) {
-    const framegraph_wire_Request& r = view.request();
-    Check(r.header.client_hi == out.header.client_hi && r.header.client_lo == out.header.client_lo &&
-          r.header.seq == out.header.seq && r.ops._length == out.ops._length);
-    for (std::uint32_t i = 0; i < r.ops._length; ++i) {
-      const framegraph_wire_Op& a = r.ops._buffer[i];
-      const framegraph_wire_Op& b = out.ops._buffer[i];
-      Check(a._d == b._d);
-      const framegraph_wire_QueryArgs& qa = a._d == 2 ? a._u.lookup : a._u.can_transform;
-      const framegraph_wire_QueryArgs& qb = b._d == 2 ? b._u.lookup : b._u.can_transform;
-      Check(std::strcmp(qa.target, qb.target) == 0 && std::strcmp(qa.source, qb.source) == 0 &&
-            qa.time.sec == qb.time.sec && qa.time.nanosec == qb.time.nanosec);
-    }
-  }
+  if (view.Read(checked.data(), checked.size())) Check(framegraph::fuzz::SameRequest(view.request(), out));
   dds_sample_free(&out, &framegraph_wire_Request_desc, DDS_FREE_CONTENTS);
   ddsi_serdata_unref(d);
   return 0;

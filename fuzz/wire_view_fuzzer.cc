@@ -13,6 +13,7 @@
 #include <dds/ddsi/ddsi_cdrstream.h>
 
 #include "framegraph.h"
+#include "same_request.h"
 #include "wire_view.h"
 
 namespace {
@@ -21,22 +22,8 @@ void Check(bool ok) {
   if (!ok) std::abort();  // a finding: the view and Cyclone disagree
 }
 
-bool SameString(const char* a, const char* b) { return std::strcmp(a, b) == 0; }
-
-bool SameQuery(const framegraph_wire_QueryArgs& a, const framegraph_wire_QueryArgs& b) {
-  if (!SameString(a.target, b.target) || !SameString(a.source, b.source) || a.time.sec != b.time.sec ||
-      a.time.nanosec != b.time.nanosec || a.time_travel._length != b.time_travel._length) {
-    return false;
-  }
-  if (a.time_travel._length == 0) return true;
-  const auto& x = a.time_travel._buffer[0];
-  const auto& y = b.time_travel._buffer[0];
-  return x.source_time.sec == y.source_time.sec && x.source_time.nanosec == y.source_time.nanosec &&
-         SameString(x.fixed_frame, y.fixed_frame);
-}
-
 bool SameError(const framegraph_wire_ErrorInfo& a, const framegraph_wire_ErrorInfo& b) {
-  return a.code == b.code && a.extrapolation == b.extrapolation && SameString(a.message, b.message);
+  return a.code == b.code && a.extrapolation == b.extrapolation && framegraph::fuzz::SameString(a.message, b.message);
 }
 
 /// Cyclone's reading of `data` as a `desc` sample into `out`, as on receipt; false if it refuses.
@@ -62,15 +49,7 @@ void Request(const std::vector<unsigned char>& ser, const std::uint8_t* data, st
   framegraph_wire_Request cyclone{};
   std::vector<unsigned char> copy;
   if (!CycloneReads(data, size, framegraph_wire_Request_desc, &cyclone, copy)) return;
-  const framegraph_wire_Request& r = view.request();
-  Check(r.header.client_hi == cyclone.header.client_hi && r.header.client_lo == cyclone.header.client_lo &&
-        r.header.seq == cyclone.header.seq && r.ops._length == cyclone.ops._length);
-  for (std::uint32_t i = 0; i < r.ops._length; ++i) {
-    const framegraph_wire_Op& a = r.ops._buffer[i];
-    const framegraph_wire_Op& b = cyclone.ops._buffer[i];
-    Check(a._d == b._d);
-    Check(a._d == 2 ? SameQuery(a._u.lookup, b._u.lookup) : SameQuery(a._u.can_transform, b._u.can_transform));
-  }
+  Check(framegraph::fuzz::SameRequest(view.request(), cyclone));
   dds_sample_free(&cyclone, &framegraph_wire_Request_desc, DDS_FREE_CONTENTS);
 }
 

@@ -35,7 +35,7 @@ bool IsRawSample(const ddsi_serdata* sample);
 /// (bounds, string terminators, sequence lengths, union discriminants, booleans). A big-endian
 /// sample is byte-swapped in place and its header rewritten little-endian, so that readers of
 /// the bytes see what Cyclone's own sertype would have kept. Idempotent; false if the bytes are
-/// not a valid sample. Until it has returned true, ddsi_serdata_to_sample() on the sample fails.
+/// not a valid sample, or `sample` is not a raw one. Until it has returned true, ddsi_serdata_to_sample() on the sample fails.
 /// Not thread-safe on one sample: call it from the one thread that owns the taken sample.
 bool ValidateRawSample(ddsi_serdata* sample);
 

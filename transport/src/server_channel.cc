@@ -217,7 +217,7 @@ bool ServerChannel::Defer(ddsi_serdata* sample, const dds_sample_info_t& info) {
 
 void ServerChannel::Decode(ddsi_serdata* sample, const dds_sample_info_t& info, Clock::time_point received) {
   // The check Cyclone's own sertype would have made on arrival, made here, on this thread.
-  if (IsRawSample(sample) && !ValidateRawSample(sample)) {
+  if (!ValidateRawSample(sample)) {
     std::lock_guard lock(mutex_);
     ++refused_;
     return;
